@@ -1,0 +1,41 @@
+"""startcurriculum: performance-based start-state curricula for reinforcement learning.
+
+The core (start spaces, performance models, selection policies, the curriculum) needs numpy
+alone; the learner (``startcurriculum.rl``) needs torch. Importing the package registers the
+Gymnasium ids ``startcurriculum/DiscreteMaze-v0``.
+"""
+
+from startcurriculum.curriculum import StartCurriculum
+from startcurriculum.envs.registration import register_envs
+from startcurriculum.errors import UserError
+from startcurriculum.performance import GroundTruthMap, PerformanceMap, VisitedMap
+from startcurriculum.selection import (
+    GoodStarts,
+    SelfPaced,
+    SpatialGradient,
+    TemporalGain,
+    Uniform,
+    make_selector,
+)
+from startcurriculum.spaces import GridStartSpace
+from startcurriculum.types import TrajectoryBatch
+
+__version__ = "0.1.0"
+
+register_envs()
+
+__all__ = [
+    "GoodStarts",
+    "GridStartSpace",
+    "GroundTruthMap",
+    "PerformanceMap",
+    "SelfPaced",
+    "SpatialGradient",
+    "StartCurriculum",
+    "TemporalGain",
+    "TrajectoryBatch",
+    "Uniform",
+    "UserError",
+    "VisitedMap",
+    "make_selector",
+]

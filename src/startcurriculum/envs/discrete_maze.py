@@ -1,0 +1,104 @@
+"""The discrete maze of the paper's §5.1, vectorized: many episodes stepped at once.
+
+State: the agent's cell. Actions: 0 up (y+1), 1 right (x+1), 2 down (y-1), 3 left (x-1); a
+move into a wall or off the grid leaves the agent in place. Reward 1 when a step ends in the
+goal cell, which ends the episode. Observation (10-D): x, y, then 8 bits, 1 where the
+neighbouring cell is a wall or outside the grid, in the order (x-1,y+1) (x,y+1) (x+1,y+1)
+(x-1,y) (x+1,y) (x-1,y-1) (x,y-1) (x+1,y-1). Everything is a table look-up on flat cell
+indices, so a step of any number of episodes is three numpy indexing operations.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from startcurriculum.envs.layout import MazeLayout, resolve_layout
+from startcurriculum.errors import UserError
+from startcurriculum.spaces import GridStartSpace
+
+# (dx, dy) per action: up, right, down, left.
+ACTION_MOVES = np.array([(0, 1), (1, 0), (0, -1), (-1, 0)], dtype=np.int64)
+# Neighbour offsets of the 8 observation bits, in the reference order.
+NEIGHBOUR_OFFSETS = np.array(
+    [(-1, 1), (0, 1), (1, 1), (-1, 0), (1, 0), (-1, -1), (0, -1), (1, -1)], dtype=np.int64
+)
+
+
+def neighbour_bits(free: np.ndarray, coords: np.ndarray) -> np.ndarray:
+    """(N, 8) float32: 1 where the neighbour of each (x, y) in ``coords`` is blocked."""
+    nbr = coords[:, None, :] + NEIGHBOUR_OFFSETS[None, :, :]
+    nx, ny = free.shape
+    inside = (nbr[..., 0] >= 0) & (nbr[..., 0] < nx) & (nbr[..., 1] >= 0) & (nbr[..., 1] < ny)
+    blocked = ~inside
+    blocked[inside] = ~free[nbr[inside][:, 0], nbr[inside][:, 1]]
+    return blocked.astype(np.float32)
+
+
+class DiscreteMaze:
+    """A batch of discrete-maze episodes. ``reset(starts)`` begins len(starts) episodes."""
+
+    observation_dim = 10
+    n_actions = 4
+    discrete_actions = True
+
+    def __init__(self, layout: str | Path | MazeLayout | None = None, horizon: int = 100):
+        if horizon <= 0:
+            raise UserError(f"horizon must be a positive number of steps, got {horizon}")
+        self.layout = resolve_layout(layout)
+        self.horizon = int(horizon)
+        self.start_space = GridStartSpace(free=self.layout.free, goal=self.layout.goal)
+        free = self.layout.free
+        nx, ny = free.shape
+        coords = np.stack(np.unravel_index(np.arange(free.size), free.shape), axis=1)
+        self._coords = coords
+        obs = np.concatenate([coords.astype(np.float32), neighbour_bits(free, coords)], axis=1)
+        self._obs_table = obs
+        target = coords[:, None, :] + ACTION_MOVES[None, :, :]
+        inside = ((target[..., 0] >= 0) & (target[..., 0] < nx) & (target[..., 1] >= 0)) & (
+            target[..., 1] < ny
+        )
+        clipped = np.clip(target, 0, [nx - 1, ny - 1])
+        allowed = inside & free[clipped[..., 0], clipped[..., 1]]
+        target_index = clipped[..., 0] * ny + clipped[..., 1]
+        self._next = np.where(allowed, target_index, np.arange(free.size)[:, None])
+        self._goal = self.start_space.goal_index
+        self.cells = np.zeros(0, dtype=np.int64)
+
+    @property
+    def num_envs(self) -> int:
+        return int(self.cells.shape[0])
+
+    @property
+    def controllable(self) -> np.ndarray:
+        """s̄ of every episode: its (x, y) as floats, shape (n, 2)."""
+        return self._coords[self.cells].astype(np.float64)
+
+    def _cells_of(self, starts: np.ndarray) -> np.ndarray:
+        starts = np.asarray(starts)
+        cells = self.start_space.cell_index(starts)
+        if np.any(cells < 0) or not np.all(self.layout.free.ravel()[np.maximum(cells, 0)]):
+            bad = starts[(cells < 0) | ~self.layout.free.ravel()[np.maximum(cells, 0)]][0]
+            self.start_space.check_start(bad)  # raises the user-facing message
+        return cells
+
+    def reset(self, starts: np.ndarray) -> np.ndarray:
+        """Begin one episode per row of ``starts`` (N, 2); returns observations (N, 10)."""
+        self.cells = self._cells_of(starts).copy()
+        return self._obs_table[self.cells]
+
+    def reset_some(self, index: np.ndarray, starts: np.ndarray) -> np.ndarray:
+        """Restart the episodes ``index`` from ``starts``; returns their observations."""
+        self.cells[index] = self._cells_of(starts)
+        return self._obs_table[self.cells[index]]
+
+    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Advance every episode one step: (observations, rewards, terminated)."""
+        self.cells = self._next[self.cells, np.asarray(actions, dtype=np.int64)]
+        terminated = self.cells == self._goal
+        return self._obs_table[self.cells], terminated.astype(np.float32), terminated
+
+    def observe(self, states: np.ndarray) -> np.ndarray:
+        """Observations of arbitrary (x, y) states, for probing value functions."""
+        return self._obs_table[self._cells_of(states)]

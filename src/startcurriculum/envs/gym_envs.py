@@ -1,0 +1,78 @@
+"""Gymnasium faces of the vectorized tasks: one episode at a time, starts set by ``reset``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from startcurriculum.envs.discrete_maze import DiscreteMaze
+from startcurriculum.envs.layout import MazeLayout
+
+
+class DiscreteMazeEnv(gym.Env):
+    """The discrete maze as a Gymnasium environment.
+
+    ``reset(options={"start": (x, y)})`` starts in that cell (a wall or off-grid start is an
+    error); without a start, uniform over free cells. Episodes end on the goal (terminated) or
+    after ``horizon`` steps (truncated). ``info["success"]`` tells whether the goal was reached.
+    """
+
+    metadata = {"render_modes": ["ansi"], "render_fps": 10}
+
+    def __init__(
+        self,
+        layout: str | Path | MazeLayout | None = None,
+        horizon: int = 100,
+        render_mode: str | None = None,
+    ):
+        self.maze = DiscreteMaze(layout=layout, horizon=horizon)
+        nx, ny = self.maze.layout.shape
+        high = np.concatenate([[nx - 1, ny - 1], np.ones(8)]).astype(np.float32)
+        self.observation_space = gym.spaces.Box(
+            low=np.zeros(10, dtype=np.float32), high=high, dtype=np.float32
+        )
+        self.action_space = gym.spaces.Discrete(4)
+        self.render_mode = render_mode
+        self._steps = 0
+
+    @property
+    def start_space(self):
+        return self.maze.start_space
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        start = (options or {}).get("start")
+        if start is None:
+            state = self.maze.start_space.sample_uniform(1, self.np_random)[0]
+        else:
+            state = self.maze.start_space.check_start(start)
+        self._steps = 0
+        obs = self.maze.reset(state[None])[0]
+        return obs.copy(), {"success": False}
+
+    def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if not self.action_space.contains(action):
+            raise ValueError(
+                f"action must be one of 0 (up), 1 (right), 2 (down), 3 (left), got {action}"
+            )
+        obs, reward, terminated = self.maze.step(np.array([action]))
+        self._steps += 1
+        done = bool(terminated[0])
+        truncated = not done and self._steps >= self.maze.horizon
+        return obs[0].copy(), float(reward[0]), done, truncated, {"success": done}
+
+    def render(self) -> str | None:
+        if self.render_mode != "ansi":
+            return None
+        rows = self.maze.layout.to_ascii().splitlines()
+        x, y = (int(v) for v in self.maze.controllable[0])
+        ny = len(rows)
+        row = list(rows[ny - 1 - y])
+        row[x] = "A"
+        rows[ny - 1 - y] = "".join(row)
+        return "\n".join(rows) + "\n"

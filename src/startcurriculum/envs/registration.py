@@ -1,0 +1,15 @@
+"""Gymnasium ids of the package's tasks, registered on ``import startcurriculum``."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+ENV_IDS = {
+    "startcurriculum/DiscreteMaze-v0": "startcurriculum.envs.gym_envs:DiscreteMazeEnv",
+}
+
+
+def register_envs() -> None:
+    for env_id, entry_point in ENV_IDS.items():
+        if env_id not in gym.registry:
+            gym.register(id=env_id, entry_point=entry_point)

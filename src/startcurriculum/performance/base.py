@@ -1,0 +1,82 @@
+"""The performance measure model interface: J(s̄), estimated from trajectories."""
+
+from __future__ import annotations
+
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from startcurriculum.spaces import GridStartSpace
+from startcurriculum.types import TrajectoryBatch
+
+
+@runtime_checkable
+class PerformanceModel(Protocol):
+    """A model of the goal-reaching probability J(π, s̄) (paper eq. 6).
+
+    The curriculum feeds it every training batch with :meth:`observe` and calls :meth:`refit`
+    every l iterations (Algorithm 1, lines 4–7). Map models expose the fitted values over the
+    cells of their :class:`GridStartSpace` as ``values`` (0 on walls); every model predicts at
+    arbitrary states with :meth:`predict`.
+    """
+
+    space: GridStartSpace
+    #: True for models fit before the first iteration (the ground-truth map, §9 of the reference)
+    fits_before_training: bool
+
+    @property
+    def values(self) -> np.ndarray: ...
+
+    def observe(self, batch: TrajectoryBatch) -> None: ...
+
+    def refit(self) -> None: ...
+
+    def predict(self, states: np.ndarray) -> np.ndarray: ...
+
+    def state_dict(self) -> dict[str, Any]: ...
+
+    def load_state_dict(self, state: dict[str, Any]) -> None: ...
+
+
+def count_visits(space: GridStartSpace, batch: TrajectoryBatch) -> tuple[np.ndarray, np.ndarray]:
+    """Per-cell visit counts over every state of every trajectory: (successful, all).
+
+    Each state s_0 … s_{T-1} counts once in its cell; the first array counts only states of
+    episodes that reached the goal. States outside the grid are dropped.
+    """
+    cells = space.cell_index(batch.states)
+    inside = cells >= 0
+    cells = cells[inside]
+    successful = batch.success[batch.episode[inside]].astype(np.float64)
+    visits = np.bincount(cells, minlength=space.n_cells).astype(np.float64)
+    wins = np.bincount(cells, weights=successful, minlength=space.n_cells)
+    return wins, visits
+
+
+def ratio_map(space: GridStartSpace, wins: np.ndarray, visits: np.ndarray) -> np.ndarray:
+    """Successful visits / all visits per cell, 0 where a cell was not visited (paper §4.1.2)."""
+    values = np.divide(wins, visits, out=np.zeros_like(wins), where=visits > 0)
+    return space.to_grid(values)
+
+
+class MapModel:
+    """Shared behaviour of the tabular models: values over cells, look-up prediction."""
+
+    space: GridStartSpace
+    fits_before_training = False
+
+    def __init__(self, space: GridStartSpace):
+        self.space = space
+        self._values = np.zeros(space.shape)
+
+    @property
+    def values(self) -> np.ndarray:
+        return self._values
+
+    def predict(self, states: np.ndarray) -> np.ndarray:
+        """J at arbitrary states: the value of their cell, 0 outside the grid."""
+        cells = self.space.cell_index(np.asarray(states, dtype=float))
+        out = np.zeros(cells.shape[0])
+        inside = cells >= 0
+        out[inside] = self._values.ravel()[cells[inside]]
+        return out

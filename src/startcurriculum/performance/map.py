@@ -1,0 +1,53 @@
+"""The performance measure map (PMM), paper §4.1.2."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from startcurriculum.performance.base import MapModel, count_visits, ratio_map
+from startcurriculum.spaces import GridStartSpace
+from startcurriculum.types import TrajectoryBatch
+
+
+class PerformanceMap(MapModel):
+    """PMM: J(cell) = visits by successful trajectories / all visits, over every state of every
+    training trajectory since the last refit (the last l iterations); unvisited cells are 0.
+
+    This is the undiscounted Monte-Carlo return averaged over the states that fall in a cell,
+    which for a 0/1 goal reward is the empirical goal-reaching probability of the cell.
+    """
+
+    def __init__(self, space: GridStartSpace):
+        super().__init__(space)
+        self._wins = np.zeros(space.n_cells)
+        self._visits = np.zeros(space.n_cells)
+
+    def observe(self, batch: TrajectoryBatch) -> None:
+        wins, visits = count_visits(self.space, batch)
+        self._wins += wins
+        self._visits += visits
+
+    @property
+    def has_data(self) -> bool:
+        """Whether any state was observed since the last refit."""
+        return bool(self._visits.any())
+
+    def refit(self) -> None:
+        """Rebuild the map from the data observed since the last refit, then forget that data."""
+        self._values = ratio_map(self.space, self._wins, self._visits)
+        self._wins[:] = 0.0
+        self._visits[:] = 0.0
+
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "values": self._values.copy(),
+            "wins": self._wins.copy(),
+            "visits": self._visits.copy(),
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self._values = np.array(state["values"], dtype=float)
+        self._wins = np.array(state["wins"], dtype=float)
+        self._visits = np.array(state["visits"], dtype=float)

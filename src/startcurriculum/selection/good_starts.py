@@ -1,0 +1,27 @@
+"""GS: good starts (Florensa et al., 2017), paper eq. 7."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from startcurriculum.selection.base import SelectionContext, normalize
+
+
+class GoodStarts:
+    """P(s₀ = s) ∝ 𝟙[a < J(s) < b] (eq. 7): uniform over cells of intermediate difficulty.
+
+    Both inequalities are strict, as in the reference; a = 0.1 and b = 0.9 in the paper.
+    """
+
+    name = "gs"
+
+    def __init__(self, low: float = 0.1, high: float = 0.9):
+        if not 0.0 <= low < high <= 1.0:
+            raise ValueError(f"good-starts thresholds need 0 <= low < high <= 1, got {low}, {high}")
+        self.low = float(low)
+        self.high = float(high)
+
+    def probabilities(self, context: SelectionContext) -> np.ndarray:
+        values = context.values
+        good = (values > self.low) & (values < self.high)
+        return normalize(good.astype(float), context.free)
