@@ -126,7 +126,7 @@ class GridStartSpace:
             raise UserError(f"start {tuple(state)} must be integer cell coordinates")
         if not self.is_feasible(state[None])[0]:
             coords = tuple(int(c) for c in self.cell_coords(state[None])[0])
-            inside = all(0 <= c < n for c, n in zip(coords, self.shape))
+            inside = all(0 <= c < n for c, n in zip(coords, self.shape, strict=True))
             where = "inside a wall" if inside else f"outside the grid {self.shape}"
             raise UserError(f"start {tuple(state.tolist())} lies {where}")
         return state

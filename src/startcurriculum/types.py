@@ -40,7 +40,7 @@ class TrajectoryBatch:
         offsets = np.cumsum([0] + [b.num_episodes for b in batches[:-1]])
         return TrajectoryBatch(
             states=np.concatenate([b.states for b in batches]),
-            episode=np.concatenate([b.episode + o for b, o in zip(batches, offsets)]),
+            episode=np.concatenate([b.episode + o for b, o in zip(batches, offsets, strict=True)]),
             success=np.concatenate([b.success for b in batches]),
             lengths=np.concatenate([b.lengths for b in batches]),
             starts=np.concatenate([b.starts for b in batches]),
