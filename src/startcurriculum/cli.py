@@ -1,0 +1,189 @@
+"""The ``startcurriculum`` command line: train, report, maps, bench."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import NoReturn
+
+from startcurriculum.errors import UserError
+
+PROG = "startcurriculum"
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage mistake is one line on stderr (no usage dump) and exit 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {value}")
+    return value
+
+
+def _int(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from startcurriculum.experiments.config import CURRICULA, EVAL_PROTOCOLS, PERFORMANCE_MODELS
+    from startcurriculum.experiments.tasks import TASKS
+
+    parser = _Parser(
+        prog=PROG,
+        description="Performance-based start-state curricula for reinforcement learning.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    train = sub.add_parser(
+        "train",
+        help="train one run (TRPO with a start-state curriculum)",
+        description="Train TRPO with a start-state curriculum; writes a run directory.",
+    )
+    train.add_argument("--task", choices=list(TASKS), default="maze-discrete")
+    train.add_argument("--curriculum", choices=CURRICULA, default="sg", help="start selector")
+    train.add_argument(
+        "--performance", choices=PERFORMANCE_MODELS, default="pmm", help="performance model"
+    )
+    train.add_argument("--iterations", type=_positive_int, default=1000, help="TRPO iterations")
+    train.add_argument("--seed", type=_int, default=0)
+    train.add_argument("--out", type=Path, required=True, help="run directory to write")
+    train.add_argument("--layout", type=Path, default=None, help="ASCII maze layout file")
+    train.add_argument("--update-every", type=_positive_int, default=5, help="l: PM update period")
+    train.add_argument(
+        "--eval-protocol",
+        choices=EVAL_PROTOCOLS,
+        default="grid",
+        help="grid: every free cell × --eval-rollouts; paper: 10 random starts, one rollout",
+    )
+    train.add_argument("--eval-rollouts", type=_positive_int, default=5)
+    train.add_argument("--resume", action="store_true", help="continue the run found in --out")
+    train.add_argument("--overwrite", action="store_true", help="replace a run already in --out")
+    train.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+    report = sub.add_parser(
+        "report",
+        help="learning curves and tables over all runs under a directory",
+        description="Learning curves (mean ± s.e. over seeds) and a table of final and "
+        "area-under-curve success with 95%% bootstrap CIs, over all runs under DIR.",
+    )
+    report.add_argument("dir", type=Path)
+    report.add_argument("--out", type=Path, default=None, help="default: DIR/report")
+
+    maps = sub.add_parser(
+        "maps",
+        help="draw the PM map and its SG score (the paper's Fig. 1b/1c)",
+        description="Heatmaps of the performance map and its spatial-gradient score.",
+    )
+    maps.add_argument("run", type=Path, help="a run directory")
+    maps.add_argument("--iteration", type=_int, default=None, help="default: the latest")
+    maps.add_argument("--out", type=Path, default=None, help="PNG path")
+
+    bench = sub.add_parser(
+        "bench",
+        help="run the benchmarks and print their figures as JSON",
+        description="Run the benchmarks in benchmarks/ and print medians as JSON.",
+    )
+    bench.add_argument("--repeats", type=_positive_int, default=10)
+    bench.add_argument("--only", action="append", default=None, help="benchmark name(s)")
+    return parser
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+    from startcurriculum.experiments.config import TrainConfig
+    from startcurriculum.experiments.train import train
+
+    config = TrainConfig(
+        task=args.task,
+        curriculum=args.curriculum,
+        performance=args.performance,
+        iterations=args.iterations,
+        seed=args.seed,
+        update_every=args.update_every,
+        layout=str(args.layout) if args.layout is not None else None,
+        eval_protocol=args.eval_protocol,
+        eval_rollouts=args.eval_rollouts,
+    )
+    if args.layout is not None:
+        from startcurriculum.envs.layout import load_layout
+
+        load_layout(args.layout)  # fail early, before the run directory is touched
+    result = train(
+        config,
+        args.out,
+        resume=args.resume,
+        overwrite=args.overwrite,
+        progress=not args.no_progress and sys.stderr.isatty(),
+    )
+    print(
+        f"trained {result.iterations} iterations in {result.wall_time:.1f} s; "
+        f"success rate {result.success_rate:.3f}; run in {result.run_dir}"
+    )
+    return 0
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from startcurriculum.report import write_report
+
+    if not args.dir.is_dir():
+        raise UserError(f"{args.dir} is not a directory")
+    try:
+        paths = write_report(args.dir, args.out)
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+    for path in paths:
+        print(path)
+    return 0
+
+
+def _cmd_maps(args: argparse.Namespace) -> int:
+    from startcurriculum.report import plot_maps
+
+    if not (args.run / "maps").is_dir():
+        raise UserError(f"{args.run} has no map snapshots (expected {args.run / 'maps'})")
+    try:
+        path = plot_maps(args.run, iteration=args.iteration, out=args.out)
+    except ValueError as exc:
+        raise UserError(str(exc)) from None
+    print(path)
+    return 0
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from startcurriculum.bench import run_benchmarks
+
+    results = run_benchmarks(repeats=args.repeats, only=args.only)
+    print(json.dumps(results, indent=2))
+    return 0
+
+
+COMMANDS = {"train": _cmd_train, "report": _cmd_report, "maps": _cmd_maps, "bench": _cmd_bench}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return COMMANDS[args.command](args)
+    except UserError as exc:
+        print(f"{PROG} {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG} {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,121 @@
+"""Run configuration: one typed dataclass, saved with every run, complete enough to rerun it."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from startcurriculum.errors import UserError
+
+CURRICULA = ("ust", "gs", "spcrl", "tpg", "sg")
+PERFORMANCE_MODELS = ("pmm", "truth", "visited")
+EVAL_PROTOCOLS = ("grid", "paper")
+
+
+@dataclass
+class LearnerConfig:
+    """TRPO's settings (paper Table 1; reference §8–§9). Mirrors ``rl.trpo.TRPOConfig``."""
+
+    batch_size: int = 3200
+    max_kl: float = 5e-4
+    damping: float = 5e-3
+    hidden: tuple[int, ...] = (64, 64, 64)
+    discount: float = 1.0
+    gae_lambda: float = 0.95
+    cg_iters: int = 10
+    line_search_steps: int = 10
+    accept_ratio: float = 0.1
+    critic_iters: int = 25
+    normalize_advantages: bool = True
+    parallel_episodes: int = 64
+
+
+@dataclass
+class TrainConfig:
+    """Everything that determines a training run; ``config.json`` in the run directory."""
+
+    task: str = "maze-discrete"
+    curriculum: str = "sg"
+    performance: str = "pmm"
+    iterations: int = 1000
+    seed: int = 0
+    update_every: int = 5
+    layout: str | None = None
+    horizon: int = 100
+    # performance models
+    truth_rollouts: int = 10
+    # selectors
+    gs_low: float = 0.1
+    gs_high: float = 0.9
+    tpg_temperature: float = 0.2
+    tpg_positive_only: bool = True
+    sg_half_one_sided: bool = True
+    # evaluation: "grid" = every free cell, eval_rollouts stochastic rollouts each;
+    # "paper" = eval_starts uniform random starts, one rollout each (the paper's protocol)
+    eval_protocol: str = "grid"
+    eval_rollouts: int = 5
+    eval_starts: int = 10
+    map_every: int = 100
+    learner: LearnerConfig = field(default_factory=LearnerConfig)
+
+    def validate(self) -> TrainConfig:
+        from startcurriculum.experiments.tasks import TASKS
+
+        if self.task not in TASKS:
+            raise UserError(f"unknown task {self.task!r}; valid are: {', '.join(TASKS)}")
+        if self.curriculum not in CURRICULA:
+            raise UserError(
+                f"unknown curriculum {self.curriculum!r}; valid are: {', '.join(CURRICULA)}"
+            )
+        if self.performance not in PERFORMANCE_MODELS:
+            raise UserError(
+                f"unknown performance model {self.performance!r}; "
+                f"valid are: {', '.join(PERFORMANCE_MODELS)}"
+            )
+        if self.eval_protocol not in EVAL_PROTOCOLS:
+            raise UserError(
+                f"unknown evaluation protocol {self.eval_protocol!r}; "
+                f"valid are: {', '.join(EVAL_PROTOCOLS)}"
+            )
+        for name in (
+            "iterations",
+            "update_every",
+            "horizon",
+            "truth_rollouts",
+            "eval_rollouts",
+            "eval_starts",
+            "map_every",
+        ):
+            value = getattr(self, name)
+            if not isinstance(value, int) or value <= 0:
+                raise UserError(f"{name} must be a positive integer, got {value!r}")
+        if self.learner.batch_size <= 0:
+            raise UserError(f"batch_size must be positive, got {self.learner.batch_size}")
+        return self
+
+    def to_dict(self) -> dict[str, Any]:
+        data = dataclasses.asdict(self)
+        data["learner"]["hidden"] = list(self.learner.hidden)
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> TrainConfig:
+        data = dict(data)
+        learner = dict(data.pop("learner", {}))
+        if "hidden" in learner:
+            learner["hidden"] = tuple(learner["hidden"])
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(data) - known
+        if unknown:
+            raise UserError(f"unknown config keys: {', '.join(sorted(unknown))}")
+        return cls(**data, learner=LearnerConfig(**learner))
+
+    def save(self, path: Path) -> None:
+        path.write_text(json.dumps(self.to_dict(), indent=2, sort_keys=True) + "\n")
+
+    @classmethod
+    def load(cls, path: Path) -> TrainConfig:
+        return cls.from_dict(json.loads(path.read_text()))

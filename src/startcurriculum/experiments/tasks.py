@@ -1,0 +1,48 @@
+"""The tasks a run can train on, by name, and the PM models and selectors they combine with."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from startcurriculum.envs.discrete_maze import DiscreteMaze
+from startcurriculum.performance import GroundTruthMap, PerformanceMap, VisitedMap
+from startcurriculum.performance.base import PerformanceModel
+from startcurriculum.selection import GoodStarts, SelfPaced, SpatialGradient, TemporalGain, Uniform
+from startcurriculum.selection.base import Selector
+from startcurriculum.spaces import GridStartSpace
+
+
+def _discrete_maze(config: Any) -> DiscreteMaze:
+    return DiscreteMaze(layout=config.layout, horizon=config.horizon)
+
+
+#: task name → factory building a fresh vectorized environment from a TrainConfig
+TASKS: dict[str, Callable[[Any], Any]] = {
+    "maze-discrete": _discrete_maze,
+}
+
+
+def make_env(config: Any) -> Any:
+    return TASKS[config.task](config)
+
+
+def make_performance(config: Any, space: GridStartSpace) -> PerformanceModel:
+    if config.performance == "pmm":
+        return PerformanceMap(space)
+    truth = GroundTruthMap(space, rollouts_per_cell=config.truth_rollouts)
+    if config.performance == "truth":
+        return truth
+    return VisitedMap(truth)
+
+
+def make_selector_for(config: Any) -> Selector:
+    if config.curriculum == "ust":
+        return Uniform()
+    if config.curriculum == "gs":
+        return GoodStarts(config.gs_low, config.gs_high)
+    if config.curriculum == "spcrl":
+        return SelfPaced()
+    if config.curriculum == "tpg":
+        return TemporalGain(config.tpg_temperature, config.tpg_positive_only)
+    return SpatialGradient(config.sg_half_one_sided)

@@ -1,0 +1,337 @@
+"""The training loop: Algorithm 1 around TRPO, with evaluation, snapshots and exact resume.
+
+One loop serves every curriculum and PM model; presets for the paper's figures are thin
+configurations over it. Each iteration: draw starts from the curriculum, collect whole
+episodes, take one TRPO step, hand the episodes to the curriculum. Every l iterations (when the
+curriculum updates) the policy is evaluated under uniform starts, a metrics row is written and
+the run is checkpointed atomically, so a kill at any moment loses at most the iterations since
+the last checkpoint, and ``resume=True`` replays them bit for bit.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from startcurriculum.curriculum import StartCurriculum
+from startcurriculum.errors import UserError
+from startcurriculum.experiments.config import TrainConfig
+from startcurriculum.experiments.rundir import RunDirectory
+from startcurriculum.experiments.tasks import make_env, make_performance, make_selector_for
+from startcurriculum.performance import GroundTruthMap, VisitedMap
+from startcurriculum.selection import grid_gradient_norm
+from startcurriculum.types import TrajectoryBatch
+
+# Streams of the run's randomness, each derived from the seed so that one never perturbs
+# another: training draws from a checkpointed generator, evaluation and ground-truth maps
+# from generators keyed by the iteration (nothing to checkpoint, identical on resume).
+_EVAL_STREAM, _TRUTH_STREAM = 1, 2
+
+
+@dataclass
+class TrainResult:
+    run_dir: Path
+    iterations: int
+    success_rate: float
+    wall_time: float
+
+
+def evaluation_starts(config: TrainConfig, space: Any, iteration: int) -> np.ndarray:
+    """The uniform-start evaluation set: every free cell × eval_rollouts (default), or the
+    paper's eval_starts random feasible starts drawn afresh at each evaluation."""
+    if config.eval_protocol == "grid":
+        cells = np.repeat(space.free_cells, config.eval_rollouts)
+        rng = np.random.default_rng([config.seed, _EVAL_STREAM, 0])
+        return space.sample_in_cells(cells, rng)
+    rng = np.random.default_rng([config.seed, _EVAL_STREAM, iteration, 1])
+    return space.sample_uniform(config.eval_starts, rng)
+
+
+class Trainer:
+    """Builds a run from its config and trains it, writing into a :class:`RunDirectory`."""
+
+    def __init__(self, config: TrainConfig, run: RunDirectory):
+        import torch
+
+        from startcurriculum.rl import TRPO, TRPOConfig, ValueFunction, make_policy
+
+        self.config = config.validate()
+        self.run = run
+        torch.manual_seed(config.seed)
+        # Small networks: one thread is as fast here and keeps results bit-identical.
+        torch.set_num_threads(1)
+        self.env = make_env(config)
+        self.eval_env = make_env(config)
+        self.space = self.env.start_space
+        learner = config.learner
+        self.policy = make_policy(self.env, hidden=learner.hidden)
+        self.value_fn = ValueFunction(self.env.observation_dim, hidden=learner.hidden)
+        self.trpo = TRPO(
+            self.policy,
+            self.value_fn,
+            TRPOConfig(
+                batch_size=learner.batch_size,
+                max_kl=learner.max_kl,
+                damping=learner.damping,
+                hidden=learner.hidden,
+                discount=learner.discount,
+                gae_lambda=learner.gae_lambda,
+                cg_iters=learner.cg_iters,
+                line_search_steps=learner.line_search_steps,
+                accept_ratio=learner.accept_ratio,
+                critic_iters=learner.critic_iters,
+                normalize_advantages=learner.normalize_advantages,
+            ),
+        )
+        self.performance = make_performance(config, self.space)
+        truth = self._truth_model()
+        if truth is not None:
+            truth.rollout = self._truth_rollout
+        self.curriculum = StartCurriculum(
+            self.space,
+            self.performance,
+            make_selector_for(config),
+            update_every=config.update_every,
+            total_iterations=config.iterations,
+        )
+        self.rng = np.random.default_rng(config.seed)
+        self.iteration = 0
+        self.env_steps = 0
+        self.eval_steps = 0
+        self.rows = 0
+        self.wall_time = 0.0
+        self._window: list[dict[str, float]] = []
+
+    # -- pieces -----------------------------------------------------------------------------
+    def _truth_model(self) -> GroundTruthMap | None:
+        if isinstance(self.performance, VisitedMap):
+            return self.performance.truth
+        if isinstance(self.performance, GroundTruthMap):
+            return self.performance
+        return None
+
+    @property
+    def truth_steps(self) -> int:
+        truth = self._truth_model()
+        return truth.extra_steps if truth is not None else 0
+
+    def _truth_rollout(self, starts: np.ndarray) -> TrajectoryBatch:
+        from startcurriculum.rl import run_episodes
+
+        rng = np.random.default_rng([self.config.seed, _TRUTH_STREAM, self.iteration])
+        return run_episodes(self.eval_env, self.policy, starts, rng).to_batch()
+
+    def evaluate(self) -> tuple[float, int]:
+        """Goal-reaching probability under uniform starts, and the steps it cost."""
+        from startcurriculum.rl import run_episodes
+
+        starts = evaluation_starts(self.config, self.space, self.iteration)
+        rng = np.random.default_rng([self.config.seed, _EVAL_STREAM, self.iteration])
+        episodes = run_episodes(self.eval_env, self.policy, starts, rng)
+        return float(episodes.success.mean()), int(episodes.lengths.sum())
+
+    def _sample_starts(self, n: int) -> np.ndarray:
+        return self.curriculum.sample(n, self.rng)
+
+    # -- checkpoint -------------------------------------------------------------------------
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "iteration": self.iteration,
+            "env_steps": self.env_steps,
+            "eval_steps": self.eval_steps,
+            "rows": self.rows,
+            "wall_time": self.wall_time,
+            "rng": self.rng.bit_generator.state,
+            "policy": self.policy.state_dict(),
+            "value_fn": self.value_fn.state_dict(),
+            "curriculum": self.curriculum.state_dict(),
+            "window": list(self._window),
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.iteration = int(state["iteration"])
+        self.env_steps = int(state["env_steps"])
+        self.eval_steps = int(state["eval_steps"])
+        self.rows = int(state["rows"])
+        self.wall_time = float(state["wall_time"])
+        self.rng.bit_generator.state = state["rng"]
+        self.policy.load_state_dict(state["policy"])
+        self.value_fn.load_state_dict(state["value_fn"])
+        self.curriculum.load_state_dict(state["curriculum"])
+        self._window = list(state["window"])
+
+    def save_map(self) -> None:
+        values = self.performance.values
+        self.run.save_map(
+            self.iteration,
+            performance=values,
+            score=grid_gradient_norm(values, self.space.free, self.config.sg_half_one_sided),
+            probabilities=self.curriculum.probabilities,
+            free=self.space.free,
+            goal=np.asarray(self.space.goal),
+        )
+
+    # -- the loop ---------------------------------------------------------------------------
+    def train(self, progress: bool = False) -> TrainResult:
+        from startcurriculum.rl import collect
+
+        config = self.config
+        start_wall = time.perf_counter() - self.wall_time
+        self.curriculum.begin()
+        if self.iteration == 0:
+            self.save_map()
+        bar = _progress(config.iterations, self.iteration, progress)
+        success_rate = float("nan")
+        while self.iteration < config.iterations:
+            t0 = time.perf_counter()
+            rollout = collect(
+                self.env,
+                self.policy,
+                self._sample_starts,
+                config.learner.batch_size,
+                self.rng,
+                n_slots=config.learner.parallel_episodes,
+            )
+            t1 = time.perf_counter()
+            stats = self.trpo.update(rollout)
+            t2 = time.perf_counter()
+            batch = rollout.to_batch()
+            updated = self.curriculum.observe(batch)
+            t3 = time.perf_counter()
+            self.iteration += 1
+            self.env_steps += batch.num_steps
+            self._window.append(
+                {
+                    "train_success": batch.success_rate,
+                    "rollout_time": t1 - t0,
+                    "update_time": t2 - t1,
+                    "curriculum_time": t3 - t2,
+                    "iteration_time": t3 - t0,
+                    "kl": float(stats.get("kl", np.nan)),
+                    "entropy": float(stats.get("entropy", np.nan)),
+                    "value_loss": float(stats.get("value_loss", np.nan)),
+                }
+            )
+            if bar is not None:
+                bar.update(1)
+            if updated or self.iteration == config.iterations:
+                success_rate = self._checkpoint_point(start_wall)
+                if bar is not None:
+                    bar.set_postfix(success=f"{success_rate:.3f}")
+        if bar is not None:
+            bar.close()
+        rows = self.run.read_metrics()
+        if rows:
+            success_rate = float(rows[-1]["success_rate"])
+        self.run.mark_done(
+            {
+                "iterations": self.iteration,
+                "success_rate": success_rate,
+                "wall_time": self.wall_time,
+            }
+        )
+        return TrainResult(self.run.path, self.iteration, success_rate, self.wall_time)
+
+    def _checkpoint_point(self, start_wall: float) -> float:
+        """Evaluate, write a metrics row (and a map snapshot), checkpoint atomically."""
+        t0 = time.perf_counter()
+        success_rate, steps = self.evaluate()
+        eval_time = time.perf_counter() - t0
+        self.eval_steps += steps
+        window = self._window
+        mean = {key: float(np.mean([w[key] for w in window])) for key in window[0]}
+        self.wall_time = time.perf_counter() - start_wall
+        row: dict[str, Any] = {
+            "iteration": self.iteration,
+            "env_steps": self.env_steps,
+            "extra_steps": self.eval_steps + self.truth_steps,
+            "truth_steps": self.truth_steps,
+            "eval_steps": self.eval_steps,
+            "success_rate": success_rate,
+            "train_success": mean["train_success"],
+            **self.curriculum.stats(),
+            "kl": mean["kl"],
+            "entropy": mean["entropy"],
+            "value_loss": mean["value_loss"],
+            "iteration_time": mean["iteration_time"],
+            "rollout_time": mean["rollout_time"],
+            "update_time": mean["update_time"],
+            "curriculum_time": mean["curriculum_time"],
+            "eval_time": eval_time,
+            "wall_time": self.wall_time,
+        }
+        self.run.append_metrics(row)
+        self.rows += 1
+        self._window = []
+        if self.iteration % self.config.map_every == 0 or self.iteration == self.config.iterations:
+            self.save_map()
+        self.run.save_checkpoint(self.state_dict())
+        return success_rate
+
+
+def _progress(total: int, done: int, enabled: bool) -> Any:
+    if not enabled:
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:  # progress bars are a nicety, never a requirement
+        return None
+    return tqdm(total=total, initial=done, unit="it", desc="train", dynamic_ncols=True)
+
+
+def train(
+    config: TrainConfig,
+    out: Path | str,
+    resume: bool = False,
+    overwrite: bool = False,
+    progress: bool = False,
+) -> TrainResult:
+    """Train one run into ``out``; ``resume`` continues a run found there from its checkpoint.
+
+    Without ``resume`` or ``overwrite``, an existing run in ``out`` is an error, so that nothing
+    already written is lost by a mistyped command.
+    """
+    config.validate()
+    run = RunDirectory(out)
+    if run.holds_run() and not (resume or overwrite):
+        raise UserError(
+            f"{run.path} already holds a run; pass --resume to continue it "
+            "or --overwrite to replace it"
+        )
+    run.create()
+    if overwrite and not resume:
+        run.clear()
+    if resume and run.config_path.exists():
+        saved = TrainConfig.load(run.config_path)
+        differences = _differences(saved.to_dict(), config.to_dict())
+        if differences:
+            raise UserError(
+                f"cannot resume {run.path}: its config differs in {', '.join(differences)}; "
+                "resume with the same settings, or use a new --out"
+            )
+    trainer = Trainer(config, run)
+    checkpoint = run.load_checkpoint() if resume else None
+    if checkpoint is not None:
+        trainer.load_state_dict(checkpoint)
+        run.truncate_metrics(trainer.rows)
+    else:
+        # A run killed before its first checkpoint starts over.
+        run.clear()
+        config.save(run.config_path)
+    return trainer.train(progress=progress)
+
+
+def _differences(a: dict[str, Any], b: dict[str, Any], prefix: str = "") -> list[str]:
+    keys = sorted(set(a) | set(b))
+    out: list[str] = []
+    for key in keys:
+        va, vb = a.get(key), b.get(key)
+        if isinstance(va, dict) and isinstance(vb, dict):
+            out += _differences(va, vb, prefix=f"{prefix}{key}.")
+        elif va != vb:
+            out.append(f"{prefix}{key} ({va!r} there, {vb!r} now)")
+    return out

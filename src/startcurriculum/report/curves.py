@@ -1,0 +1,244 @@
+"""Learning curves and the summary table over all runs under a directory."""
+
+from __future__ import annotations
+
+import csv
+import re
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from startcurriculum.errors import UserError
+from startcurriculum.report.runs import Run, find_runs, group_runs
+from startcurriculum.report.stats import area_under_curve, bootstrap_ci, mean_and_sem
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+#: The final success of a run averages this many of its last evaluations, smoothing the
+#: noise of an estimate from only a few evaluation rollouts.
+FINAL_ROWS = 3
+SUMMARY_COLUMNS = (
+    "task",
+    "method",
+    "seeds",
+    "iterations",
+    "final_success_mean",
+    "final_success_ci_low",
+    "final_success_ci_high",
+    "auc_mean",
+    "auc_ci_low",
+    "auc_ci_high",
+    "env_steps",
+    "extra_steps",
+)
+
+
+@dataclass
+class AlignedGroup:
+    """The runs of one method on one task, cut to the iterations that all of them reached."""
+
+    task: str
+    label: str
+    runs: list[Run]
+    iterations: np.ndarray  # (k,)
+    success: np.ndarray  # (runs, k)
+    env_steps: np.ndarray  # (runs, k)
+    extra_steps: np.ndarray  # (runs, k)
+
+    @property
+    def total_steps(self) -> np.ndarray:
+        return self.env_steps + self.extra_steps
+
+
+def align_group(task: str, label: str, runs: list[Run]) -> AlignedGroup | None:
+    """Cut runs to the common prefix of their iteration columns; None if they share none."""
+    length = min(run.num_rows for run in runs)
+    reference = runs[0].metrics["iteration"][:length]
+    for run in runs[1:]:
+        mismatch = np.flatnonzero(run.metrics["iteration"][:length] != reference)
+        if mismatch.size:
+            length = int(mismatch[0])
+            reference = reference[:length]
+    if length == 0:
+        return None
+
+    def stack(column: str) -> np.ndarray:
+        return np.stack([np.asarray(run.metrics[column][:length], dtype=float) for run in runs])
+
+    return AlignedGroup(
+        task=task,
+        label=label,
+        runs=runs,
+        iterations=np.asarray(reference),
+        success=stack("success_rate"),
+        env_steps=stack("env_steps"),
+        extra_steps=stack("extra_steps"),
+    )
+
+
+def write_report(root: Path | str, out: Path | str | None = None) -> list[Path]:
+    """Draw learning curves per task and write ``summary.csv``/``summary.md`` for all runs.
+
+    ``out`` defaults to ``root/"report"``. Returns the written paths.
+    """
+    root = Path(root)
+    out = root / "report" if out is None else Path(out)
+    runs = find_runs(root)
+    if not runs:
+        raise UserError(f"no runs with metrics found under {root}")
+    aligned = []
+    for (task, label), members in group_runs(runs).items():
+        group = align_group(task, label, members)
+        if group is None:
+            paths = ", ".join(str(run.path) for run in members)
+            warnings.warn(
+                f"left out {label} on {task}: its runs share no evaluation iteration ({paths})",
+                stacklevel=2,
+            )
+        else:
+            aligned.append(group)
+    if not aligned:
+        raise UserError(f"no runs under {root} share an evaluation iteration with their group")
+    out.mkdir(parents=True, exist_ok=True)
+
+    # One colour per method across every figure, so a method is recognisable between tasks.
+    labels = sorted({group.label for group in aligned}, key=lambda label: (label != "UST", label))
+    written = []
+    for task in dict.fromkeys(group.task for group in aligned):
+        groups = [group for group in aligned if group.task == task]
+        stem = "learning_curves_" + _file_safe(task)
+        written.append(_plot_curves(groups, labels, out / f"{stem}.png", steps=False))
+        written.append(_plot_curves(groups, labels, out / f"{stem}_steps.png", steps=True))
+    rows = [summarise(group) for group in aligned]
+    written.append(_write_summary_csv(rows, out / "summary.csv"))
+    written.append(_write_summary_md(rows, out / "summary.md"))
+    return written
+
+
+def summarise(group: AlignedGroup) -> dict[str, object]:
+    """One summary row: final success and AUC (means with 95% bootstrap CIs) and data cost."""
+    final = group.success[:, -FINAL_ROWS:].mean(axis=1)
+    auc = np.array([area_under_curve(group.iterations, curve) for curve in group.success])
+    final_low, final_high = bootstrap_ci(final)
+    auc_low, auc_high = bootstrap_ci(auc)
+    return {
+        "task": group.task,
+        "method": group.label,
+        "seeds": len(group.runs),
+        "iterations": int(group.iterations[-1]),
+        "final_success_mean": float(final.mean()),
+        "final_success_ci_low": final_low,
+        "final_success_ci_high": final_high,
+        "auc_mean": float(auc.mean()),
+        "auc_ci_low": auc_low,
+        "auc_ci_high": auc_high,
+        "env_steps": float(group.env_steps[:, -1].mean()),
+        "extra_steps": float(group.extra_steps[:, -1].mean()),
+    }
+
+
+def _write_summary_csv(rows: list[dict[str, object]], path: Path) -> Path:
+    with path.open("w", newline="", encoding="utf-8") as file:
+        writer = csv.DictWriter(file, fieldnames=SUMMARY_COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+    return path
+
+
+def _write_summary_md(rows: list[dict[str, object]], path: Path) -> Path:
+    header = (
+        "task",
+        "method",
+        "seeds",
+        "iterations",
+        "final success [95% CI]",
+        "AUC [95% CI]",
+        "env steps",
+        "extra steps",
+    )
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    for row in rows:
+        cells = (
+            str(row["task"]),
+            str(row["method"]),
+            str(row["seeds"]),
+            str(row["iterations"]),
+            _interval(row, "final_success"),
+            _interval(row, "auc"),
+            f"{row['env_steps']:,.0f}",
+            f"{row['extra_steps']:,.0f}",
+        )
+        lines.append("| " + " | ".join(cells) + " |")
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def _interval(row: dict[str, object], name: str) -> str:
+    mean, low, high = (row[f"{name}_{part}"] for part in ("mean", "ci_low", "ci_high"))
+    return f"{mean:.3f} [{low:.3f}, {high:.3f}]"
+
+
+def _file_safe(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", name)
+
+
+def new_figure(width: float, height: float) -> Figure:
+    """A figure on the Agg canvas, outside pyplot: no global backend switch, nothing to close."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(figure)
+    return figure
+
+
+def method_colours(labels: list[str]) -> dict[str, object]:
+    """A fixed colour per method label."""
+    import matplotlib
+
+    cmap = matplotlib.colormaps["tab10" if len(labels) <= 10 else "tab20"]
+    return {label: cmap(k % cmap.N) for k, label in enumerate(labels)}
+
+
+def _plot_curves(groups: list[AlignedGroup], labels: list[str], path: Path, steps: bool) -> Path:
+    colours = method_colours(labels)
+    figure = new_figure(7.0, 4.5)
+    axes = figure.add_subplot()
+    any_shown = False
+    for group in groups:
+        mean, sem = mean_and_sem(group.success)
+        if steps:
+            x = group.total_steps.mean(axis=0)
+            # A log axis cannot place the zero-step evaluation before training.
+            shown = x > 0
+        else:
+            x = group.iterations.astype(float)
+            shown = np.ones_like(x, dtype=bool)
+        any_shown |= bool(shown.any())
+        colour = colours[group.label]
+        axes.plot(x[shown], mean[shown], color=colour, label=f"{group.label} (n={len(group.runs)})")
+        axes.fill_between(
+            x[shown],
+            (mean - sem)[shown],
+            (mean + sem)[shown],
+            color=colour,
+            alpha=0.25,
+            linewidth=0,
+        )
+    if steps:
+        if any_shown:  # matplotlib refuses a log axis without positive data
+            axes.set_xscale("log")
+        axes.set_xlabel("environment steps (training + extra: maps, evaluation)")
+    else:
+        axes.set_xlabel("iteration")
+    axes.set_ylabel("goal-reaching probability (uniform starts)")
+    axes.set_ylim(-0.02, 1.02)
+    axes.set_title(f"{groups[0].task}: mean ± standard error over seeds")
+    axes.grid(alpha=0.3)
+    axes.legend(loc="best", fontsize="small")
+    figure.savefig(path, dpi=120)
+    return path

@@ -1,0 +1,330 @@
+"""Tests of startcurriculum.report on small synthetic run directories."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import startcurriculum.report as report
+from startcurriculum.report import (
+    find_runs,
+    group_runs,
+    load_run,
+    method_label,
+    plot_maps,
+    write_report,
+)
+from startcurriculum.report.stats import area_under_curve, bootstrap_ci, mean_and_sem
+
+HEADER = ("iteration", "env_steps", "extra_steps", "success_rate", "train_success", "time_iter")
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def write_run(
+    directory: Path,
+    method: str,
+    seed: int,
+    rows: list[tuple[int, int, int, float]],
+    trailing: str = "",
+) -> Path:
+    """A run directory as the trainer writes it. ``method`` is "task/curriculum/performance";
+    ``rows`` are (iteration, env_steps, extra_steps, success_rate); ``trailing`` is appended raw
+    to the CSV."""
+    task, curriculum, performance = method.split("/")
+    config = {"task": task, "curriculum": curriculum, "performance": performance, "seed": seed}
+    config |= {"iterations": 30, "unknown_key": [1, 2]}
+    directory.mkdir(parents=True)
+    (directory / "config.json").write_text(json.dumps(config))
+    lines = [",".join(HEADER)]
+    lines += [f"{t},{env},{extra},{rate},{rate / 2},0.01" for t, env, extra, rate in rows]
+    (directory / "metrics.csv").write_text("\n".join(lines) + "\n" + trailing)
+    return directory
+
+
+def write_snapshot(run: Path, iteration: int, nx: int = 6, ny: int = 4) -> None:
+    free = np.ones((nx, ny), dtype=bool)
+    free[2, 1:] = False  # a wall column, open at the bottom
+    x = np.arange(nx)[:, None] * np.ones((1, ny))
+    performance = np.where(free, 1.0 - x / (nx - 1), 0.0)
+    score = np.abs(np.gradient(performance, axis=0))
+    probabilities = np.where(free, score + 1e-3, 0.0)
+    (run / "maps").mkdir(exist_ok=True)
+    np.savez(
+        run / "maps" / f"iter_{iteration:06d}.npz",
+        performance=performance,
+        score=score,
+        probabilities=probabilities / probabilities.sum(),
+        free=free,
+        goal=np.array([0, 0]),
+        iteration=np.array(iteration),
+    )
+
+
+@pytest.fixture
+def runs_root(tmp_path: Path) -> Path:
+    """Two tasks; on maze-discrete UST (2 seeds) and SG PMM (one seed unfinished, with a cut
+    last line); on point-mass one SG run; plus directories that are not complete runs."""
+    root = tmp_path / "runs"
+    maze = root / "maze-discrete"
+    rows = [(0, 0, 10, 0.0), (10, 100, 20, 0.2), (20, 200, 30, 0.4), (30, 300, 40, 0.6)]
+    write_run(maze / "ust" / "seed0", "maze-discrete/ust/pmm", 0, rows)
+    # UST is UST whatever performance measure the config names.
+    rows = [(0, 0, 10, 0.0), (10, 110, 30, 0.4), (20, 220, 50, 0.6), (30, 330, 70, 0.8)]
+    write_run(maze / "ust" / "seed1", "maze-discrete/ust/truth", 1, rows)
+    rows = [(0, 0, 0, 0.1), (10, 100, 0, 0.3), (20, 200, 0, 0.9), (30, 300, 0, 1.0)]
+    write_run(maze / "sg-pmm" / "seed0", "maze-discrete/sg/pmm", 0, rows)
+    rows = [(0, 0, 0, 0.3), (10, 100, 0, 0.5), (20, 200, 0, 0.7)]
+    write_run(maze / "sg-pmm" / "seed1", "maze-discrete/sg/pmm", 1, rows, trailing="30,300,0,0.")
+    rows = [(t, 10 * t, 200 * t, t / 20) for t in (0, 5, 10, 15, 20)]
+    write_run(root / "point-mass" / "sg", "point-mass/sg/truth", 0, rows)
+    # Not runs: a config only, metrics only, and a header without rows.
+    (root / "broken" / "config_only").mkdir(parents=True)
+    (root / "broken" / "config_only" / "config.json").write_text('{"curriculum": "sg"}')
+    (root / "broken" / "metrics_only").mkdir(parents=True)
+    (root / "broken" / "metrics_only" / "metrics.csv").write_text(",".join(HEADER) + "\n")
+    write_run(root / "broken" / "no_rows", "maze-discrete/gs/pmm", 0, [])
+    return root
+
+
+@pytest.mark.parametrize(
+    ("curriculum", "performance", "label"),
+    [
+        ("ust", "pmm", "UST"),
+        ("ust", "truth", "UST"),
+        ("sg", "truth", "SG"),
+        ("sg", "pmm", "SG PMM"),
+        ("sg", "visited", "SG VISITED"),
+        ("sg", "pmn", "SG PMN"),
+        ("sg", "critic", "SG PMN"),
+        ("gs", "truth", "GS"),
+        ("tpg", "pmm", "TPG PMM"),
+        ("spcrl", "visited", "SPCRL VISITED"),
+        ("sg", "other", "SG OTHER"),
+        ("rc", "pmm", "RC"),
+        ("asp", "truth", "ASP"),
+        ("asp-rc", "pmm", "ASP-RC"),
+        ("sagg-riac", "visited", "SAGG-RIAC"),
+    ],
+)
+def test_method_label(curriculum: str, performance: str, label: str) -> None:
+    assert method_label({"curriculum": curriculum, "performance": performance}) == label
+
+
+def test_find_runs_skips_incomplete_directories(runs_root: Path) -> None:
+    runs = find_runs(runs_root)
+    names = [run.path.relative_to(runs_root).as_posix() for run in runs]
+    assert names == [
+        "maze-discrete/sg-pmm/seed0",
+        "maze-discrete/sg-pmm/seed1",
+        "maze-discrete/ust/seed0",
+        "maze-discrete/ust/seed1",
+        "point-mass/sg",
+    ]
+    # A single run directory is its own root.
+    assert [run.path for run in find_runs(runs_root / "point-mass" / "sg")] == [runs[-1].path]
+
+
+def test_group_runs_puts_ust_first(runs_root: Path) -> None:
+    groups = group_runs(find_runs(runs_root))
+    assert list(groups) == [
+        ("maze-discrete", "UST"),
+        ("maze-discrete", "SG PMM"),
+        ("point-mass", "SG"),
+    ]
+    assert [run.config["seed"] for run in groups["maze-discrete", "UST"]] == [0, 1]
+
+
+def test_load_run_ignores_a_cut_last_line(runs_root: Path) -> None:
+    run = load_run(runs_root / "maze-discrete" / "sg-pmm" / "seed1")
+    assert run.num_rows == 3
+    np.testing.assert_array_equal(run.metrics["iteration"], [0, 10, 20])
+    assert run.metrics["iteration"].dtype.kind == "i"
+    np.testing.assert_allclose(run.metrics["success_rate"], [0.3, 0.5, 0.7])
+    assert run.config["seed"] == 1
+
+
+def rows_of(success: list[float], every: int = 10) -> list[tuple[int, int, int, float]]:
+    return [(every * k, 100 * k, 0, rate) for k, rate in enumerate(success)]
+
+
+@pytest.mark.parametrize("trailing", ["20,200", "20,200,0,0.9,0.9,", "\n", "\n\n"])
+def test_partial_or_blank_trailing_lines(tmp_path: Path, trailing: str) -> None:
+    run_dir = write_run(tmp_path / "r", "t/sg/pmm", 0, rows_of([0.1, 0.2]), trailing=trailing)
+    np.testing.assert_array_equal(load_run(run_dir).metrics["iteration"], [0, 10])
+
+
+def test_complete_last_line_without_newline_is_kept(tmp_path: Path) -> None:
+    run_dir = write_run(tmp_path / "r", "t/sg/pmm", 0, rows_of([0.1]), trailing="10,5,0,0.5,0.2,1")
+    np.testing.assert_allclose(load_run(run_dir).metrics["success_rate"], [0.1, 0.5])
+
+
+def test_resumed_run_keeps_last_row_per_iteration(tmp_path: Path) -> None:
+    rows = [(t, t, 0, k / 10) for k, t in enumerate([0, 10, 20, 10, 20, 30])]
+    metrics = load_run(write_run(tmp_path / "r", "t/sg/pmm", 0, rows)).metrics
+    np.testing.assert_array_equal(metrics["iteration"], [0, 10, 20, 30])
+    np.testing.assert_allclose(metrics["success_rate"], [0.0, 0.3, 0.4, 0.5])
+
+
+def test_malformed_middle_row_is_an_error(tmp_path: Path) -> None:
+    run_dir = write_run(tmp_path / "r", "t/sg/pmm", 0, rows_of([0.1]))
+    text = (run_dir / "metrics.csv").read_text()
+    (run_dir / "metrics.csv").write_text(text + "5,1\n10,2,0,0.2,0.2,0\n")
+    with pytest.raises(ValueError, match="row 3 has 2 fields"):
+        load_run(run_dir)
+
+
+def test_missing_column_is_an_error(tmp_path: Path) -> None:
+    run_dir = write_run(tmp_path / "r", "t/sg/pmm", 0, rows_of([0.1]))
+    (run_dir / "metrics.csv").write_text("iteration,success_rate\n0,0.1\n")
+    with pytest.raises(ValueError, match="lacks column\\(s\\) env_steps, extra_steps"):
+        load_run(run_dir)
+
+
+def test_mean_and_sem() -> None:
+    values = np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 9.0]])
+    mean, sem = mean_and_sem(values)
+    np.testing.assert_allclose(mean, [3.0, 5.0])
+    # Column 1: deviations -3, -1, 4, so s² = 26 / 2 = 13.
+    np.testing.assert_allclose(sem, [2.0 / np.sqrt(3), np.sqrt(13.0 / 3)])
+    mean, sem = mean_and_sem(values, axis=1)
+    np.testing.assert_allclose(mean, [1.5, 3.5, 7.0])
+    mean, sem = mean_and_sem(values[:1])
+    np.testing.assert_allclose(mean, [1.0, 2.0])
+    np.testing.assert_array_equal(sem, [0.0, 0.0])
+
+
+def test_bootstrap_ci() -> None:
+    assert bootstrap_ci(np.full(7, 0.3)) == (0.3, 0.3)
+    assert bootstrap_ci(np.array([0.8])) == (0.8, 0.8)
+    # Resample means of {0, 1} are 0, ½, 1 with chances ¼, ½, ¼: the 2.5% and 97.5% quantiles
+    # are the extremes.
+    assert bootstrap_ci(np.array([0.0, 1.0])) == (0.0, 1.0)
+    rng = np.random.default_rng(123)
+    small, large = rng.normal(0.5, 0.1, size=10), rng.normal(0.5, 0.1, size=1000)
+    low, high = bootstrap_ci(small)
+    assert low < small.mean() < high
+    assert bootstrap_ci(small) == (low, high)  # seeded by default
+    large_low, large_high = bootstrap_ci(large)
+    assert large_low < large.mean() < large_high
+    assert large_high - large_low < high - low
+    # The normal approximation: half-width ≈ 1.96 · s / √n.
+    half_width = 1.96 * large.std(ddof=1) / np.sqrt(large.size)
+    assert (large_high - large_low) / 2 == pytest.approx(half_width, rel=0.1)
+    assert bootstrap_ci(small, confidence=0.5)[1] - bootstrap_ci(small, confidence=0.5)[0] < (
+        high - low
+    )
+    with pytest.raises(ValueError):
+        bootstrap_ci(np.array([]))
+
+
+def test_area_under_curve() -> None:
+    assert area_under_curve(np.array([0, 10, 20]), np.array([0.0, 0.5, 1.0])) == pytest.approx(0.5)
+    # Uneven spacing: (10·½ + 20·1) / 30.
+    assert area_under_curve(np.array([0, 10, 30]), np.array([0.0, 1.0, 1.0])) == pytest.approx(
+        25 / 30
+    )
+    assert area_under_curve(np.array([5]), np.array([0.7])) == pytest.approx(0.7)
+    with pytest.raises(ValueError):
+        area_under_curve(np.array([0, 0]), np.array([0.1, 0.2]))
+
+
+def test_write_report(runs_root: Path) -> None:
+    written = write_report(runs_root)
+    out = runs_root / "report"
+    assert sorted(path.name for path in written) == [
+        "learning_curves_maze-discrete.png",
+        "learning_curves_maze-discrete_steps.png",
+        "learning_curves_point-mass.png",
+        "learning_curves_point-mass_steps.png",
+        "summary.csv",
+        "summary.md",
+    ]
+    for path in written:
+        assert path.parent == out and path.stat().st_size > 0
+        if path.suffix == ".png":
+            assert path.read_bytes()[:8] == PNG_MAGIC
+
+    rows = [line.split(" | ") for line in (out / "summary.md").read_text().splitlines()]
+    assert rows[0][0] == "| task" and "final success [95% CI]" in rows[0]
+    table = {(row[0].lstrip("| "), row[1]): row[2:] for row in rows[2:]}
+    # UST: finals are the means of the last 3 rows, 0.4 and 0.6; AUCs 9/30 and 14/30. The two
+    # resample means at the extremes each have chance ¼, so they are the CI bounds.
+    assert table["maze-discrete", "UST"] == [
+        "2", "30", "0.500 [0.400, 0.600]", "0.383 [0.300, 0.467]", "315", "55 |",
+    ]  # fmt: skip
+    # SG PMM: seed 1 stopped after iteration 20 (its cut line dropped), so both runs are cut
+    # to 0, 10, 20. Finals mean(0.1, 0.3, 0.9) = 0.433 and 0.5; AUCs 8/20 and 10/20.
+    assert table["maze-discrete", "SG PMM"] == [
+        "2", "20", "0.467 [0.433, 0.500]", "0.450 [0.400, 0.500]", "200", "0 |",
+    ]  # fmt: skip
+    assert table["point-mass", "SG"] == [
+        "1", "20", "0.750 [0.750, 0.750]", "0.500 [0.500, 0.500]", "200", "4,000 |",
+    ]  # fmt: skip
+    assert list(table) == [
+        ("maze-discrete", "UST"),
+        ("maze-discrete", "SG PMM"),
+        ("point-mass", "SG"),
+    ]
+
+    with (out / "summary.csv").open() as file:
+        summary = list(csv.DictReader(file))
+    assert summary[1]["method"] == "SG PMM"
+    assert float(summary[1]["final_success_mean"]) == pytest.approx((1.3 / 3 + 0.5) / 2)
+    assert float(summary[1]["auc_ci_low"]) == pytest.approx(0.4)
+    assert float(summary[0]["extra_steps"]) == pytest.approx(55.0)
+
+    # A second report elsewhere does not pick up the first report's directory as a run.
+    assert len(write_report(runs_root, out=runs_root / "again")) == 6
+
+
+def test_write_report_edge_cases(tmp_path: Path) -> None:
+    # Runs of one method that share no evaluation iteration are left out with a warning; a
+    # curve whose only evaluation is at step 0 cannot go on a log axis but must not crash.
+    write_run(tmp_path / "a", "m/sg/pmm", 0, [(0, 0, 0, 0.0)])
+    write_run(tmp_path / "b", "m/sg/pmm", 1, [(5, 0, 0, 0.0), (10, 1, 0, 0.1)])
+    write_run(tmp_path / "c", "m/ust/pmm", 0, [(0, 0, 0, 0.25)])
+    with pytest.warns(UserWarning, match="left out SG PMM on m: its runs share no evaluation"):
+        written = write_report(tmp_path)
+    assert len(written) == 4
+    summary = (tmp_path / "report" / "summary.md").read_text().splitlines()
+    assert summary[2:] == [
+        "| m | UST | 1 | 0 | 0.250 [0.250, 0.250] | 0.250 [0.250, 0.250] | 0 | 0 |"
+    ]
+
+
+def test_write_report_without_runs(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match=f"no runs with metrics found under {tmp_path}"):
+        write_report(tmp_path)
+    assert not (tmp_path / "report").exists()
+
+
+def test_plot_maps(runs_root: Path) -> None:
+    run = runs_root / "point-mass" / "sg"
+    for iteration in (5, 10, 15):
+        write_snapshot(run, iteration)
+    path = plot_maps(run, 10)
+    assert path == run / "maps" / "maps_000010.png"
+    assert path.read_bytes()[:8] == PNG_MAGIC
+    latest = plot_maps(run)
+    assert latest == run / "maps" / "maps_000015.png" and latest.exists()
+    custom = plot_maps(run, 5, out=runs_root / "figures" / "m.png")
+    assert custom.read_bytes()[:8] == PNG_MAGIC
+    with pytest.raises(ValueError) as error:
+        plot_maps(run, 7)
+    assert str(error.value) == f"no map snapshot for iteration 7 in {run}; available: 5, 10, 15"
+    with pytest.raises(ValueError, match="no map snapshots"):
+        plot_maps(runs_root / "maze-discrete" / "ust" / "seed0")
+
+
+def test_import_does_not_load_matplotlib() -> None:
+    source = str(Path(report.__file__).parents[2])
+    env = {**os.environ, "PYTHONPATH": source + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    code = "import sys, startcurriculum.report; assert 'matplotlib' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], check=True, env=env)
