@@ -69,6 +69,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="grid: every free cell × --eval-rollouts; paper: 10 random starts, one rollout",
     )
     train.add_argument("--eval-rollouts", type=_positive_int, default=5)
+    train.add_argument(
+        "--batch-size", type=_positive_int, default=3200, help="steps per TRPO iteration"
+    )
     train.add_argument("--resume", action="store_true", help="continue the run found in --out")
     train.add_argument("--overwrite", action="store_true", help="replace a run already in --out")
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -102,7 +105,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
-    from startcurriculum.experiments.config import TrainConfig
+    from startcurriculum.experiments.config import LearnerConfig, TrainConfig
     from startcurriculum.experiments.train import train
 
     config = TrainConfig(
@@ -115,6 +118,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         layout=str(args.layout) if args.layout is not None else None,
         eval_protocol=args.eval_protocol,
         eval_rollouts=args.eval_rollouts,
+        learner=LearnerConfig(batch_size=args.batch_size),
     )
     if args.layout is not None:
         from startcurriculum.envs.layout import load_layout

@@ -1,0 +1,132 @@
+"""Command-line smoke tests and user mistakes: one clear line, non-zero exit, no traceback."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+TINY = "......\n.##...\n....#G\n"
+
+
+def cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "startcurriculum.cli", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=300,
+    )
+
+
+@pytest.fixture
+def tiny_layout(tmp_path: Path) -> Path:
+    path = tmp_path / "tiny.txt"
+    path.write_text(TINY)
+    return path
+
+
+def assert_one_line_error(result: subprocess.CompletedProcess, *fragments: str) -> None:
+    assert result.returncode != 0
+    assert "Traceback" not in result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    for fragment in fragments:
+        assert fragment in lines[0]
+
+
+@pytest.mark.parametrize("command", ["", "train", "report", "maps", "bench"])
+def test_help(command):
+    result = cli(*([command] if command else []), "--help")
+    assert result.returncode == 0 and "usage:" in result.stdout
+
+
+def test_train_report_maps_end_to_end(tmp_path, tiny_layout):
+    out = tmp_path / "runs" / "sg"
+    result = cli(
+        "train", "--layout", str(tiny_layout), "--iterations", "10", "--batch-size", "300",
+        "--out", str(out), "--no-progress",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    config = json.loads((out / "config.json").read_text())
+    assert config["curriculum"] == "sg" and config["performance"] == "pmm"
+    header, *rows = (out / "metrics.csv").read_text().splitlines()
+    columns = header.split(",")
+    for name in ("iteration", "env_steps", "extra_steps", "success_rate", "train_success"):
+        assert name in columns
+    assert [r.split(",")[0] for r in rows] == ["5", "10"]
+    assert (out / "checkpoint.pt").exists() and (out / "done.json").exists()
+    assert (out / "maps" / "iter_000010.npz").exists()
+
+    maps = cli("maps", str(out), "--iteration", "10")
+    assert maps.returncode == 0, maps.stderr
+    assert Path(maps.stdout.strip()).exists()
+    report = cli("report", str(tmp_path / "runs"))
+    assert report.returncode == 0, report.stderr
+    written = [Path(p) for p in report.stdout.split()]
+    assert any(p.suffix == ".png" for p in written) and all(p.exists() for p in written)
+
+
+def test_existing_run_is_not_overwritten(tmp_path, tiny_layout):
+    out = tmp_path / "run"
+    args = ["train", "--layout", str(tiny_layout), "--iterations", "5", "--batch-size", "200"]
+    assert cli(*args, "--out", str(out), "--no-progress").returncode == 0
+    before = (out / "metrics.csv").read_text()
+    again = cli(*args, "--out", str(out))
+    assert_one_line_error(again, "already holds a run", "--resume")
+    assert (out / "metrics.csv").read_text() == before
+    changed = cli(*args[:-2], "--batch-size", "300", "--out", str(out), "--resume")
+    assert_one_line_error(changed, "config differs", "batch_size")
+    assert (out / "metrics.csv").read_text() == before
+
+
+@pytest.mark.parametrize(
+    ("args", "fragments"),
+    [
+        (["train", "--task", "nope", "--out", "x"], ["invalid choice: 'nope'", "maze-discrete"]),
+        (
+            ["train", "--curriculum", "zz", "--out", "x"],
+            ["invalid choice: 'zz'", "ust", "gs", "spcrl", "tpg", "sg"],
+        ),
+        (["train", "--iterations", "0", "--out", "x"], ["positive integer", "0"]),
+        (["train", "--iterations", "-3", "--out", "x"], ["positive integer"]),
+        (["train", "--layout", "missing.txt", "--out", "x"], ["missing.txt does not exist"]),
+        (["report", "nowhere"], ["nowhere is not a directory"]),
+        (["maps", "nowhere"], ["no map snapshots"]),
+        (["bench", "--only", "nope"], ["unknown benchmark 'nope'"]),
+    ],
+)
+def test_user_mistakes_get_one_line(tmp_path, args, fragments):
+    assert_one_line_error(cli(*args, cwd=tmp_path), *fragments)
+    assert not (tmp_path / "x").exists()
+
+
+def test_malformed_layout_names_the_line(tmp_path):
+    bad = tmp_path / "bad.txt"
+    bad.write_text("....\n..?.\n...G\n")
+    result = cli("train", "--layout", str(bad), "--out", str(tmp_path / "x"))
+    assert_one_line_error(result, "line 2", "unknown character '?'")
+
+
+def test_unwritable_output_directory(tmp_path, tiny_layout):
+    if os.geteuid() == 0:
+        target = "/proc/startcurriculum-run"  # not writable even for root
+    else:
+        locked = tmp_path / "locked"
+        locked.mkdir(mode=0o500)
+        target = str(locked / "run")
+    result = cli("train", "--layout", str(tiny_layout), "--iterations", "5", "--out", target)
+    assert_one_line_error(result, "cannot write to output directory")
+
+
+def test_start_inside_a_wall_is_one_line():
+    from startcurriculum.envs import DiscreteMaze
+    from startcurriculum.errors import UserError
+
+    with pytest.raises(UserError) as info:
+        DiscreteMaze().start_space.check_start((7, 1))
+    assert str(info.value) == "start (7.0, 1.0) lies inside a wall"

@@ -1,0 +1,102 @@
+"""Algorithm 1's bookkeeping: initial starts, update cadence, TPG's previous map, resume."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from startcurriculum import (
+    GroundTruthMap,
+    PerformanceMap,
+    SpatialGradient,
+    StartCurriculum,
+    TemporalGain,
+    Uniform,
+)
+from startcurriculum.spaces import GridStartSpace
+from startcurriculum.types import TrajectoryBatch
+
+
+def corridor(n=5, continuous=False) -> GridStartSpace:
+    return GridStartSpace(free=np.ones((n, 1), bool), goal=(n - 1, 0), continuous=continuous)
+
+
+def episodes(cells: list[int], success: list[bool]) -> TrajectoryBatch:
+    states = np.array([[c, 0] for c in cells], float)
+    return TrajectoryBatch(
+        states=states,
+        episode=np.arange(len(cells)),
+        success=np.array(success),
+        lengths=np.ones(len(cells), int),
+        starts=states,
+    )
+
+
+def test_first_starts_are_the_goal_and_updates_every_l(rng):
+    space = corridor()
+    curriculum = StartCurriculum(space, PerformanceMap(space), SpatialGradient(), update_every=3)
+    np.testing.assert_array_equal(curriculum.sample(4, rng), [[4, 0]] * 4)
+    data = episodes([3, 4], [True, True])
+    assert [curriculum.observe(data) for _ in range(6)] == [False, False, True] * 2
+    # J = [0, 0, 0, 1, 1]: central differences ½(1 − 0) at cells 2 and 3, one-sided 0 at 4
+    p = curriculum.probabilities[:, 0]
+    np.testing.assert_allclose(p, [0, 0, 0.5, 0.5, 0])
+
+
+def test_continuous_goal_starts_are_inside_the_goal_cell(rng):
+    space = corridor(continuous=True)
+    curriculum = StartCurriculum(space, PerformanceMap(space), Uniform())
+    starts = curriculum.sample(100, rng)
+    assert np.all(np.abs(starts - [4, 0]) <= 0.5) and starts[:, 0].std() > 0.1
+
+
+def test_ground_truth_fits_before_first_iteration(rng):
+    space = corridor()
+    calls = []
+
+    def rollout(starts):
+        calls.append(len(starts))
+        return episodes(list(starts[:, 0].astype(int)), list(starts[:, 0] >= 3))
+
+    truth = GroundTruthMap(space, rollout, rollouts_per_cell=2)
+    curriculum = StartCurriculum(space, truth, SpatialGradient(), update_every=2)
+    starts = curriculum.sample(200, rng)
+    assert calls == [10]
+    assert set(starts[:, 0].astype(int)) == {2, 3}  # the frontier of J = [0, 0, 0, 1, 1]
+
+
+def test_temporal_gain_sees_previous_map(rng):
+    space = corridor(3)
+    pmm = PerformanceMap(space)
+    curriculum = StartCurriculum(space, pmm, TemporalGain(temperature=0.1), update_every=1)
+    curriculum.observe(episodes([2], [True]))  # J = [0, 0, 1], previous zeros
+    np.testing.assert_allclose(curriculum.probabilities[:, 0], [0, 0, 1])
+    curriculum.observe(episodes([1, 2], [True, False]))  # J = [0, 1, 0], gain [0, 1, -1]
+    np.testing.assert_allclose(curriculum.previous[:, 0], [0, 0, 1])
+    np.testing.assert_allclose(curriculum.probabilities[:, 0], [0, 1, 0])
+
+
+def test_state_dict_resumes_identically():
+    space = corridor(6)
+    data = episodes([4, 5, 3], [True, True, False])
+
+    def fresh():
+        return StartCurriculum(space, PerformanceMap(space), SpatialGradient(), update_every=2)
+
+    a = fresh()
+    for _ in range(3):
+        a.observe(data)
+    b = fresh()
+    b.load_state_dict(a.state_dict())
+    rng_a, rng_b = np.random.default_rng(1), np.random.default_rng(1)
+    for _ in range(3):
+        a.observe(data)
+        b.observe(data)
+        np.testing.assert_array_equal(a.sample(50, rng_a), b.sample(50, rng_b))
+    assert a.stats() == b.stats()
+
+
+def test_bad_settings():
+    space = corridor()
+    with pytest.raises(ValueError):
+        StartCurriculum(space, PerformanceMap(space), Uniform(), update_every=0)

@@ -1,0 +1,78 @@
+"""A run killed with SIGKILL at any moment resumes with no row lost or duplicated and every
+non-timing value identical to an uninterrupted run with the same seed."""
+
+from __future__ import annotations
+
+import csv
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+LAYOUT = "........\n.##..#..\n...#...G\n"
+ITERATIONS = 40
+
+
+def command(layout: Path, out: Path, curriculum: str, performance: str, *extra: str) -> list[str]:
+    return [
+        sys.executable, "-m", "startcurriculum.cli", "train", "--layout", str(layout),
+        "--curriculum", curriculum, "--performance", performance,
+        "--iterations", str(ITERATIONS), "--batch-size", "400", "--seed", "3",
+        "--out", str(out), "--no-progress", *extra,
+    ]  # fmt: skip
+
+
+def rows(path: Path) -> list[dict[str, str]]:
+    with path.open() as handle:
+        return [{k: v for k, v in row.items() if "time" not in k} for row in csv.DictReader(handle)]
+
+
+def row_count(path: Path) -> int:
+    try:
+        return max(0, len(path.read_text().splitlines()) - 1)
+    except FileNotFoundError:
+        return 0
+
+
+def kill_after_rows(cmd: list[str], metrics: Path, at_least: int) -> bool:
+    """Start cmd, SIGKILL it once metrics.csv has ``at_least`` rows; False if it finished."""
+    process = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 240
+    while time.monotonic() < deadline:
+        if process.poll() is not None:
+            return False
+        if row_count(metrics) >= at_least:
+            time.sleep(0.05)  # land somewhere inside the next iterations
+            process.send_signal(signal.SIGKILL)
+            process.wait()
+            return True
+        time.sleep(0.01)
+    process.kill()
+    raise AssertionError("training made no progress")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("curriculum", "performance"), [("sg", "pmm"), ("tpg", "truth")])
+def test_sigkill_then_resume_matches_uninterrupted(tmp_path, curriculum, performance):
+    layout = tmp_path / "maze.txt"
+    layout.write_text(LAYOUT)
+    reference = tmp_path / "reference"
+    done = subprocess.run(command(layout, reference, curriculum, performance), capture_output=True)
+    assert done.returncode == 0, done.stderr
+
+    run = tmp_path / "killed"
+    metrics = run / "metrics.csv"
+    assert kill_after_rows(command(layout, run, curriculum, performance), metrics, 2)
+    killed_rows = row_count(metrics)
+    assert 2 <= killed_rows < ITERATIONS // 5
+    resume = command(layout, run, curriculum, performance, "--resume")
+    kill_after_rows(resume, metrics, killed_rows + 2)
+    final = subprocess.run(resume, capture_output=True)
+    assert final.returncode == 0, final.stderr
+
+    expected, got = rows(reference / "metrics.csv"), rows(metrics)
+    assert [r["iteration"] for r in got] == [str(i) for i in range(5, ITERATIONS + 1, 5)]
+    assert got == expected
