@@ -94,6 +94,24 @@ def build_parser() -> argparse.ArgumentParser:
     maps.add_argument("--iteration", type=_int, default=None, help="default: the latest")
     maps.add_argument("--out", type=Path, default=None, help="PNG path")
 
+    from startcurriculum.experiments.presets import PRESETS
+
+    reproduce = sub.add_parser(
+        "reproduce",
+        help="run one of the paper's experiments (a preset sweep) and write its report",
+        description="Run a preset (the paper's grid of methods × seeds) in a local process "
+        "pool, resumable with --resume, then write the report into OUT/report.",
+    )
+    reproduce.add_argument("preset", choices=list(PRESETS))
+    reproduce.add_argument("--seeds", type=_positive_int, default=None, help="default: preset's")
+    reproduce.add_argument(
+        "--iterations", type=_positive_int, default=None, help="default: the preset's"
+    )
+    reproduce.add_argument("--workers", type=_positive_int, default=2, help="parallel runs")
+    reproduce.add_argument("--out", type=Path, required=True, help="sweep directory")
+    reproduce.add_argument("--resume", action="store_true", help="continue a stopped sweep")
+    reproduce.add_argument("--no-progress", action="store_true", help="no progress bar")
+
     bench = sub.add_parser(
         "bench",
         help="run the benchmarks and print their figures as JSON",
@@ -165,6 +183,27 @@ def _cmd_maps(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from startcurriculum.experiments.presets import get_preset
+    from startcurriculum.experiments.sweep import run_sweep
+    from startcurriculum.report import write_report
+
+    preset = get_preset(args.preset)
+    jobs = run_sweep(
+        preset,
+        args.out,
+        seeds=args.seeds,
+        iterations=args.iterations,
+        workers=args.workers,
+        resume=args.resume,
+        progress=not args.no_progress and sys.stderr.isatty(),
+    )
+    print(f"{len(jobs)} runs of {preset.name} finished in {args.out}")
+    for path in write_report(args.out):
+        print(path)
+    return 0
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from startcurriculum.bench import run_benchmarks
 
@@ -173,7 +212,13 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS = {"train": _cmd_train, "report": _cmd_report, "maps": _cmd_maps, "bench": _cmd_bench}
+COMMANDS = {
+    "train": _cmd_train,
+    "report": _cmd_report,
+    "maps": _cmd_maps,
+    "reproduce": _cmd_reproduce,
+    "bench": _cmd_bench,
+}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,73 @@
+"""The paper's experiments as named grids over the one training loop (no per-method scripts).
+
+A preset is a list of method variants — partial :class:`TrainConfig` settings — and the
+budget the paper used, so that a report can state ours next to theirs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from startcurriculum.errors import UserError
+
+
+@dataclass(frozen=True)
+class Preset:
+    name: str
+    description: str
+    #: method slug → TrainConfig fields that define the method
+    methods: dict[str, dict[str, Any]]
+    #: TrainConfig fields shared by every run of the preset
+    common: dict[str, Any] = field(default_factory=dict)
+    paper_seeds: int = 10
+    paper_iterations: int = 5000
+    default_seeds: int = 5
+    default_iterations: int = 2000
+
+
+PRESETS: dict[str, Preset] = {
+    "fig2a": Preset(
+        name="fig2a",
+        description="Paper Fig. 2a (§5.1.1): start selection policies on the discrete maze, each "
+        "with the ground-truth map (10 rollouts from every free cell, every l iterations). UST "
+        "ignores J, so it is trained without the map and charged no extra steps.",
+        methods={
+            "ust": {"curriculum": "ust", "performance": "pmm"},
+            "gs": {"curriculum": "gs", "performance": "truth"},
+            "spcrl": {"curriculum": "spcrl", "performance": "truth"},
+            "tpg": {"curriculum": "tpg", "performance": "truth"},
+            "sg": {"curriculum": "sg", "performance": "truth"},
+        },
+        common={"task": "maze-discrete"},
+    ),
+    "fig2b": Preset(
+        name="fig2b",
+        description="Paper Fig. 2b (§5.1.2): SG with the ground-truth map, the PMM estimated "
+        "from training rollouts, and the ground-truth map restricted to visited cells.",
+        methods={
+            "sg": {"curriculum": "sg", "performance": "truth"},
+            "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
+            "sg-visited": {"curriculum": "sg", "performance": "visited"},
+        },
+        common={"task": "maze-discrete"},
+    ),
+    "long": Preset(
+        name="long",
+        description="UST against SG PMM at the paper's full length (5000 iterations).",
+        methods={
+            "ust": {"curriculum": "ust", "performance": "pmm"},
+            "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
+        },
+        common={"task": "maze-discrete"},
+        default_seeds=2,
+        default_iterations=5000,
+    ),
+}
+
+
+def get_preset(name: str) -> Preset:
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise UserError(f"unknown preset {name!r}; valid are: {', '.join(PRESETS)}") from None

@@ -1,0 +1,326 @@
+"""Policies and the critic: small MLPs (paper Table 1: three hidden layers of 64, ReLU).
+
+A policy maps a batch of observations to the parameters of an action distribution and exposes
+what TRPO (Schulman et al. 2015) needs on those parameters: log-likelihoods, the mean KL
+divergence KL(old ‖ new) whose Hessian is the Fisher matrix, and the entropy. Sampling (``act``)
+runs the network without autograd and draws all randomness from a NUMPY generator, so that a
+checkpointed ``rng.bit_generator.state`` replays a run exactly.
+
+Distribution parameters are tuples of tensors with one row per *observation row*; per-sample
+quantities take an optional ``index`` mapping samples to rows. TRPO uses that to evaluate the
+network once per distinct observation (a discrete maze has only a few hundred) instead of once
+per step.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+#: Distribution parameters: categorical (log_probs,), Gaussian (mean, log_std).
+DistParams = tuple[torch.Tensor, ...]
+
+_HALF_LOG_2PI_E = 0.5 * math.log(2.0 * math.pi * math.e)
+
+
+def mlp(in_dim: int, out_dim: int, hidden: Sequence[int] = (64, 64, 64)) -> nn.Sequential:
+    """Fully connected ReLU network ``in_dim → hidden… → out_dim`` (linear output)."""
+    if in_dim <= 0 or out_dim <= 0:
+        raise ValueError(f"mlp needs positive input and output sizes, got {in_dim}, {out_dim}")
+    if any(int(h) <= 0 for h in hidden):
+        raise ValueError(f"hidden layer sizes must be positive, got {tuple(hidden)}")
+    layers: list[nn.Module] = []
+    width = in_dim
+    for h in hidden:
+        layers += [nn.Linear(width, int(h)), nn.ReLU()]
+        width = int(h)
+    layers.append(nn.Linear(width, out_dim))
+    return nn.Sequential(*layers)
+
+
+def _shrink_output(net: nn.Sequential, scale: float) -> None:
+    # The paper is silent on initialisation. A small output layer makes the first policy
+    # close to uniform (categorical) or zero-mean (Gaussian, std 1), i.e. maximally
+    # exploratory, instead of arbitrarily biased by the raw, unnormalised coordinates.
+    last = net[-1]
+    assert isinstance(last, nn.Linear)
+    with torch.no_grad():
+        last.weight.mul_(scale)
+        last.bias.zero_()
+
+
+def _as_obs_tensor(obs: np.ndarray) -> torch.Tensor:
+    return torch.from_numpy(np.ascontiguousarray(obs, dtype=np.float32))
+
+
+def _weighted_mean(values: torch.Tensor, weights: torch.Tensor | None) -> torch.Tensor:
+    return values.mean() if weights is None else (values * weights).sum()
+
+
+_PROJECTIONS: dict[int, np.ndarray] = {}
+
+
+def _projection(dim: int) -> np.ndarray:
+    if dim not in _PROJECTIONS:
+        # A fixed random direction: equal rows get equal keys, distinct rows almost surely not.
+        _PROJECTIONS[dim] = np.random.default_rng(0x5EED).standard_normal(dim)
+    return _PROJECTIONS[dim]
+
+
+def distinct_rows(
+    obs: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """``(rows, index, counts)`` with ``obs[i] == rows[index[i]]``, or ``(obs, None, None)``
+    when every row is distinct (or merging cannot be proven exact).
+
+    Rows are grouped by a random 1-D projection (a sort of N floats, far cheaper than sorting
+    whole rows), then every group is checked to hold exactly equal rows; a collision of
+    unequal rows, however unlikely, only disables the merge. Deterministic for equal input.
+    """
+    obs = np.ascontiguousarray(obs, dtype=np.float32)
+    n = obs.shape[0]
+    if n < 2:
+        return obs, None, None
+    flat = obs.reshape(n, -1)
+    key = flat @ _projection(flat.shape[1])
+    order = np.argsort(key)
+    sorted_key = key[order]
+    first = np.empty(n, dtype=bool)
+    first[0] = True
+    np.not_equal(sorted_key[1:], sorted_key[:-1], out=first[1:])
+    n_rows = int(np.count_nonzero(first))
+    if n_rows == n:
+        return obs, None, None
+    index = np.empty(n, dtype=np.int64)
+    index[order] = np.cumsum(first) - 1
+    rows = obs[order[first]]
+    if not np.array_equal(rows[index], obs):
+        return obs, None, None
+    return rows, index, np.bincount(index, minlength=n_rows)
+
+
+def _forward_no_grad(net: nn.Sequential, obs: np.ndarray) -> np.ndarray:
+    """``net(obs)`` for a network built by :func:`mlp`, without autograd or module-call
+    overhead: a rollout calls it once per time step, so per-call overhead adds up."""
+    linears = [m for m in net if isinstance(m, nn.Linear)]
+    with torch.no_grad():
+        h = _as_obs_tensor(obs)
+        for layer in linears[:-1]:
+            h = torch.addmm(layer.bias, h, layer.weight.t()).clamp_min_(0.0)
+        last = linears[-1]
+        return torch.addmm(last.bias, h, last.weight.t()).numpy()
+
+
+class Policy(nn.Module):
+    """Common interface of the stochastic policies TRPO optimises."""
+
+    discrete: bool
+
+    def distribution(self, obs: torch.Tensor) -> DistParams:
+        """Distribution parameters for each row of ``obs`` (differentiable)."""
+        raise NotImplementedError
+
+    def forward(self, obs: torch.Tensor) -> DistParams:
+        return self.distribution(obs)
+
+    def log_prob_params(
+        self, params: DistParams, actions: torch.Tensor, index: torch.Tensor | None = None
+    ) -> torch.Tensor:
+        """log π(a_i | row index[i]) per sample (``index`` None: sample i is row i)."""
+        raise NotImplementedError
+
+    def kl_params(self, old: DistParams, new: DistParams) -> torch.Tensor:
+        """KL(old ‖ new) per row."""
+        raise NotImplementedError
+
+    def entropy_params(self, params: DistParams) -> torch.Tensor:
+        """Entropy per row."""
+        raise NotImplementedError
+
+    def act(
+        self, obs: np.ndarray, rng: np.random.Generator, deduplicate: bool = False
+    ) -> np.ndarray:
+        """Sample one action per row of ``obs`` (no autograd; randomness from ``rng`` only).
+
+        ``deduplicate`` runs the network once per distinct row (worth it for large batches
+        from a finite observation set); the draws from ``rng`` are the same either way.
+        """
+        obs = np.asarray(obs)
+        if deduplicate:
+            rows, index, _ = distinct_rows(obs)
+            out = self._network_output(rows)
+            if index is not None:
+                out = out[index]
+        else:
+            out = self._network_output(obs)
+        return self._sample(out, rng)
+
+    def _network_output(self, obs: np.ndarray) -> np.ndarray:
+        """The network's raw output for ``obs`` (logits, or the Gaussian mean)."""
+        return _forward_no_grad(self.net, obs)
+
+    def _sample(self, out: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        raise NotImplementedError
+
+    # -- conveniences on observations -------------------------------------------------------
+    def old_params(self, obs: torch.Tensor) -> DistParams:
+        """Detached distribution parameters: the "old" policy of a TRPO step."""
+        with torch.no_grad():
+            # Cloned so that later in-place parameter updates cannot change them.
+            return tuple(p.detach().clone() for p in self.distribution(obs))
+
+    def log_prob(self, obs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        return self.log_prob_params(self.distribution(obs), actions)
+
+    def kl(
+        self, obs: torch.Tensor, old: DistParams, weights: torch.Tensor | None = None
+    ) -> torch.Tensor:
+        """Mean KL(old ‖ new) over the rows (``weights``, summing to 1, for a weighted mean)."""
+        return _weighted_mean(self.kl_params(old, self.distribution(obs)), weights)
+
+    def entropy(self, obs: torch.Tensor, weights: torch.Tensor | None = None) -> torch.Tensor:
+        """Mean entropy over the rows."""
+        return _weighted_mean(self.entropy_params(self.distribution(obs)), weights)
+
+
+class CategoricalPolicy(Policy):
+    """π(a | o) = softmax(MLP(o)) over ``n_actions`` discrete actions (the discrete maze)."""
+
+    discrete = True
+
+    def __init__(
+        self,
+        obs_dim: int,
+        n_actions: int,
+        hidden: Sequence[int] = (64, 64, 64),
+        output_scale: float = 0.01,
+    ):
+        super().__init__()
+        if n_actions < 2:
+            raise ValueError(f"a categorical policy needs at least 2 actions, got {n_actions}")
+        self.obs_dim = int(obs_dim)
+        self.n_actions = int(n_actions)
+        self.net = mlp(self.obs_dim, self.n_actions, hidden)
+        _shrink_output(self.net, output_scale)
+
+    def distribution(self, obs: torch.Tensor) -> DistParams:
+        return (torch.log_softmax(self.net(obs), dim=-1),)
+
+    def log_prob_params(
+        self, params: DistParams, actions: torch.Tensor, index: torch.Tensor | None = None
+    ) -> torch.Tensor:
+        (log_probs,) = params
+        actions = actions.long()
+        if index is None:
+            return log_probs.gather(-1, actions.unsqueeze(-1)).squeeze(-1)
+        # One advanced index picks row and action at once: cheaper than gathering the rows.
+        return log_probs[index, actions]
+
+    def kl_params(self, old: DistParams, new: DistParams) -> torch.Tensor:
+        return (old[0].exp() * (old[0] - new[0])).sum(-1)
+
+    def entropy_params(self, params: DistParams) -> torch.Tensor:
+        return -(params[0].exp() * params[0]).sum(-1)
+
+    def probabilities(self, obs: np.ndarray) -> np.ndarray:
+        """Action probabilities (N, n_actions) as float64."""
+        logits = self._network_output(np.asarray(obs)).astype(np.float64)
+        e = np.exp(logits - logits.max(axis=1, keepdims=True))
+        return e / e.sum(axis=1, keepdims=True)
+
+    def _sample(self, out: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        # Inverse CDF on unnormalised weights: one uniform number per row (Gumbel-max would
+        # need n_actions); comparing against the last partial sum is never needed.
+        logits = out.astype(np.float64)
+        cdf = np.cumsum(np.exp(logits - logits.max(axis=1, keepdims=True)), axis=1)
+        u = rng.random(cdf.shape[0]) * cdf[:, -1]
+        return (cdf[:, :-1] < u[:, None]).sum(axis=1)
+
+
+class GaussianPolicy(Policy):
+    """π(a | o) = N(MLP(o), diag(exp(log_std))²) with a state-independent log-std parameter
+    (reference §9; std 1 at the start). Actions are not squashed: the environment clips."""
+
+    discrete = False
+
+    def __init__(
+        self,
+        obs_dim: int,
+        action_dim: int,
+        hidden: Sequence[int] = (64, 64, 64),
+        log_std_init: float = 0.0,
+        output_scale: float = 0.01,
+    ):
+        super().__init__()
+        if action_dim <= 0:
+            raise ValueError(f"action_dim must be positive, got {action_dim}")
+        self.obs_dim = int(obs_dim)
+        self.action_dim = int(action_dim)
+        self.net = mlp(self.obs_dim, self.action_dim, hidden)
+        _shrink_output(self.net, output_scale)
+        self.log_std = nn.Parameter(torch.full((self.action_dim,), float(log_std_init)))
+
+    def distribution(self, obs: torch.Tensor) -> DistParams:
+        return self.net(obs), self.log_std
+
+    def log_prob_params(
+        self, params: DistParams, actions: torch.Tensor, index: torch.Tensor | None = None
+    ) -> torch.Tensor:
+        mean, log_std = params
+        if index is not None:
+            mean = mean[index]
+        z = (actions - mean) * torch.exp(-log_std)
+        return (
+            -0.5 * (z * z).sum(-1) - log_std.sum() - self.action_dim * 0.5 * math.log(2 * math.pi)
+        )
+
+    def kl_params(self, old: DistParams, new: DistParams) -> torch.Tensor:
+        mean0, log_std0 = old
+        mean1, log_std1 = new
+        var_ratio = torch.exp(2.0 * (log_std0 - log_std1))
+        shift = (mean0 - mean1) * torch.exp(-log_std1)
+        per_dim = log_std1 - log_std0 + 0.5 * (var_ratio + shift * shift - 1.0)
+        return per_dim.sum(-1)
+
+    def entropy_params(self, params: DistParams) -> torch.Tensor:
+        mean, log_std = params
+        value = log_std.sum() + self.action_dim * _HALF_LOG_2PI_E
+        return value.expand(mean.shape[0])
+
+    def _sample(self, out: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        with torch.no_grad():
+            std = torch.exp(self.log_std).numpy()
+        noise = rng.standard_normal(out.shape, dtype=np.float32)
+        return out + std * noise
+
+    def mean_action(self, obs: np.ndarray) -> np.ndarray:
+        """The deterministic (mean) action of each row of ``obs``."""
+        return self._network_output(np.asarray(obs))
+
+
+class ValueFunction(nn.Module):
+    """The critic V(o): an MLP with one linear output (paper Table 1)."""
+
+    def __init__(self, obs_dim: int, hidden: Sequence[int] = (64, 64, 64)):
+        super().__init__()
+        self.obs_dim = int(obs_dim)
+        self.net = mlp(self.obs_dim, 1, hidden)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.net(obs).squeeze(-1)
+
+    def predict(self, obs: np.ndarray) -> np.ndarray:
+        """V of each row of ``obs`` as float32, without autograd (e.g. to probe it as a PMN)."""
+        return _forward_no_grad(self.net, obs)[:, 0]
+
+
+def make_policy(env: Any, hidden: Sequence[int] = (64, 64, 64)) -> Policy:
+    """Categorical policy for ``env.discrete_actions``, Gaussian otherwise."""
+    if getattr(env, "discrete_actions", False):
+        return CategoricalPolicy(env.observation_dim, env.n_actions, hidden)
+    return GaussianPolicy(env.observation_dim, env.action_dim, hidden)

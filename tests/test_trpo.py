@@ -1,0 +1,284 @@
+"""TRPO: GAE, the trust region, rejection, the critic fit, determinism and learning."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+import torch
+from torch.distributions import Categorical, Normal, kl_divergence
+
+from startcurriculum.envs import DiscreteMaze, parse_layout
+from startcurriculum.rl import (
+    TRPO,
+    GaussianPolicy,
+    Rollout,
+    TRPOConfig,
+    ValueFunction,
+    collect,
+    gae,
+    make_policy,
+    run_episodes,
+)
+
+CORRIDOR = "G.......\n"  # 8 × 1, goal at the left end
+
+
+def test_gae_hand_computed_two_episodes() -> None:
+    rewards = np.array([0.0, 1.0, 0.0, 0.0, 1.0])
+    values = np.array([0.5, 0.8, 0.1, 0.2, 0.4])
+    episode = np.array([0, 0, 1, 1, 1])
+    lengths = np.array([2, 3])
+    adv, ret = gae(rewards, values, episode, lengths, discount=0.9, lam=0.5)
+    # Episode 0: δ = (0 + .9·.8 − .5, 1 − .8) = (.22, .2); its end is terminal, so episode
+    # 1's first value is not bootstrapped. Episode 1: δ = (.08, .16, .6). γλ = .45.
+    np.testing.assert_allclose(adv, [0.22 + 0.45 * 0.2, 0.2, 0.2735, 0.43, 0.6])
+    np.testing.assert_allclose(ret, [0.9, 1.0, 0.81, 0.9, 1.0])
+
+
+def test_gae_lambda_one_is_return_minus_value(rng: np.random.Generator) -> None:
+    lengths = np.array([5, 1, 7, 3])
+    n = int(lengths.sum())
+    rewards, values = rng.random(n), rng.random(n)
+    episode = np.repeat(np.arange(4), lengths)
+    adv, ret = gae(rewards, values, episode, lengths, discount=0.95, lam=1.0)
+    np.testing.assert_allclose(adv, ret - values, atol=1e-12)
+    adv0, _ = gae(rewards, values, episode, lengths, discount=0.95, lam=0.0)
+    nxt = np.append(values[1:], 0.0) * np.append(episode[1:] == episode[:-1], False)
+    np.testing.assert_allclose(adv0, rewards + 0.95 * nxt - values, atol=1e-12)
+
+
+def test_gae_rejects_inconsistent_episodes() -> None:
+    with pytest.raises(ValueError, match="whole episodes"):
+        gae(np.zeros(3), np.zeros(3), np.array([0, 1, 0]), np.array([2, 1]), 1.0, 0.95)
+    with pytest.raises(ValueError, match="sum to"):
+        gae(np.zeros(3), np.zeros(3), np.array([0, 0, 1]), np.array([2, 2]), 1.0, 0.95)
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("batch_size", 0, "batch_size"),
+        ("max_kl", -1.0, "max_kl"),
+        ("max_kl", float("nan"), "max_kl"),
+        ("damping", -0.1, "damping"),
+        ("discount", 0.0, "discount"),
+        ("discount", 1.5, "discount"),
+        ("gae_lambda", 1.2, "gae_lambda"),
+        ("cg_iters", 2.5, "cg_iters"),
+        ("line_search_steps", -1, "line_search_steps"),
+        ("accept_ratio", 2.0, "accept_ratio"),
+        ("critic_iters", True, "critic_iters"),
+        ("hidden", (), "hidden"),
+        ("hidden", (64, 0), "hidden"),
+    ],
+)
+def test_config_validation(field: str, value: object, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        TRPOConfig(**{field: value})
+
+
+def test_config_defaults_are_the_papers() -> None:
+    cfg = TRPOConfig()
+    assert (cfg.batch_size, cfg.max_kl, cfg.damping, cfg.hidden) == (3200, 5e-4, 5e-3, (64,) * 3)
+    assert (cfg.discount, cfg.gae_lambda, cfg.cg_iters, cfg.line_search_steps) == (1, 0.95, 10, 10)
+    assert (cfg.accept_ratio, cfg.critic_iters, cfg.normalize_advantages) == (0.1, 25, True)
+
+
+def corridor_setup(
+    seed: int = 0, hidden: tuple[int, ...] = (16, 16), **config: float
+) -> tuple[DiscreteMaze, TRPO]:
+    env = DiscreteMaze(parse_layout(CORRIDOR), horizon=10)
+    torch.manual_seed(seed)
+    policy = make_policy(env, hidden=hidden)
+    value_fn = ValueFunction(env.observation_dim, hidden=hidden)
+    return env, TRPO(policy, value_fn, TRPOConfig(hidden=hidden, **config))  # type: ignore[arg-type]
+
+
+def corridor_batch(env: DiscreteMaze, trpo: TRPO, rng: np.random.Generator, n: int) -> Rollout:
+    sample = lambda k: env.start_space.sample_uniform(k, rng)  # noqa: E731
+    return collect(env, trpo.policy, sample, n, rng, n_slots=16)
+
+
+def flat_params(module: torch.nn.Module) -> torch.Tensor:
+    return torch.cat([p.detach().reshape(-1).clone() for p in module.parameters()])
+
+
+def test_categorical_step_respects_trust_region(rng: np.random.Generator) -> None:
+    env, trpo = corridor_setup(max_kl=1e-3)
+    ro = corridor_batch(env, trpo, rng, 400)
+    obs = torch.from_numpy(ro.obs)
+    with torch.no_grad():
+        before = Categorical(logits=trpo.policy.net(obs))
+    stats = trpo.update(ro)
+    assert stats["accepted"] == 1.0
+    with torch.no_grad():
+        after = Categorical(logits=trpo.policy.net(obs))
+        measured = kl_divergence(before, after).mean().item()
+    assert measured <= 1e-3 * (1 + 1e-4)
+    assert measured == pytest.approx(stats["kl"], rel=1e-3, abs=1e-9)
+    assert stats["surrogate_gain"] > 0
+
+
+def test_full_step_kl_matches_quadratic_model(rng: np.random.Generator) -> None:
+    """Without damping, ½ sᵀFs = max_kl for the full step s: the measured KL of the accepted
+    step, scaled back by its halvings (KL is quadratic in the step), is close to max_kl."""
+    env, trpo = corridor_setup(max_kl=1e-5, damping=0.0, cg_iters=30)
+    stats = trpo.update(corridor_batch(env, trpo, rng, 400))
+    assert stats["accepted"] == 1.0
+    full_step_kl = stats["kl"] * 4.0 ** stats["line_search_steps"]
+    assert full_step_kl == pytest.approx(1e-5, rel=0.2)
+
+
+def fake_gaussian_batch(rng: np.random.Generator) -> Rollout:
+    lengths = np.array([6, 10, 4, 10])
+    n = int(lengths.sum())
+    rewards = np.zeros(n, dtype=np.float32)
+    rewards[np.cumsum(lengths)[:2] - 1] = 1.0
+    return Rollout(
+        obs=rng.standard_normal((n, 3)).astype(np.float32),
+        actions=rng.standard_normal((n, 2)).astype(np.float32),
+        rewards=rewards,
+        episode=np.repeat(np.arange(4), lengths),
+        states=np.zeros((n, 2)),
+        success=np.array([True, True, False, False]),
+        lengths=lengths,
+        starts=np.zeros((4, 2)),
+    )
+
+
+def test_gaussian_step_respects_trust_region(rng: np.random.Generator) -> None:
+    torch.manual_seed(0)
+    policy = GaussianPolicy(3, 2, hidden=(16,))
+    trpo = TRPO(policy, ValueFunction(3, hidden=(16,)), TRPOConfig(max_kl=1e-3, hidden=(16,)))
+    ro = fake_gaussian_batch(rng)
+    obs = torch.from_numpy(ro.obs)
+    with torch.no_grad():
+        before = Normal(policy.net(obs), policy.log_std.exp())
+    stats = trpo.update(ro)
+    assert stats["accepted"] == 1.0
+    with torch.no_grad():
+        after = Normal(policy.net(obs), policy.log_std.exp())
+        measured = kl_divergence(before, after).sum(-1).mean().item()
+    assert measured <= 1e-3 * (1 + 1e-4)
+    assert measured == pytest.approx(stats["kl"], rel=1e-3, abs=1e-9)
+
+
+def test_rejected_step_restores_parameters(
+    rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    env, trpo = corridor_setup()
+    ro = corridor_batch(env, trpo, rng, 300)
+    policy = trpo.policy
+    true_kl = policy.kl_params
+
+    def inflated_kl(old: tuple[torch.Tensor, ...], new: tuple[torch.Tensor, ...]) -> torch.Tensor:
+        # Only the line search evaluates the KL without autograd: make every trial fail there.
+        kl = true_kl(old, new)
+        return kl if torch.is_grad_enabled() else kl + 1.0
+
+    monkeypatch.setattr(policy, "kl_params", inflated_kl)
+    before = flat_params(policy)
+    stats = trpo.update(ro)
+    assert stats["accepted"] == 0.0 and stats["kl"] == 0.0
+    assert stats["line_search_steps"] == trpo.config.line_search_steps
+    assert torch.equal(flat_params(policy), before)
+
+
+def test_zero_advantages_leave_the_policy_unchanged() -> None:
+    env, trpo = corridor_setup()
+    with torch.no_grad():  # V ≡ 0 and no reward anywhere: every advantage is 0
+        trpo.value_fn.net[-1].weight.zero_()
+        trpo.value_fn.net[-1].bias.zero_()
+    far = lambda k: np.tile([[7.0, 0.0]], (k, 1))  # noqa: E731
+    policy = make_policy(env, hidden=(16, 16))
+    with torch.no_grad():  # always step right: never reaches the goal on the left
+        policy.net[-1].weight.zero_()
+        policy.net[-1].bias.copy_(torch.tensor([-30.0, 30.0, -30.0, -30.0]))
+    ro = collect(env, policy, far, 50, np.random.default_rng(0))
+    assert not ro.success.any()
+    before = flat_params(trpo.policy)
+    stats = trpo.update(ro)
+    assert stats["accepted"] == 0.0
+    assert torch.equal(flat_params(trpo.policy), before)
+
+
+def test_critic_fit_and_reported_loss(rng: np.random.Generator) -> None:
+    env, trpo = corridor_setup()
+    ro = corridor_batch(env, trpo, rng, 400)
+    stats = trpo.update(ro)
+    assert stats["distinct_observations"] < ro.num_steps  # the batch was deduplicated
+    _, returns = gae(ro.rewards, np.zeros(ro.num_steps), ro.episode, ro.lengths, 1.0, 0.95)
+    with torch.no_grad():
+        predicted = trpo.value_fn(torch.from_numpy(ro.obs)).double().numpy()
+    mse = float(np.mean((predicted - returns) ** 2))
+    assert stats["value_loss"] == pytest.approx(mse, rel=1e-4, abs=1e-7)
+    assert stats["value_loss"] < stats["value_loss_before"]
+
+
+def test_deduplication_is_exact(rng: np.random.Generator) -> None:
+    env, trpo_a = corridor_setup(seed=4, max_kl=1e-3)
+    _, trpo_b = corridor_setup(seed=4, max_kl=1e-3, deduplicate=False)
+    ro = corridor_batch(env, trpo_a, rng, 400)
+    stats_a, stats_b = trpo_a.update(ro), trpo_b.update(ro)
+    assert stats_a["distinct_observations"] < stats_b["distinct_observations"] == ro.num_steps
+    for key in ("kl", "surrogate_gain", "expected_improvement", "entropy", "value_loss_before"):
+        assert stats_a[key] == pytest.approx(stats_b[key], rel=1e-3, abs=1e-8), key
+    assert stats_a["line_search_steps"] == stats_b["line_search_steps"]
+    torch.testing.assert_close(
+        flat_params(trpo_a.policy), flat_params(trpo_b.policy), rtol=1e-4, atol=1e-6
+    )
+
+
+def test_update_needs_observations(rng: np.random.Generator) -> None:
+    env, trpo = corridor_setup()
+    ro = run_episodes(env, trpo.policy, env.start_space.sample_uniform(5, rng), rng)
+    with pytest.raises(ValueError, match="observations"):
+        trpo.update(ro)
+
+
+def train_iterations(
+    env: DiscreteMaze, trpo: TRPO, rng: np.random.Generator, iterations: int
+) -> list[dict[str, float]]:
+    return [trpo.update(corridor_batch(env, trpo, rng, 200)) for _ in range(iterations)]
+
+
+def test_runs_are_deterministic_and_resume_exactly() -> None:
+    env, trpo = corridor_setup(seed=1, max_kl=1e-2)
+    rng = np.random.default_rng(11)
+    train_iterations(env, trpo, rng, 2)
+    snapshot = (
+        copy.deepcopy(trpo.policy.state_dict()),
+        copy.deepcopy(trpo.value_fn.state_dict()),
+        copy.deepcopy(rng.bit_generator.state),
+    )
+    stats_a = train_iterations(env, trpo, rng, 2)
+    params_a = flat_params(trpo.policy)
+
+    # Resume in fresh objects from the snapshot (different initial weights, then loaded).
+    env_b, trpo_b = corridor_setup(seed=99, max_kl=1e-2)
+    trpo_b.policy.load_state_dict(snapshot[0])
+    trpo_b.value_fn.load_state_dict(snapshot[1])
+    rng_b = np.random.default_rng(0)
+    rng_b.bit_generator.state = snapshot[2]
+    stats_b = train_iterations(env_b, trpo_b, rng_b, 2)
+    assert stats_a == stats_b
+    assert torch.equal(params_a, flat_params(trpo_b.policy))
+
+
+def test_short_run_learns_the_corridor() -> None:
+    env, trpo = corridor_setup(seed=0, max_kl=1e-2)
+    space = env.start_space
+    eval_starts = space.sample_in_cells(np.repeat(space.free_cells, 40), np.random.default_rng(0))
+
+    def goal_rate() -> float:
+        return run_episodes(env, trpo.policy, eval_starts, np.random.default_rng(1)).success_rate
+
+    untrained = goal_rate()
+    rng = np.random.default_rng(2)
+    stats = train_iterations(env, trpo, rng, 25)
+    trained = goal_rate()
+    assert all(s["kl"] <= 1e-2 for s in stats)
+    assert sum(s["accepted"] for s in stats) >= 20
+    assert trained >= untrained + 0.3 and trained >= 0.8, (untrained, trained)
