@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# The paper's §5.1 experiments at this project's budget; every command is resumable:
+# rerun this script after any interruption and it continues where it stopped.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+SC=${SC:-.venv/bin/startcurriculum}
+$SC reproduce fig2a --seeds 5 --iterations 2000 --workers 2 --out results/fig2a --resume --no-progress
+$SC reproduce fig2b --seeds 5 --iterations 2000 --workers 2 --out results/fig2b --resume --no-progress
+$SC reproduce long --seeds 2 --iterations 5000 --workers 2 --out results/long --resume --no-progress
