@@ -94,6 +94,7 @@ def test_existing_run_is_not_overwritten(tmp_path, tiny_layout):
         ),
         (["train", "--iterations", "0", "--out", "x"], ["positive integer", "0"]),
         (["train", "--iterations", "-3", "--out", "x"], ["positive integer"]),
+        (["train", "--seed", "-1", "--out", "x"], ["--seed", "non-negative integer"]),
         (["train", "--layout", "missing.txt", "--out", "x"], ["missing.txt does not exist"]),
         (["report", "nowhere"], ["nowhere is not a directory"]),
         (["maps", "nowhere"], ["no map snapshots"]),

@@ -139,3 +139,13 @@ def test_gymnasium_truncates_at_horizon(tmp_path):
     env.reset(options={"start": (0, 0)})
     outcomes = [env.step(3)[2:4] for _ in range(3)]
     assert outcomes == [(False, False), (False, False), (False, True)]
+
+
+def test_bumping_at_the_goal_is_not_success():
+    maze = DiscreteMaze(layout=parse_layout("...\n..G\n"))
+    maze.reset(np.array([[2, 0], [2, 0]]))
+    _, reward, terminated = maze.step(np.array([1, 0]))  # right: edge, stays; up: leaves
+    np.testing.assert_array_equal(terminated, [False, False])
+    _, reward, terminated = maze.step(np.array([1, 2]))  # the second walks back in
+    np.testing.assert_array_equal(terminated, [False, True])
+    np.testing.assert_array_equal(reward, [0, 1])

@@ -251,21 +251,22 @@ def test_write_report(runs_root: Path) -> None:
         if path.suffix == ".png":
             assert path.read_bytes()[:8] == PNG_MAGIC
 
-    rows = [line.split(" | ") for line in (out / "summary.md").read_text().splitlines()]
+    lines = (out / "summary.md").read_text().splitlines()
+    rows = [line.split(" | ") for line in lines if line.startswith("|")]
     assert rows[0][0] == "| task" and "final success [95% CI]" in rows[0]
     table = {(row[0].lstrip("| "), row[1]): row[2:] for row in rows[2:]}
     # UST: finals are the means of the last 3 rows, 0.4 and 0.6; AUCs 9/30 and 14/30. The two
     # resample means at the extremes each have chance ¼, so they are the CI bounds.
     assert table["maze-discrete", "UST"] == [
-        "2", "30", "0.500 [0.400, 0.600]", "0.383 [0.300, 0.467]", "315", "55 |",
+        "2", "30", "0.500 [0.400, 0.600]", "0.383 [0.300, 0.467]", "315", "55", "0 |",
     ]  # fmt: skip
     # SG PMM: seed 1 stopped after iteration 20 (its cut line dropped), so both runs are cut
     # to 0, 10, 20. Finals mean(0.1, 0.3, 0.9) = 0.433 and 0.5; AUCs 8/20 and 10/20.
     assert table["maze-discrete", "SG PMM"] == [
-        "2", "20", "0.467 [0.433, 0.500]", "0.450 [0.400, 0.500]", "200", "0 |",
+        "2", "20", "0.467 [0.433, 0.500]", "0.450 [0.400, 0.500]", "200", "0", "0 |",
     ]  # fmt: skip
     assert table["point-mass", "SG"] == [
-        "1", "20", "0.750 [0.750, 0.750]", "0.500 [0.500, 0.500]", "200", "4,000 |",
+        "1", "20", "0.750 [0.750, 0.750]", "0.500 [0.500, 0.500]", "200", "4,000", "0 |",
     ]  # fmt: skip
     assert list(table) == [
         ("maze-discrete", "UST"),
@@ -294,8 +295,9 @@ def test_write_report_edge_cases(tmp_path: Path) -> None:
         written = write_report(tmp_path)
     assert len(written) == 4
     summary = (tmp_path / "report" / "summary.md").read_text().splitlines()
-    assert summary[2:] == [
-        "| m | UST | 1 | 0 | 0.250 [0.250, 0.250] | 0.250 [0.250, 0.250] | 0 | 0 |"
+    table = [line for line in summary if line.startswith("|")]
+    assert table[2:] == [
+        "| m | UST | 1 | 0 | 0.250 [0.250, 0.250] | 0.250 [0.250, 0.250] | 0 | 0 | 0 |"
     ]
 
 

@@ -65,11 +65,13 @@ def check_dynamics(ro: Rollout, env: DiscreteMaze) -> None:
     np.testing.assert_array_equal(ro.obs, env.observe(ro.states))
     for k in range(ro.num_steps):
         nxt = maze_step(free, ro.states[k].astype(int), int(ro.actions[k]))
+        # Moving into the goal ends the episode; bumping in place at the goal does not.
+        entered = np.array_equal(nxt, goal) and not np.array_equal(ro.states[k], goal)
         if k + 1 < ro.num_steps and ro.episode[k + 1] == ro.episode[k]:
             np.testing.assert_array_equal(ro.states[k + 1], nxt)
-            assert not np.array_equal(nxt, goal)  # reaching the goal ends the episode
+            assert not entered
         else:
-            assert np.array_equal(nxt, goal) == ro.success[ro.episode[k]]
+            assert entered == ro.success[ro.episode[k]]
 
 
 def test_collect_whole_episodes_and_dynamics(rng: np.random.Generator) -> None:

@@ -37,6 +37,13 @@ def _int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
 
 
+def _seed(text: str) -> int:
+    value = _int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {value}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     from startcurriculum.experiments.config import CURRICULA, EVAL_PROTOCOLS, PERFORMANCE_MODELS
     from startcurriculum.experiments.tasks import TASKS
@@ -58,7 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--performance", choices=PERFORMANCE_MODELS, default="pmm", help="performance model"
     )
     train.add_argument("--iterations", type=_positive_int, default=1000, help="TRPO iterations")
-    train.add_argument("--seed", type=_int, default=0)
+    train.add_argument("--seed", type=_seed, default=0)
     train.add_argument("--out", type=Path, required=True, help="run directory to write")
     train.add_argument("--layout", type=Path, default=None, help="ASCII maze layout file")
     train.add_argument("--update-every", type=_positive_int, default=5, help="l: PM update period")
@@ -110,6 +117,12 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--workers", type=_positive_int, default=2, help="parallel runs")
     reproduce.add_argument("--out", type=Path, required=True, help="sweep directory")
     reproduce.add_argument("--resume", action="store_true", help="continue a stopped sweep")
+    reproduce.add_argument(
+        "--layout", type=Path, default=None, help="run the grid on this ASCII maze instead"
+    )
+    reproduce.add_argument(
+        "--batch-size", type=_positive_int, default=None, help="default: the paper's 3200"
+    )
     reproduce.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     bench = sub.add_parser(
@@ -189,6 +202,16 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from startcurriculum.report import write_report
 
     preset = get_preset(args.preset)
+    overrides: dict[str, object] = {}
+    if args.layout is not None:
+        from startcurriculum.envs.layout import load_layout
+
+        load_layout(args.layout)  # fail early, before anything is written
+        overrides["layout"] = str(args.layout)
+    if args.batch_size is not None:
+        from startcurriculum.experiments.config import LearnerConfig
+
+        overrides["learner"] = LearnerConfig(batch_size=args.batch_size)
     jobs = run_sweep(
         preset,
         args.out,
@@ -197,6 +220,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         workers=args.workers,
         resume=args.resume,
         progress=not args.no_progress and sys.stderr.isatty(),
+        **overrides,
     )
     print(f"{len(jobs)} runs of {preset.name} finished in {args.out}")
     for path in write_report(args.out):

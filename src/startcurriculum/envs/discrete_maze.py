@@ -1,8 +1,8 @@
 """The discrete maze of the paper's §5.1, vectorized: many episodes stepped at once.
 
 State: the agent's cell. Actions: 0 up (y+1), 1 right (x+1), 2 down (y-1), 3 left (x-1); a
-move into a wall or off the grid leaves the agent in place. Reward 1 when a step ends in the
-goal cell, which ends the episode. Observation (10-D): x, y, then 8 bits, 1 where the
+move into a wall or off the grid leaves the agent in place. Reward 1 when a step moves the agent
+into the goal cell, which ends the episode. Observation (10-D): x, y, then 8 bits, 1 where the
 neighbouring cell is a wall or outside the grid, in the order (x-1,y+1) (x,y+1) (x+1,y+1)
 (x-1,y) (x+1,y) (x-1,y-1) (x,y-1) (x+1,y-1). Everything is a table look-up on flat cell
 indices, so a step of any number of episodes is three numpy indexing operations.
@@ -95,8 +95,11 @@ class DiscreteMaze:
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Advance every episode one step: (observations, rewards, terminated)."""
-        self.cells = self._next[self.cells, np.asarray(actions, dtype=np.int64)]
-        terminated = self.cells == self._goal
+        before = self.cells
+        self.cells = self._next[before, np.asarray(actions, dtype=np.int64)]
+        # Success means moving into the goal cell (reference §9): an agent that starts in the
+        # goal and bumps into a wall stays put and has not reached it.
+        terminated = (self.cells == self._goal) & (before != self._goal)
         return self._obs_table[self.cells], terminated.astype(np.float32), terminated
 
     def observe(self, states: np.ndarray) -> np.ndarray:

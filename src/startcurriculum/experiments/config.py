@@ -92,6 +92,8 @@ class TrainConfig:
             value = getattr(self, name)
             if not isinstance(value, int) or value <= 0:
                 raise UserError(f"{name} must be a positive integer, got {value!r}")
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
+            raise UserError(f"seed must be a non-negative integer, got {self.seed!r}")
         if self.learner.batch_size <= 0:
             raise UserError(f"batch_size must be positive, got {self.learner.batch_size}")
         return self
@@ -114,8 +116,28 @@ class TrainConfig:
         return cls(**data, learner=LearnerConfig(**learner))
 
     def save(self, path: Path) -> None:
-        path.write_text(json.dumps(self.to_dict(), indent=2, sort_keys=True) + "\n")
+        from startcurriculum.experiments.rundir import atomic_write
+
+        text = json.dumps(self.to_dict(), indent=2, sort_keys=True) + "\n"
+        atomic_write(path, lambda handle: handle.write(text), binary=False)
 
     @classmethod
     def load(cls, path: Path) -> TrainConfig:
-        return cls.from_dict(json.loads(path.read_text()))
+        try:
+            data = json.loads(path.read_text())
+            return cls.from_dict(data)
+        except (ValueError, TypeError) as exc:
+            raise UserError(f"{path} is not a valid run configuration: {exc}") from None
+
+
+def config_differences(a: dict[str, Any], b: dict[str, Any], prefix: str = "") -> list[str]:
+    """The settings in which two config dicts differ, as readable "key (old there, new now)"."""
+    keys = sorted(set(a) | set(b))
+    out: list[str] = []
+    for key in keys:
+        va, vb = a.get(key), b.get(key)
+        if isinstance(va, dict) and isinstance(vb, dict):
+            out += config_differences(va, vb, prefix=f"{prefix}{key}.")
+        elif va != vb:
+            out.append(f"{prefix}{key} ({va!r} there, {vb!r} now)")
+    return out

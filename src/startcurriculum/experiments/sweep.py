@@ -7,6 +7,7 @@ stopped at any point — a kill, a stopped session — continues with ``resume=T
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -15,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from startcurriculum.errors import UserError
-from startcurriculum.experiments.config import TrainConfig
+from startcurriculum.experiments.config import TrainConfig, config_differences
 from startcurriculum.experiments.presets import Preset
 from startcurriculum.experiments.rundir import RunDirectory, atomic_write
 
@@ -68,6 +69,17 @@ def run_sweep(
             f"{out} already holds runs of this sweep ({len(started)} of {len(jobs)}); "
             "pass --resume to continue them, or use a new --out"
         )
+    for job in jobs:
+        run = RunDirectory(job.path)
+        if run.complete and run.config_path.exists():
+            differences = config_differences(
+                TrainConfig.load(run.config_path).to_dict(), job.config.to_dict()
+            )
+            if differences:
+                raise UserError(
+                    f"cannot resume {out}: finished run {job.path} differs in "
+                    f"{', '.join(differences)}; resume with the same settings, or use a new --out"
+                )
     RunDirectory(out).create()
     _write_manifest(out, preset, seeds, iterations, overrides)
     todo = [job for job in jobs if not RunDirectory(job.path).complete]
@@ -106,7 +118,10 @@ def _write_manifest(
         "paper_seeds": preset.paper_seeds,
         "paper_iterations": preset.paper_iterations,
         "methods": preset.methods,
-        "overrides": overrides,
+        "overrides": {
+            key: dataclasses.asdict(value) if dataclasses.is_dataclass(value) else value
+            for key, value in overrides.items()
+        },
     }
     text = json.dumps(manifest, indent=2, sort_keys=True) + "\n"
     atomic_write(out / "sweep.json", lambda handle: handle.write(text), binary=False)

@@ -5,6 +5,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
+
 from startcurriculum.envs.discrete_maze import DiscreteMaze
 from startcurriculum.performance import GroundTruthMap, PerformanceMap, VisitedMap
 from startcurriculum.performance.base import PerformanceModel
@@ -30,7 +32,9 @@ def make_env(config: Any) -> Any:
 def make_performance(config: Any, space: GridStartSpace) -> PerformanceModel:
     if config.performance == "pmm":
         return PerformanceMap(space)
-    truth = GroundTruthMap(space, rollouts_per_cell=config.truth_rollouts)
+    # Its own stream for in-cell start offsets (continuous spaces), derived from the seed.
+    rng = np.random.default_rng([config.seed, 2, 1])
+    truth = GroundTruthMap(space, rollouts_per_cell=config.truth_rollouts, rng=rng)
     if config.performance == "truth":
         return truth
     return VisitedMap(truth)

@@ -19,7 +19,7 @@ import numpy as np
 
 from startcurriculum.curriculum import StartCurriculum
 from startcurriculum.errors import UserError
-from startcurriculum.experiments.config import TrainConfig
+from startcurriculum.experiments.config import TrainConfig, config_differences
 from startcurriculum.experiments.rundir import RunDirectory
 from startcurriculum.experiments.tasks import make_env, make_performance, make_selector_for
 from startcurriculum.performance import GroundTruthMap, VisitedMap
@@ -122,7 +122,9 @@ class Trainer:
     def _truth_rollout(self, starts: np.ndarray) -> TrajectoryBatch:
         from startcurriculum.rl import run_episodes
 
-        rng = np.random.default_rng([self.config.seed, _TRUTH_STREAM, self.iteration])
+        # Keyed by the update about to happen (0 = before training), unique for every l.
+        update = self.curriculum.updates
+        rng = np.random.default_rng([self.config.seed, _TRUTH_STREAM, update])
         return run_episodes(self.eval_env, self.policy, starts, rng).to_batch()
 
     def evaluate(self) -> tuple[float, int]:
@@ -307,7 +309,7 @@ def train(
         run.clear()
     if resume and run.config_path.exists():
         saved = TrainConfig.load(run.config_path)
-        differences = _differences(saved.to_dict(), config.to_dict())
+        differences = config_differences(saved.to_dict(), config.to_dict())
         if differences:
             raise UserError(
                 f"cannot resume {run.path}: its config differs in {', '.join(differences)}; "
@@ -323,15 +325,3 @@ def train(
         run.clear()
         config.save(run.config_path)
     return trainer.train(progress=progress)
-
-
-def _differences(a: dict[str, Any], b: dict[str, Any], prefix: str = "") -> list[str]:
-    keys = sorted(set(a) | set(b))
-    out: list[str] = []
-    for key in keys:
-        va, vb = a.get(key), b.get(key)
-        if isinstance(va, dict) and isinstance(vb, dict):
-            out += _differences(va, vb, prefix=f"{prefix}{key}.")
-        elif va != vb:
-            out.append(f"{prefix}{key} ({va!r} there, {vb!r} now)")
-    return out

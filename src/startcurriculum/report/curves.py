@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 import re
 import warnings
 from dataclasses import dataclass
@@ -34,6 +35,7 @@ SUMMARY_COLUMNS = (
     "auc_ci_high",
     "env_steps",
     "extra_steps",
+    "map_steps",
 )
 
 
@@ -48,6 +50,8 @@ class AlignedGroup:
     success: np.ndarray  # (runs, k)
     env_steps: np.ndarray  # (runs, k)
     extra_steps: np.ndarray  # (runs, k)
+    #: the part of extra_steps spent on ground-truth maps (0 for runs without one)
+    map_steps: np.ndarray  # (runs, k)
 
     @property
     def total_steps(self) -> np.ndarray:
@@ -67,7 +71,14 @@ def align_group(task: str, label: str, runs: list[Run]) -> AlignedGroup | None:
         return None
 
     def stack(column: str) -> np.ndarray:
-        return np.stack([np.asarray(run.metrics[column][:length], dtype=float) for run in runs])
+        return np.stack(
+            [
+                np.asarray(run.metrics[column][:length], dtype=float)
+                if column in run.metrics
+                else np.zeros(length)
+                for run in runs
+            ]
+        )
 
     return AlignedGroup(
         task=task,
@@ -77,6 +88,7 @@ def align_group(task: str, label: str, runs: list[Run]) -> AlignedGroup | None:
         success=stack("success_rate"),
         env_steps=stack("env_steps"),
         extra_steps=stack("extra_steps"),
+        map_steps=stack("truth_steps"),
     )
 
 
@@ -115,7 +127,7 @@ def write_report(root: Path | str, out: Path | str | None = None) -> list[Path]:
         written.append(_plot_curves(groups, labels, out / f"{stem}_steps.png", steps=True))
     rows = [summarise(group) for group in aligned]
     written.append(_write_summary_csv(rows, out / "summary.csv"))
-    written.append(_write_summary_md(rows, out / "summary.md"))
+    written.append(_write_summary_md(rows, out / "summary.md", _budget_note(root)))
     return written
 
 
@@ -138,6 +150,7 @@ def summarise(group: AlignedGroup) -> dict[str, object]:
         "auc_ci_high": auc_high,
         "env_steps": float(group.env_steps[:, -1].mean()),
         "extra_steps": float(group.extra_steps[:, -1].mean()),
+        "map_steps": float(group.map_steps[:, -1].mean()),
     }
 
 
@@ -149,7 +162,30 @@ def _write_summary_csv(rows: list[dict[str, object]], path: Path) -> Path:
     return path
 
 
-def _write_summary_md(rows: list[dict[str, object]], path: Path) -> Path:
+def _budget_note(root: Path) -> str:
+    """The sweep's budget next to the paper's, when ``root`` is a sweep (has sweep.json)."""
+    manifest = root / "sweep.json"
+    if not manifest.exists():
+        return ""
+    try:
+        sweep = json.loads(manifest.read_text())
+        return (
+            f"Preset `{sweep['preset']}`: {sweep['seeds']} seeds × {sweep['iterations']} "
+            f"iterations per method (the paper: {sweep['paper_seeds']} seeds × "
+            f"{sweep['paper_iterations']} iterations).\n\n"
+        )
+    except (ValueError, KeyError):
+        return ""
+
+
+STEPS_NOTE = (
+    "`env steps`: training steps. `extra steps`: all steps outside training — evaluation "
+    "rollouts (the same for every method) plus ground-truth maps; `map steps`: the "
+    "ground-truth-map part of them.\n"
+)
+
+
+def _write_summary_md(rows: list[dict[str, object]], path: Path, preamble: str = "") -> Path:
     header = (
         "task",
         "method",
@@ -159,6 +195,7 @@ def _write_summary_md(rows: list[dict[str, object]], path: Path) -> Path:
         "AUC [95% CI]",
         "env steps",
         "extra steps",
+        "map steps",
     )
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     for row in rows:
@@ -171,9 +208,11 @@ def _write_summary_md(rows: list[dict[str, object]], path: Path) -> Path:
             _interval(row, "auc"),
             f"{row['env_steps']:,.0f}",
             f"{row['extra_steps']:,.0f}",
+            f"{row['map_steps']:,.0f}",
         )
         lines.append("| " + " | ".join(cells) + " |")
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    text = preamble + "\n".join(lines) + "\n\n" + STEPS_NOTE
+    path.write_text(text, encoding="utf-8")
     return path
 
 

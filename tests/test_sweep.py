@@ -1,0 +1,89 @@
+"""Presets and sweeps: a sweep killed part-way continues with --resume, keeping finished runs."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from startcurriculum.errors import UserError
+from startcurriculum.experiments.config import LearnerConfig
+from startcurriculum.experiments.presets import PRESETS, get_preset
+from startcurriculum.experiments.sweep import plan, run_sweep
+
+LAYOUT = "......\n.##...\n....#G\n"
+
+
+def test_presets_are_the_papers_grids(tmp_path):
+    fig2a = plan(get_preset("fig2a"), seeds=2, iterations=10, out=tmp_path)
+    assert len(fig2a) == 10
+    methods = {(job.config.curriculum, job.config.performance) for job in fig2a}
+    assert methods == {
+        ("ust", "pmm"), ("gs", "truth"), ("spcrl", "truth"), ("tpg", "truth"), ("sg", "truth"),
+    }  # fmt: skip
+    fig2b = plan(get_preset("fig2b"), seeds=1, iterations=10, out=tmp_path)
+    assert {job.config.performance for job in fig2b} == {"truth", "pmm", "visited"}
+    assert fig2b[0].path == tmp_path / "sg" / "seed_0"
+    assert {job.config.iterations for job in fig2b} == {10}
+    with pytest.raises(UserError, match="valid are: " + ", ".join(PRESETS)):
+        get_preset("fig9")
+
+
+def cli(*args: str) -> list[str]:
+    return [sys.executable, "-m", "startcurriculum.cli", *args]
+
+
+@pytest.mark.slow
+def test_killed_sweep_resumes_and_keeps_finished_runs(tmp_path):
+    layout = tmp_path / "maze.txt"
+    layout.write_text(LAYOUT)
+    out = tmp_path / "sweep"
+    args = [
+        "reproduce", "fig2b", "--seeds", "2", "--iterations", "30", "--batch-size", "300",
+        "--layout", str(layout), "--workers", "2", "--out", str(out), "--no-progress",
+    ]  # fmt: skip
+    process = subprocess.Popen(cli(*args), start_new_session=True, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 240
+    while not list(out.glob("*/seed_*/done.json")):
+        assert process.poll() is None, process.stderr.read()
+        assert time.monotonic() < deadline
+        time.sleep(0.02)
+    os.killpg(process.pid, signal.SIGKILL)  # the sweep and its workers
+    process.wait()
+    finished = {p.parent: p.stat().st_mtime_ns for p in out.glob("*/seed_*/done.json")}
+    assert 1 <= len(finished) < 6
+
+    again = subprocess.run(cli(*args), capture_output=True, text=True)
+    assert again.returncode != 0 and "--resume" in again.stderr
+
+    resumed = subprocess.run(cli(*args, "--resume"), capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    runs = sorted(out.glob("*/seed_*"))
+    assert len(runs) == 6
+    for run in runs:
+        assert (run / "done.json").exists()
+        iterations = [line.split(",")[0] for line in (run / "metrics.csv").read_text().split()]
+        assert iterations == ["iteration", "5", "10", "15", "20", "25", "30"]
+    for run, mtime in finished.items():
+        assert (run / "done.json").stat().st_mtime_ns == mtime  # finished runs untouched
+    summary = (out / "report" / "summary.md").read_text()
+    assert "2 seeds × 30 iterations per method (the paper: 10 seeds × 5000" in summary
+    assert json.loads((out / "sweep.json").read_text())["overrides"]["layout"] == str(layout)
+
+
+def test_resuming_a_sweep_with_other_settings_is_refused(tmp_path):
+    layout = tmp_path / "maze.txt"
+    layout.write_text(LAYOUT)
+    out = tmp_path / "sweep"
+    small = {"layout": str(layout), "learner": LearnerConfig(batch_size=200)}
+    preset = get_preset("long")
+    run_sweep(preset, out, seeds=1, iterations=5, workers=1, **small)
+    assert len(list(out.glob("*/seed_0/done.json"))) == 2
+    with pytest.raises(UserError, match="finished run .* differs in iterations"):
+        run_sweep(preset, out, seeds=1, iterations=10, workers=1, resume=True, **small)
+    assert json.loads((out / "sweep.json").read_text())["iterations"] == 5
