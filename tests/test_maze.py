@@ -103,6 +103,7 @@ def test_parse_layout_conventions():
         ("S.S\n..G\n", "line 1: a second start 'S'"),
         (".#.\n##G\n", "line 1: free cell at column 1 cannot reach the goal"),
         ("", "the layout is empty"),
+        ("\n..G\n", "line 1: empty line"),
     ],
 )
 def test_bad_layouts_name_the_line(text, message):

@@ -30,7 +30,8 @@ class DiscreteMazeEnv(gym.Env):
     ):
         self.maze = DiscreteMaze(layout=layout, horizon=horizon)
         nx, ny = self.maze.layout.shape
-        high = np.concatenate([[nx - 1, ny - 1], np.ones(8)]).astype(np.float32)
+        # max(·, 1): a one-row or one-column maze still gets a non-degenerate bound.
+        high = np.concatenate([[max(nx - 1, 1), max(ny - 1, 1)], np.ones(8)]).astype(np.float32)
         self.observation_space = gym.spaces.Box(
             low=np.zeros(10, dtype=np.float32), high=high, dtype=np.float32
         )

@@ -53,6 +53,8 @@ def parse_layout(text: str, name: str = "<layout>") -> MazeLayout:
     lines = [line.rstrip("\r") for line in text.split("\n")]
     while lines and not lines[-1].strip():
         lines.pop()
+    if lines and not lines[0]:
+        raise UserError(f"{name} line 1: empty line; the first line must be the top row")
     if not lines:
         raise UserError(f"{name}: the layout is empty; expected rows of '#', '.', 'G' and 'S'")
     width = len(lines[0])

@@ -90,6 +90,8 @@ class RunDirectory:
         """Remove a previous run's files (only those a run writes)."""
         for path in (self.config_path, self.metrics_path, self.checkpoint_path, self.done_path):
             path.unlink(missing_ok=True)
+        for leftover in self.path.glob(".*.tmp"):  # an atomic write cut short by a kill
+            leftover.unlink(missing_ok=True)
         maps = self.path / MAPS
         if maps.is_dir():
             for snapshot in maps.glob("*"):
