@@ -5,5 +5,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 SC=${SC:-.venv/bin/startcurriculum}
 $SC reproduce fig2a --seeds 5 --iterations 2000 --workers 2 --out results/fig2a --resume --no-progress
+# fig2b's "SG" is fig2a's "SG" (same config and seeds; runs are deterministic): reuse it.
+if [ ! -e results/fig2b/sg ]; then
+  mkdir -p results/fig2b
+  cp -r results/fig2a/sg results/fig2b/sg
+fi
 $SC reproduce fig2b --seeds 5 --iterations 2000 --workers 2 --out results/fig2b --resume --no-progress
 $SC reproduce long --seeds 2 --iterations 5000 --workers 2 --out results/long --resume --no-progress
