@@ -245,6 +245,7 @@ def test_write_report(runs_root: Path) -> None:
         "learning_curves_point-mass_steps.png",
         "summary.csv",
         "summary.md",
+        "timing.md",
     ]
     for path in written:
         assert path.parent == out and path.stat().st_size > 0
@@ -282,7 +283,7 @@ def test_write_report(runs_root: Path) -> None:
     assert float(summary[0]["extra_steps"]) == pytest.approx(55.0)
 
     # A second report elsewhere does not pick up the first report's directory as a run.
-    assert len(write_report(runs_root, out=runs_root / "again")) == 6
+    assert len(write_report(runs_root, out=runs_root / "again")) == 7
 
 
 def test_write_report_edge_cases(tmp_path: Path) -> None:
@@ -293,7 +294,7 @@ def test_write_report_edge_cases(tmp_path: Path) -> None:
     write_run(tmp_path / "c", "m/ust/pmm", 0, [(0, 0, 0, 0.25)])
     with pytest.warns(UserWarning, match="left out SG PMM on m: its runs share no evaluation"):
         written = write_report(tmp_path)
-    assert len(written) == 4
+    assert len(written) == 5
     summary = (tmp_path / "report" / "summary.md").read_text().splitlines()
     table = [line for line in summary if line.startswith("|")]
     assert table[2:] == [
@@ -330,3 +331,24 @@ def test_import_does_not_load_matplotlib() -> None:
     env = {**os.environ, "PYTHONPATH": source + os.pathsep + os.environ.get("PYTHONPATH", "")}
     code = "import sys, startcurriculum.report; assert 'matplotlib' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True, env=env)
+
+
+def test_time_breakdown_by_hand(tmp_path: Path) -> None:
+    from startcurriculum.report.curves import time_breakdown
+
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    (run_dir / "config.json").write_text(json.dumps({"task": "m", "curriculum": "sg"}))
+    (run_dir / "metrics.csv").write_text(
+        "iteration,env_steps,extra_steps,success_rate,rollout_time,update_time,"
+        "curriculum_time,eval_time,wall_time\n"
+        "5,10,0,0.1,0.2,0.4,0.0,1.0,4.0\n"
+        "10,20,0,0.2,0.1,0.2,0.1,2.0,7.0\n"
+        "12,24,0,0.3,0.5,0.5,0.5,1.0,9.0\n"
+    )
+    parts = time_breakdown(load_run(run_dir))
+    # per-iteration means × iterations since the previous row: 5, 5 and 2
+    assert parts["rollouts"] == pytest.approx(5 * 0.2 + 5 * 0.1 + 2 * 0.5)
+    assert parts["TRPO updates"] == pytest.approx(5 * 0.4 + 5 * 0.2 + 2 * 0.5)
+    assert parts["curriculum (PM refits, ground-truth maps, selection)"] == pytest.approx(1.5)
+    assert parts["evaluation"] == pytest.approx(4.0) and parts["wall"] == 9.0

@@ -128,6 +128,7 @@ def write_report(root: Path | str, out: Path | str | None = None) -> list[Path]:
     rows = [summarise(group) for group in aligned]
     written.append(_write_summary_csv(rows, out / "summary.csv"))
     written.append(_write_summary_md(rows, out / "summary.md", _budget_note(root)))
+    written.append(_write_timing_md(aligned, out / "timing.md"))
     return written
 
 
@@ -212,6 +213,61 @@ def _write_summary_md(rows: list[dict[str, object]], path: Path, preamble: str =
         )
         lines.append("| " + " | ".join(cells) + " |")
     text = preamble + "\n".join(lines) + "\n\n" + STEPS_NOTE
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+#: per-iteration timing columns of metrics.csv (means over the iterations since the last row)
+#: and the per-row column of evaluation, summed into a run's time budget
+TIMING_PARTS = (
+    ("rollouts", "rollout_time"),
+    ("TRPO updates", "update_time"),
+    ("curriculum (PM refits, ground-truth maps, selection)", "curriculum_time"),
+)
+
+
+def time_breakdown(run: Run) -> dict[str, float]:
+    """Seconds a run spent on each part: per-iteration means × iterations, plus evaluation."""
+    metrics = run.metrics
+    iterations = np.asarray(metrics["iteration"], dtype=float)
+    spans = np.diff(np.concatenate([[0.0], iterations]))
+    parts = {}
+    for name, column in TIMING_PARTS:
+        if column in metrics:
+            parts[name] = float(np.sum(np.asarray(metrics[column], dtype=float) * spans))
+    if "eval_time" in metrics:
+        parts["evaluation"] = float(np.sum(np.asarray(metrics["eval_time"], dtype=float)))
+    if "wall_time" in metrics:
+        parts["wall"] = float(np.asarray(metrics["wall_time"], dtype=float)[-1])
+    return parts
+
+
+def _write_timing_md(groups: list[AlignedGroup], path: Path) -> Path:
+    """Where the time goes: mean seconds per run of each method, and the sum over all runs."""
+    names = [name for name, _ in TIMING_PARTS] + ["evaluation", "wall"]
+    header = ["task", "method", "runs", *names]
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    totals = dict.fromkeys(names, 0.0)
+    for group in groups:
+        breakdowns = [time_breakdown(run) for run in group.runs]
+        cells = [group.task, group.label, str(len(group.runs))]
+        for name in names:
+            values = [b[name] for b in breakdowns if name in b]
+            totals[name] += float(np.sum(values)) if values else 0.0
+            cells.append(f"{np.mean(values):.1f}" if values else "–")
+        lines.append("| " + " | ".join(cells) + " |")
+    lines.append(
+        "| all | all | "
+        + str(sum(len(g.runs) for g in groups))
+        + " | "
+        + " | ".join(f"{totals[name]:.1f}" for name in names)
+        + " |"
+    )
+    text = (
+        "Seconds per run (mean over seeds; the last row sums all runs). `wall` is each run's "
+        "own wall-clock time, resumes included; with W parallel workers a sweep takes about "
+        "the summed wall time / W.\n\n" + "\n".join(lines) + "\n"
+    )
     path.write_text(text, encoding="utf-8")
     return path
 
