@@ -106,3 +106,11 @@ def test_visited_map_masks_truth_with_pmm():
     expected = np.zeros((3, 2))
     expected[0, 0] = 1.0
     np.testing.assert_allclose(visited.values, expected)
+
+
+def test_pmm_goal_value_pins_the_goal_cell():
+    pmm = PerformanceMap(space3x2(), goal_value=1.0)
+    pmm.observe(batch([[(1, 0)]], [True]))
+    pmm.refit()
+    assert pmm.values[2, 0] == 1.0 and pmm.values[1, 0] == 1.0
+    assert PerformanceMap(space3x2()).values[2, 0] == 0.0

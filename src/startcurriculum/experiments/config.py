@@ -47,6 +47,8 @@ class TrainConfig:
     horizon: int = 100
     # performance models
     truth_rollouts: int = 10
+    #: pin the PMM's goal cell to this value (None: the released code's 0, see PerformanceMap)
+    pmm_goal_value: float | None = None
     # selectors
     gs_low: float = 0.1
     gs_high: float = 0.9

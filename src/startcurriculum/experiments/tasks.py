@@ -31,7 +31,7 @@ def make_env(config: Any) -> Any:
 
 def make_performance(config: Any, space: GridStartSpace) -> PerformanceModel:
     if config.performance == "pmm":
-        return PerformanceMap(space)
+        return PerformanceMap(space, goal_value=config.pmm_goal_value)
     # Its own stream for in-cell start offsets (continuous spaces), derived from the seed.
     rng = np.random.default_rng([config.seed, 2, 1])
     truth = GroundTruthMap(space, rollouts_per_cell=config.truth_rollouts, rng=rng)

@@ -17,10 +17,18 @@ class PerformanceMap(MapModel):
 
     This is the undiscounted Monte-Carlo return averaged over the states that fall in a cell,
     which for a 0/1 goal reward is the empirical goal-reaching probability of the cell.
+
+    The goal is always a terminal state, which is never counted, so once starts leave the goal
+    its cell reads 0 and SG sees a steep gradient around a goal the agent has mastered.
+    ``goal_value`` (e.g. 1.0) pins the goal cell's value instead; the default, None, keeps the
+    released code's behaviour.
     """
 
-    def __init__(self, space: GridStartSpace):
+    def __init__(self, space: GridStartSpace, goal_value: float | None = None):
+        if goal_value is not None and not 0.0 <= goal_value <= 1.0:
+            raise ValueError(f"goal_value must lie in [0, 1] or be None, got {goal_value}")
         super().__init__(space)
+        self.goal_value = goal_value
         self._wins = np.zeros(space.n_cells)
         self._visits = np.zeros(space.n_cells)
 
@@ -37,6 +45,8 @@ class PerformanceMap(MapModel):
     def refit(self) -> None:
         """Rebuild the map from the data observed since the last refit, then forget that data."""
         self._values = ratio_map(self.space, self._wins, self._visits)
+        if self.goal_value is not None:
+            self._values[self.space.goal] = self.goal_value
         self._wins[:] = 0.0
         self._visits[:] = 0.0
 
