@@ -352,3 +352,9 @@ def test_time_breakdown_by_hand(tmp_path: Path) -> None:
     assert parts["TRPO updates"] == pytest.approx(5 * 0.4 + 5 * 0.2 + 2 * 0.5)
     assert parts["curriculum (PM refits, ground-truth maps, selection)"] == pytest.approx(1.5)
     assert parts["evaluation"] == pytest.approx(4.0) and parts["wall"] == 9.0
+
+
+def test_method_label_marks_a_pinned_goal_cell() -> None:
+    config = {"curriculum": "sg", "performance": "pmm", "pmm_goal_value": 1.0}
+    assert method_label(config) == "SG PMM (goal=1)"
+    assert method_label({**config, "pmm_goal_value": None}) == "SG PMM"

@@ -52,6 +52,18 @@ PRESETS: dict[str, Preset] = {
         },
         common={"task": "maze-discrete"},
     ),
+    "goal-cell": Preset(
+        name="goal-cell",
+        description="Ablation (ours): SG PMM as released, whose goal cell reads 0 because the "
+        "goal is always terminal, against SG PMM with the goal cell pinned to J = 1.",
+        methods={
+            "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
+            "sg-pmm-goal1": {"curriculum": "sg", "performance": "pmm", "pmm_goal_value": 1.0},
+        },
+        common={"task": "maze-discrete"},
+        paper_seeds=0,
+        paper_iterations=0,
+    ),
     "long": Preset(
         name="long",
         description="UST against SG PMM at the paper's full length (5000 iterations).",

@@ -170,10 +170,14 @@ def _budget_note(root: Path) -> str:
         return ""
     try:
         sweep = json.loads(manifest.read_text())
+        paper = (
+            f"the paper: {sweep['paper_seeds']} seeds × {sweep['paper_iterations']} iterations"
+            if sweep["paper_seeds"]
+            else "not an experiment of the paper"
+        )
         return (
             f"Preset `{sweep['preset']}`: {sweep['seeds']} seeds × {sweep['iterations']} "
-            f"iterations per method (the paper: {sweep['paper_seeds']} seeds × "
-            f"{sweep['paper_iterations']} iterations).\n\n"
+            f"iterations per method ({paper}).\n\n"
         )
     except (ValueError, KeyError):
         return ""

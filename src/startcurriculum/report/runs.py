@@ -63,6 +63,8 @@ def method_label(config: dict) -> str:
         return name
     performance = str(performance).strip().lower()
     suffix = _PERFORMANCE_SUFFIX.get(performance, " " + performance.upper())
+    if performance == "pmm" and config.get("pmm_goal_value") is not None:
+        suffix += f" (goal={config['pmm_goal_value']:g})"
     return name + suffix
 
 
