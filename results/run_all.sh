@@ -12,3 +12,9 @@ if [ ! -e results/fig2b/sg ]; then
 fi
 $SC reproduce fig2b --seeds 5 --iterations 2000 --workers 2 --out results/fig2b --resume --no-progress
 $SC reproduce long --seeds 2 --iterations 5000 --workers 2 --out results/long --resume --no-progress
+# Our ablation of the goal-cell artifact (docs/settings.md); its "sg-pmm" is fig2b's.
+if [ ! -e results/goal-cell/sg-pmm ]; then
+  mkdir -p results/goal-cell
+  cp -r results/fig2b/sg-pmm results/goal-cell/sg-pmm
+fi
+$SC reproduce goal-cell --seeds 5 --iterations 2000 --workers 2 --out results/goal-cell --resume --no-progress
