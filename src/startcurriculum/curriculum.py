@@ -23,6 +23,11 @@ class StartCurriculum:
     Before the first update the starts are the goal cell (uniform inside it on a continuous
     space), except for models that fit before training (the ground-truth map), whose first
     map sets the distribution from the start (reference §9).
+
+    Map models (``performance.tabular``) are selected over the cells of the grid. Network
+    models are selected over ``proposals`` states drawn uniformly over the feasible starts at
+    each update (paper §4.4), from the curriculum's own generator ``rng``; ``probabilities``
+    then lies over ``candidates``.
     """
 
     def __init__(
@@ -32,18 +37,27 @@ class StartCurriculum:
         selector: Selector,
         update_every: int = 5,
         total_iterations: int = 1000,
+        proposals: int = 100,
+        rng: np.random.Generator | None = None,
     ):
         if update_every <= 0:
             raise ValueError(f"update_every (l) must be positive, got {update_every}")
         if total_iterations <= 0:
             raise ValueError(f"total_iterations must be positive, got {total_iterations}")
+        if proposals <= 0:
+            raise ValueError(f"proposals must be positive, got {proposals}")
         self.space = space
         self.performance = performance
         self.selector = selector
         self.update_every = int(update_every)
         self.total_iterations = int(total_iterations)
+        self.proposals = int(proposals)
+        self.rng = rng if rng is not None else np.random.default_rng(0)
         self.iteration = 0
         self.updates = 0
+        #: proposal states the distribution lies over (None: the grid's cells)
+        self.candidates: np.ndarray | None = None
+        self.values = np.zeros(space.shape)
         self.previous = np.zeros(space.shape)
         self.probabilities = np.zeros(space.shape)
         self.probabilities[space.goal] = 1.0
@@ -62,8 +76,10 @@ class StartCurriculum:
         """n start states s̄₀ drawn from the current distribution."""
         self.begin()
         flat = self.probabilities.ravel()
-        cells = rng.choice(flat.size, size=n, p=flat)
-        return self.space.sample_in_cells(cells, rng)
+        picks = rng.choice(flat.size, size=n, p=flat)
+        if self.candidates is not None:
+            return self.candidates[picks].copy()
+        return self.space.sample_in_cells(picks, rng)
 
     def observe(self, batch: TrajectoryBatch) -> bool:
         """Record one iteration's episodes; returns True when this iteration updated the PM."""
@@ -76,29 +92,62 @@ class StartCurriculum:
         return False
 
     def _update(self) -> None:
-        # J_{i-l}: the map in force until now (all zeros before the first update).
-        previous = self.performance.values.copy() if self.updates else np.zeros(self.space.shape)
-        self.performance.refit()
-        self.previous = previous
+        if self.performance.tabular:
+            # J_{i-l}: the map in force until now (all zeros before the first update).
+            previous = (
+                self.performance.values.copy() if self.updates else np.zeros(self.space.shape)
+            )
+            self.performance.refit()
+            self.values = self.performance.values
+            self.previous = previous
+        else:
+            # The model as it was, to evaluate J_{i-l} at the new proposals (TPG).
+            before = self.performance.snapshot() if self.updates else None
+            self.performance.refit()
+            self.candidates = self.space.sample_uniform(self.proposals, self.rng)
+            self.values = self.performance.predict(self.candidates)
+            self.previous = (
+                before(self.candidates) if before is not None else np.zeros(self.proposals)
+            )
         self.probabilities = self.selector.probabilities(self.context())
         self.updates += 1
 
     def context(self) -> SelectionContext:
+        if self.candidates is None:
+            return SelectionContext(
+                values=self.values,
+                previous=self.previous,
+                free=self.space.free,
+                iteration=self.iteration,
+                total_iterations=self.total_iterations,
+            )
         return SelectionContext(
-            values=self.performance.values,
+            values=self.values,
             previous=self.previous,
-            free=self.space.free,
+            free=np.ones(self.candidates.shape[0], dtype=bool),
             iteration=self.iteration,
             total_iterations=self.total_iterations,
+            candidates=self.candidates,
+            predict=self.performance.predict,
+            feasible=self.space.is_feasible,
         )
 
     # -- reporting --------------------------------------------------------------------------
     def stats(self) -> dict[str, float]:
-        """Numbers describing the current curriculum, for the metrics table."""
-        p = self.probabilities[self.space.free]
+        """Numbers describing the current curriculum, for the metrics table.
+
+        ``pm_mean`` and ``pm_coverage`` (fraction of candidates with J > 0) are over the free
+        cells for maps, over the current proposals (J clipped to [0, 1], coverage J > 0.01)
+        for network models."""
+        if self.candidates is None:
+            p = self.probabilities[self.space.free]
+            values = self.values[self.space.free]
+        else:
+            p = self.probabilities
+            values = np.clip(self.values, 0.0, 1.0)
+            values = np.where(values > 0.01, values, 0.0)
         nonzero = p[p > 0]
         entropy = float(-(nonzero * np.log(nonzero)).sum())
-        values = self.performance.values[self.space.free]
         return {
             "start_support": int(nonzero.size),
             "start_entropy": entropy,
@@ -112,8 +161,11 @@ class StartCurriculum:
             "iteration": self.iteration,
             "updates": self.updates,
             "begun": self._begun,
+            "values": np.array(self.values, copy=True),
             "previous": self.previous.copy(),
             "probabilities": self.probabilities.copy(),
+            "candidates": None if self.candidates is None else self.candidates.copy(),
+            "rng": self.rng.bit_generator.state,
             "performance": self.performance.state_dict(),
         }
 
@@ -124,3 +176,9 @@ class StartCurriculum:
         self.previous = np.array(state["previous"], dtype=float)
         self.probabilities = np.array(state["probabilities"], dtype=float)
         self.performance.load_state_dict(state["performance"])
+        # Checkpoints written before these keys existed hold a map model only.
+        self.values = np.array(state.get("values", self.performance.values), dtype=float)
+        candidates = state.get("candidates")
+        self.candidates = None if candidates is None else np.array(candidates, dtype=float)
+        if "rng" in state:
+            self.rng.bit_generator.state = state["rng"]

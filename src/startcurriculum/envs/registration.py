@@ -6,6 +6,7 @@ import gymnasium as gym
 
 ENV_IDS = {
     "startcurriculum/DiscreteMaze-v0": "startcurriculum.envs.gym_envs:DiscreteMazeEnv",
+    "startcurriculum/ContinuousMaze-v0": "startcurriculum.envs.gym_envs:ContinuousMazeEnv",
 }
 
 

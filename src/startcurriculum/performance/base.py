@@ -23,6 +23,9 @@ class PerformanceModel(Protocol):
     space: GridStartSpace
     #: True for models fit before the first iteration (the ground-truth map, §9 of the reference)
     fits_before_training: bool
+    #: True for maps over the cells of ``space`` (selection over cells); False for models that
+    #: predict at arbitrary states (selection over proposal states, see :class:`StartCurriculum`)
+    tabular: bool
 
     @property
     def values(self) -> np.ndarray: ...
@@ -64,6 +67,7 @@ class MapModel:
 
     space: GridStartSpace
     fits_before_training = False
+    tabular = True
 
     def __init__(self, space: GridStartSpace):
         self.space = space

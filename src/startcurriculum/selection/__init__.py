@@ -4,7 +4,11 @@ from startcurriculum.errors import UserError
 from startcurriculum.selection.base import SelectionContext, Selector, normalize
 from startcurriculum.selection.good_starts import GoodStarts
 from startcurriculum.selection.self_paced import SelfPaced, self_paced_temperature
-from startcurriculum.selection.spatial_gradient import SpatialGradient, grid_gradient_norm
+from startcurriculum.selection.spatial_gradient import (
+    SpatialGradient,
+    grid_gradient_norm,
+    probe_gradient_norm,
+)
 from startcurriculum.selection.temporal_gain import TemporalGain
 from startcurriculum.selection.uniform import Uniform
 
@@ -39,5 +43,6 @@ __all__ = [
     "grid_gradient_norm",
     "make_selector",
     "normalize",
+    "probe_gradient_norm",
     "self_paced_temperature",
 ]

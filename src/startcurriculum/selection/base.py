@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -12,10 +13,15 @@ import numpy as np
 class SelectionContext:
     """What a selector may look at when the curriculum recomputes the start distribution.
 
-    ``values`` is the current performance map J_i over the grid (0 on walls), ``previous`` the
-    map of the previous update J_{i-l} (all zeros before the first), ``free`` the feasibility
-    mask, ``iteration`` the number of TRPO iterations done and ``total_iterations`` the planned
-    length of the run.
+    The candidates are either the cells of a grid (map models) or proposal states drawn
+    uniformly over the feasible starts (network models). ``values`` is the current performance
+    J_i at the candidates (0 on walls), ``previous`` J_{i-l} at the same candidates (all zeros
+    before the first update), ``free`` the feasibility mask, ``iteration`` the number of TRPO
+    iterations done and ``total_iterations`` the planned length of the run.
+
+    For proposals, ``candidates`` holds the states (n, d), ``predict`` evaluates J at
+    arbitrary states and ``feasible`` tells which states are valid starts, so that a selector
+    can probe J around a candidate (SG with a network, eq. 11).
     """
 
     values: np.ndarray
@@ -23,6 +29,13 @@ class SelectionContext:
     free: np.ndarray
     iteration: int
     total_iterations: int
+    candidates: np.ndarray | None = None
+    predict: Callable[[np.ndarray], np.ndarray] | None = None
+    feasible: Callable[[np.ndarray], np.ndarray] | None = None
+
+    @property
+    def on_grid(self) -> bool:
+        return self.candidates is None
 
 
 class Selector(Protocol):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from startcurriculum.selection.base import SelectionContext, normalize
@@ -54,20 +56,81 @@ def _neighbour(
     return shifted_values, shifted_free
 
 
-class SpatialGradient:
-    """P(s₀ = s) ∝ ‖∇_s J(s)‖₂ (eq. 10), by finite differences on the map (eq. 11).
+def probe_gradient_norm(
+    predict: Callable[[np.ndarray], np.ndarray],
+    candidates: np.ndarray,
+    values: np.ndarray,
+    delta: float,
+    feasible: Callable[[np.ndarray], np.ndarray] | None = None,
+    half_one_sided: bool = True,
+) -> np.ndarray:
+    """‖∇J‖ at arbitrary states by central differences with step Δ per dimension (eq. 11).
 
-    Cells whose score is 0 get no probability; if every score is 0 the distribution is
-    uniform. ``half_one_sided=False`` drops the ½ on one-sided differences at walls and edges.
+    All 2·d probes s ± Δ·e_k of all candidates go through ``predict`` in one batched call.
+    A probe that is not a feasible start (inside a wall, outside the arena) is treated like a
+    blocked neighbour on the grid: that axis uses the one-sided difference against the
+    candidate's own value J(s) (times ½ when ``half_one_sided``), and 0 if both probes of the
+    axis are infeasible. The differences are not divided by Δ — a common factor that the
+    normalisation of eq. 11 cancels.
+    """
+    if delta <= 0:
+        raise ValueError(f"the SG probe step delta must be positive, got {delta}")
+    candidates = np.asarray(candidates, dtype=float)
+    n, dim = candidates.shape
+    steps = np.concatenate([np.eye(dim), -np.eye(dim)]) * delta  # (2d, d): +e_k then -e_k
+    probes = (candidates[:, None, :] + steps[None, :, :]).reshape(-1, dim)
+    ok = np.ones(probes.shape[0], dtype=bool) if feasible is None else feasible(probes)
+    predicted = np.zeros(probes.shape[0])
+    if ok.any():
+        predicted[ok] = predict(probes[ok])
+    predicted = predicted.reshape(n, 2, dim)
+    ok = ok.reshape(n, 2, dim)
+    j_plus, j_minus = predicted[:, 0, :], predicted[:, 1, :]
+    ok_plus, ok_minus = ok[:, 0, :], ok[:, 1, :]
+    centre = np.asarray(values, dtype=float)[:, None]
+    one_sided = 0.5 if half_one_sided else 1.0
+    diff = np.where(
+        ok_plus & ok_minus,
+        0.5 * (j_plus - j_minus),
+        np.where(
+            ok_plus,
+            one_sided * (j_plus - centre),
+            np.where(ok_minus, one_sided * (centre - j_minus), 0.0),
+        ),
+    )
+    return np.sqrt((diff**2).sum(axis=1))
+
+
+class SpatialGradient:
+    """P(s₀ = s) ∝ ‖∇_s J(s)‖₂ (eq. 10), by finite differences (eq. 11).
+
+    On a map, differences between neighbouring cells; on proposal states, probes at ± Δ per
+    dimension through the PM model (Δ = 1.0 length unit in the continuous maze). Candidates
+    whose score is 0 get no probability; if every score is 0 the distribution is uniform.
+    ``half_one_sided=False`` drops the ½ on one-sided differences at walls and edges.
     """
 
     name = "sg"
 
-    def __init__(self, half_one_sided: bool = True):
+    def __init__(self, half_one_sided: bool = True, delta: float = 1.0):
+        if delta <= 0:
+            raise ValueError(f"the SG probe step delta must be positive, got {delta}")
         self.half_one_sided = bool(half_one_sided)
+        self.delta = float(delta)
 
     def scores(self, context: SelectionContext) -> np.ndarray:
-        return grid_gradient_norm(context.values, context.free, self.half_one_sided)
+        if context.on_grid:
+            return grid_gradient_norm(context.values, context.free, self.half_one_sided)
+        if context.predict is None:
+            raise ValueError("SG on proposal states needs the PM model's predict function")
+        return probe_gradient_norm(
+            context.predict,
+            context.candidates,
+            context.values,
+            self.delta,
+            context.feasible,
+            self.half_one_sided,
+        )
 
     def probabilities(self, context: SelectionContext) -> np.ndarray:
         return normalize(self.scores(context), context.free)
