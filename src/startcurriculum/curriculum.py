@@ -176,8 +176,10 @@ class StartCurriculum:
         self.previous = np.array(state["previous"], dtype=float)
         self.probabilities = np.array(state["probabilities"], dtype=float)
         self.performance.load_state_dict(state["performance"])
-        # Checkpoints written before these keys existed hold a map model only.
-        self.values = np.array(state.get("values", self.performance.values), dtype=float)
+        # Checkpoints written before these keys existed hold a map model only; the fallback
+        # must stay lazy, since network models have no ``values``.
+        values = state["values"] if "values" in state else self.performance.values  # noqa: SIM401
+        self.values = np.array(values, dtype=float)
         candidates = state.get("candidates")
         self.candidates = None if candidates is None else np.array(candidates, dtype=float)
         if "rng" in state:

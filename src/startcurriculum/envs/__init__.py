@@ -6,4 +6,9 @@ from startcurriculum.envs.layout import MazeLayout, load_layout, paper_layout, p
 
 __all__ = [
     "ContinuousMaze",
-    "DiscreteMaze", "MazeLayout", "load_layout", "paper_layout", "parse_layout"]
+    "DiscreteMaze",
+    "MazeLayout",
+    "load_layout",
+    "paper_layout",
+    "parse_layout",
+]
