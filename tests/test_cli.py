@@ -131,3 +131,18 @@ def test_start_inside_a_wall_is_one_line():
     with pytest.raises(UserError) as info:
         DiscreteMaze().start_space.check_start((7, 1))
     assert str(info.value) == "start (7.0, 1.0) lies inside a wall"
+
+
+@pytest.mark.parametrize("performance", ["critic", "pmn"])
+def test_continuous_maze_with_network_models(tmp_path, tiny_layout, performance):
+    out = tmp_path / performance
+    result = cli(
+        "train", "--task", "maze-continuous", "--performance", performance, "--asymmetric",
+        "--layout", str(tiny_layout), "--iterations", "5", "--batch-size", "300",
+        "--out", str(out), "--no-progress",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    config = json.loads((out / "config.json").read_text())
+    assert config["asymmetric"] is True and config["task"] == "maze-continuous"
+    assert (out / "maps" / "iter_000005.npz").exists()
+    assert cli("maps", str(out)).returncode == 0

@@ -16,9 +16,12 @@ LAYOUT = "........\n.##..#..\n...#...G\n"
 ITERATIONS = 40
 
 
-def command(layout: Path, out: Path, curriculum: str, performance: str, *extra: str) -> list[str]:
+def command(
+    layout: Path, out: Path, curriculum: str, performance: str, task: str, *extra: str
+) -> list[str]:
     return [
-        sys.executable, "-m", "startcurriculum.cli", "train", "--layout", str(layout),
+        sys.executable, "-m", "startcurriculum.cli", "train", "--task", task,
+        "--layout", str(layout),
         "--curriculum", curriculum, "--performance", performance,
         "--iterations", str(ITERATIONS), "--batch-size", "400", "--seed", "3",
         "--out", str(out), "--no-progress", *extra,
@@ -55,20 +58,29 @@ def kill_after_rows(cmd: list[str], metrics: Path, at_least: int) -> bool:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("curriculum", "performance"), [("sg", "pmm"), ("tpg", "truth")])
-def test_sigkill_then_resume_matches_uninterrupted(tmp_path, curriculum, performance):
+@pytest.mark.parametrize(
+    ("task", "curriculum", "performance"),
+    [
+        ("maze-discrete", "sg", "pmm"),
+        ("maze-discrete", "tpg", "truth"),
+        ("maze-continuous", "sg", "pmn"),
+    ],
+)
+def test_sigkill_then_resume_matches_uninterrupted(tmp_path, task, curriculum, performance):
     layout = tmp_path / "maze.txt"
     layout.write_text(LAYOUT)
     reference = tmp_path / "reference"
-    done = subprocess.run(command(layout, reference, curriculum, performance), capture_output=True)
+    done = subprocess.run(
+        command(layout, reference, curriculum, performance, task), capture_output=True
+    )
     assert done.returncode == 0, done.stderr
 
     run = tmp_path / "killed"
     metrics = run / "metrics.csv"
-    assert kill_after_rows(command(layout, run, curriculum, performance), metrics, 2)
+    assert kill_after_rows(command(layout, run, curriculum, performance, task), metrics, 2)
     killed_rows = row_count(metrics)
     assert 2 <= killed_rows < ITERATIONS // 5
-    resume = command(layout, run, curriculum, performance, "--resume")
+    resume = command(layout, run, curriculum, performance, task, "--resume")
     kill_after_rows(resume, metrics, killed_rows + 2)
     final = subprocess.run(resume, capture_output=True)
     assert final.returncode == 0, final.stderr

@@ -70,6 +70,11 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--layout", type=Path, default=None, help="ASCII maze layout file")
     train.add_argument("--update-every", type=_positive_int, default=5, help="l: PM update period")
     train.add_argument(
+        "--asymmetric",
+        action="store_true",
+        help="maze-continuous: non-positive accelerations × 0.25 (the paper's Fig. 5b)",
+    )
+    train.add_argument(
         "--eval-protocol",
         choices=EVAL_PROTOCOLS,
         default="grid",
@@ -146,6 +151,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         iterations=args.iterations,
         seed=args.seed,
         update_every=args.update_every,
+        asymmetric=args.asymmetric,
         layout=str(args.layout) if args.layout is not None else None,
         eval_protocol=args.eval_protocol,
         eval_rollouts=args.eval_rollouts,

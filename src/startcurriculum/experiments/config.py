@@ -11,7 +11,7 @@ from typing import Any
 from startcurriculum.errors import UserError
 
 CURRICULA = ("ust", "gs", "spcrl", "tpg", "sg")
-PERFORMANCE_MODELS = ("pmm", "truth", "visited")
+PERFORMANCE_MODELS = ("pmm", "truth", "visited", "pmn", "critic")
 EVAL_PROTOCOLS = ("grid", "paper")
 
 
@@ -45,6 +45,9 @@ class TrainConfig:
     update_every: int = 5
     layout: str | None = None
     horizon: int = 100
+    #: continuous maze: non-positive acceleration components scaled by ``asymmetry`` (Fig. 5b)
+    asymmetric: bool = False
+    asymmetry: float = 0.25
     # performance models
     truth_rollouts: int = 10
     #: pin the PMM's goal cell to this value (None: the released code's 0, see PerformanceMap)
@@ -55,6 +58,10 @@ class TrainConfig:
     tpg_temperature: float = 0.2
     tpg_positive_only: bool = True
     sg_half_one_sided: bool = True
+    # network PM models: proposals per update and SG's probe step Δ (paper §5.2.1)
+    proposals: int = 100
+    sg_delta: float = 1.0
+    pmn_fit_iters: int = 25
     # evaluation: "grid" = every free cell, eval_rollouts stochastic rollouts each;
     # "paper" = eval_starts uniform random starts, one rollout each (the paper's protocol)
     eval_protocol: str = "grid"
@@ -90,10 +97,16 @@ class TrainConfig:
             "eval_rollouts",
             "eval_starts",
             "map_every",
+            "proposals",
+            "pmn_fit_iters",
         ):
             value = getattr(self, name)
             if not isinstance(value, int) or value <= 0:
                 raise UserError(f"{name} must be a positive integer, got {value!r}")
+        if not self.sg_delta > 0:
+            raise UserError(f"sg_delta (Δ) must be positive, got {self.sg_delta!r}")
+        if not 0 < self.asymmetry <= 1:
+            raise UserError(f"asymmetry must lie in (0, 1], got {self.asymmetry!r}")
         if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
             raise UserError(f"seed must be a non-negative integer, got {self.seed!r}")
         if self.learner.batch_size <= 0:

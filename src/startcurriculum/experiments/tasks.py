@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from startcurriculum.envs.continuous_maze import ContinuousMaze
 from startcurriculum.envs.discrete_maze import DiscreteMaze
 from startcurriculum.performance import GroundTruthMap, PerformanceMap, VisitedMap
 from startcurriculum.performance.base import PerformanceModel
@@ -19,9 +20,19 @@ def _discrete_maze(config: Any) -> DiscreteMaze:
     return DiscreteMaze(layout=config.layout, horizon=config.horizon)
 
 
+def _continuous_maze(config: Any) -> ContinuousMaze:
+    return ContinuousMaze(
+        layout=config.layout,
+        horizon=config.horizon,
+        asymmetric=config.asymmetric,
+        asymmetry=config.asymmetry,
+    )
+
+
 #: task name → factory building a fresh vectorized environment from a TrainConfig
 TASKS: dict[str, Callable[[Any], Any]] = {
     "maze-discrete": _discrete_maze,
+    "maze-continuous": _continuous_maze,
 }
 
 
@@ -29,9 +40,22 @@ def make_env(config: Any) -> Any:
     return TASKS[config.task](config)
 
 
-def make_performance(config: Any, space: GridStartSpace) -> PerformanceModel:
+def make_performance(
+    config: Any, space: GridStartSpace, value_fn: Any = None, env: Any = None
+) -> PerformanceModel:
+    """The PM model of a run; ``critic`` reads the learner's ``value_fn`` through ``env``."""
     if config.performance == "pmm":
         return PerformanceMap(space, goal_value=config.pmm_goal_value)
+    if config.performance == "pmn":
+        from startcurriculum.performance.network import StartValueNetwork
+
+        return StartValueNetwork(
+            space, hidden=config.learner.hidden, fit_iters=config.pmn_fit_iters
+        )
+    if config.performance == "critic":
+        from startcurriculum.performance.network import CriticPerformance
+
+        return CriticPerformance(space, value_fn, env.observe)
     # Its own stream for in-cell start offsets (continuous spaces), derived from the seed.
     rng = np.random.default_rng([config.seed, 2, 1])
     truth = GroundTruthMap(space, rollouts_per_cell=config.truth_rollouts, rng=rng)
@@ -49,4 +73,4 @@ def make_selector_for(config: Any) -> Selector:
         return SelfPaced()
     if config.curriculum == "tpg":
         return TemporalGain(config.tpg_temperature, config.tpg_positive_only)
-    return SpatialGradient(config.sg_half_one_sided)
+    return SpatialGradient(config.sg_half_one_sided, delta=config.sg_delta)

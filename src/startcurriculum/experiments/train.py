@@ -29,7 +29,7 @@ from startcurriculum.types import TrajectoryBatch
 # Streams of the run's randomness, each derived from the seed so that one never perturbs
 # another: training draws from a checkpointed generator, evaluation and ground-truth maps
 # from generators keyed by the iteration (nothing to checkpoint, identical on resume).
-_EVAL_STREAM, _TRUTH_STREAM = 1, 2
+_EVAL_STREAM, _TRUTH_STREAM, _PROPOSAL_STREAM = 1, 2, 3
 
 
 @dataclass
@@ -87,7 +87,7 @@ class Trainer:
                 normalize_advantages=learner.normalize_advantages,
             ),
         )
-        self.performance = make_performance(config, self.space)
+        self.performance = make_performance(config, self.space, self.value_fn, self.eval_env)
         truth = self._truth_model()
         if truth is not None:
             truth.rollout = self._truth_rollout
@@ -97,6 +97,8 @@ class Trainer:
             make_selector_for(config),
             update_every=config.update_every,
             total_iterations=config.iterations,
+            proposals=config.proposals,
+            rng=np.random.default_rng([config.seed, _PROPOSAL_STREAM]),
         )
         self.rng = np.random.default_rng(config.seed)
         self.iteration = 0
@@ -167,14 +169,30 @@ class Trainer:
         self._window = list(state["window"])
 
     def save_map(self) -> None:
-        values = self.performance.values
+        space = self.space
+        if self.performance.tabular:
+            values = self.performance.values
+            probabilities = self.curriculum.probabilities
+        else:
+            # A network drawn on the grid: J at every cell centre, the start distribution
+            # over proposals binned into their cells.
+            flat = np.zeros(space.n_cells)
+            flat[space.free_cells] = self.performance.predict(space.cell_center(space.free_cells))
+            values = space.to_grid(flat)
+            probabilities = np.zeros(space.n_cells)
+            if self.curriculum.candidates is not None:
+                cells = space.cell_index(self.curriculum.candidates)
+                np.add.at(probabilities, cells, self.curriculum.probabilities)
+            else:
+                probabilities = self.curriculum.probabilities.ravel()
+            probabilities = space.to_grid(probabilities)
         self.run.save_map(
             self.iteration,
             performance=values,
-            score=grid_gradient_norm(values, self.space.free, self.config.sg_half_one_sided),
-            probabilities=self.curriculum.probabilities,
-            free=self.space.free,
-            goal=np.asarray(self.space.goal),
+            score=grid_gradient_norm(values, space.free, self.config.sg_half_one_sided),
+            probabilities=probabilities,
+            free=space.free,
+            goal=np.asarray(space.goal),
         )
 
     # -- the loop ---------------------------------------------------------------------------

@@ -77,7 +77,7 @@ def plot_maps(
 
     wall = ~arrays["free"].astype(bool)
     panels = [
-        ("performance map J (PMM)", arrays["performance"], "RdYlGn", 0.0, 1.0),
+        (_performance_title(run_dir), arrays["performance"], "RdYlGn", 0.0, 1.0),
         ("SG score ‖∇J‖", arrays["score"], "YlOrRd", 0.0, None),
     ]
     if "probabilities" in arrays:
@@ -140,3 +140,22 @@ def _label(run_dir: Path) -> str:
     except (OSError, ValueError, TypeError, AttributeError):
         # The maps can be drawn without a readable config; the directory names the run.
         return run_dir.name
+
+
+_MODEL_NAMES = {
+    "pmm": "PMM",
+    "truth": "ground-truth map",
+    "visited": "ground truth, visited cells",
+    "pmn": "PMN on s̄, at cell centres",
+    "critic": "TRPO critic at v = 0, at cell centres",
+}
+
+
+def _performance_title(run_dir: Path) -> str:
+    """The left panel's title, naming the run's performance model when its config says."""
+    try:
+        performance = json.loads((run_dir / "config.json").read_text()).get("performance")
+    except (OSError, ValueError, AttributeError):
+        performance = None
+    name = _MODEL_NAMES.get(str(performance))
+    return f"performance J ({name})" if name else "performance J"
