@@ -63,6 +63,11 @@ class StartCurriculum:
         self.probabilities[space.goal] = 1.0
         self._begun = False
 
+    @property
+    def extra_steps(self) -> int:
+        """Steps outside training are the PM model's (ground-truth maps), counted there."""
+        return 0
+
     # -- Algorithm 1 ------------------------------------------------------------------------
     def begin(self) -> None:
         """Prepare the first distribution; models that fit before training fit now."""

@@ -1,0 +1,9 @@
+"""Start generators that are not a PM model plus a selector: RC, ASP, SAGG-RIAC.
+
+They plug into the training loop at the same seam as :class:`~startcurriculum.StartCurriculum`
+(see :class:`~startcurriculum.baselines.base.StartGenerator`).
+"""
+
+from startcurriculum.baselines.base import StartGenerator
+
+__all__ = ["StartGenerator"]

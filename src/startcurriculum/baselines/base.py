@@ -1,0 +1,48 @@
+"""The seam every start generator plugs into: "starts for the next batch; here are the
+trajectories that came back"."""
+
+from __future__ import annotations
+
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from startcurriculum.spaces import GridStartSpace
+from startcurriculum.types import TrajectoryBatch
+
+
+@runtime_checkable
+class StartGenerator(Protocol):
+    """What the training loop needs from a curriculum or a baseline.
+
+    :class:`~startcurriculum.StartCurriculum` is one; the baselines (RC, SAGG-RIAC, ...) are
+    others. The loop calls :meth:`begin` once, then each iteration :meth:`sample` for the
+    starts of the batch's episodes and :meth:`observe` with the finished episodes (whose
+    ``starts`` are exactly the states :meth:`sample` returned). ``extra_steps`` counts
+    environment steps the generator spent outside training (RC's random walks), which the
+    loop reports separately from training steps.
+    """
+
+    space: GridStartSpace
+    #: updates of the start distribution so far
+    updates: int
+    #: environment steps spent outside training (0 for the PM-based curricula)
+    extra_steps: int
+
+    def begin(self) -> None: ...
+
+    def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """n feasible start states (n, d)."""
+        ...
+
+    def observe(self, batch: TrajectoryBatch) -> bool:
+        """Learn from one iteration's episodes; True when the start distribution changed."""
+        ...
+
+    def stats(self) -> dict[str, float]:
+        """A few numbers for the metrics table (same keys on every call)."""
+        ...
+
+    def state_dict(self) -> dict[str, Any]: ...
+
+    def load_state_dict(self, state: dict[str, Any]) -> None: ...
