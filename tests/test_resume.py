@@ -88,3 +88,18 @@ def test_sigkill_then_resume_matches_uninterrupted(tmp_path, task, curriculum, p
     expected, got = rows(reference / "metrics.csv"), rows(metrics)
     assert [r["iteration"] for r in got] == [str(i) for i in range(5, ITERATIONS + 1, 5)]
     assert got == expected
+
+
+def test_metrics_rows_with_new_columns_keep_the_file_aligned(tmp_path):
+    from startcurriculum.experiments.rundir import RunDirectory
+
+    run = RunDirectory(tmp_path)
+    run.append_metrics({"iteration": 5, "success_rate": 0.5})
+    run.append_metrics({"iteration": 10, "success_rate": 0.6, "walk_steps": 7})
+    run.append_metrics({"success_rate": 0.7, "iteration": 15})
+    assert (tmp_path / "metrics.csv").read_text().splitlines() == [
+        "iteration,success_rate,walk_steps",
+        "5,0.5,",
+        "10,0.6,7",
+        "15,0.7,",
+    ]

@@ -127,14 +127,34 @@ class RunDirectory:
         atomic_write(self.metrics_path, write, binary=False)
 
     def append_metrics(self, row: dict[str, Any]) -> None:
+        """Append one row; a row with new columns (a run resumed by a newer version) first
+        rewrites the file atomically with the wider header, earlier rows left blank there."""
+        fields = list(row)
+        if self.metrics_path.exists():
+            with self.metrics_path.open(newline="") as handle:
+                header = next(csv.reader(handle), [])
+            if header and header != fields:
+                fields = header + [f for f in row if f not in header]
+                if fields != header:
+                    self._rewrite_metrics(fields)
         new = not self.metrics_path.exists()
         with self.metrics_path.open("a", newline="") as handle:
-            writer = csv.DictWriter(handle, fieldnames=list(row), lineterminator="\n")
+            writer = csv.DictWriter(handle, fieldnames=fields, lineterminator="\n", restval="")
             if new:
                 writer.writeheader()
             writer.writerow({k: _format(v) for k, v in row.items()})
             handle.flush()
             os.fsync(handle.fileno())
+
+    def _rewrite_metrics(self, fields: list[str]) -> None:
+        rows = self.read_metrics()
+
+        def write(handle: Any) -> None:
+            writer = csv.DictWriter(handle, fieldnames=fields, lineterminator="\n", restval="")
+            writer.writeheader()
+            writer.writerows(rows)
+
+        atomic_write(self.metrics_path, write, binary=False)
 
     # -- snapshots and checkpoints ----------------------------------------------------------
     def save_map(self, iteration: int, **arrays: np.ndarray) -> Path:
