@@ -71,13 +71,14 @@ class TrainConfig:
     learner: LearnerConfig = field(default_factory=LearnerConfig)
 
     def validate(self) -> TrainConfig:
-        from startcurriculum.experiments.tasks import TASKS
+        from startcurriculum.experiments.tasks import BASELINES, TASKS
 
         if self.task not in TASKS:
             raise UserError(f"unknown task {self.task!r}; valid are: {', '.join(TASKS)}")
-        if self.curriculum not in CURRICULA:
+        curricula = (*CURRICULA, *BASELINES)
+        if self.curriculum not in curricula:
             raise UserError(
-                f"unknown curriculum {self.curriculum!r}; valid are: {', '.join(CURRICULA)}"
+                f"unknown curriculum {self.curriculum!r}; valid are: {', '.join(curricula)}"
             )
         if self.performance not in PERFORMANCE_MODELS:
             raise UserError(

@@ -40,6 +40,11 @@ def make_env(config: Any) -> Any:
     return TASKS[config.task](config)
 
 
+#: curriculum name → factory (config, space, walk_env, rng) → StartGenerator, for the
+#: baselines that are not a PM model plus a selector
+BASELINES: dict[str, Callable[[Any, GridStartSpace, Any, np.random.Generator], Any]] = {}
+
+
 def make_performance(
     config: Any, space: GridStartSpace, value_fn: Any = None, env: Any = None
 ) -> PerformanceModel:

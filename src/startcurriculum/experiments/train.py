@@ -17,19 +17,25 @@ from typing import Any
 
 import numpy as np
 
+from startcurriculum.baselines.base import StartGenerator
 from startcurriculum.curriculum import StartCurriculum
 from startcurriculum.errors import UserError
 from startcurriculum.experiments.config import TrainConfig, config_differences
 from startcurriculum.experiments.rundir import RunDirectory
-from startcurriculum.experiments.tasks import make_env, make_performance, make_selector_for
-from startcurriculum.performance import GroundTruthMap, VisitedMap
+from startcurriculum.experiments.tasks import (
+    BASELINES,
+    make_env,
+    make_performance,
+    make_selector_for,
+)
+from startcurriculum.performance import GroundTruthMap, PerformanceMap, VisitedMap
 from startcurriculum.selection import grid_gradient_norm
 from startcurriculum.types import TrajectoryBatch
 
 # Streams of the run's randomness, each derived from the seed so that one never perturbs
 # another: training draws from a checkpointed generator, evaluation and ground-truth maps
 # from generators keyed by the iteration (nothing to checkpoint, identical on resume).
-_EVAL_STREAM, _TRUTH_STREAM, _PROPOSAL_STREAM = 1, 2, 3
+_EVAL_STREAM, _TRUTH_STREAM, _PROPOSAL_STREAM, _SNAPSHOT_STREAM = 1, 2, 3, 4
 
 
 @dataclass
@@ -87,19 +93,30 @@ class Trainer:
                 normalize_advantages=learner.normalize_advantages,
             ),
         )
-        self.performance = make_performance(config, self.space, self.value_fn, self.eval_env)
+        generator_rng = np.random.default_rng([config.seed, _PROPOSAL_STREAM])
+        self.curriculum: StartGenerator
+        if config.curriculum in BASELINES:
+            # A baseline proposes starts itself; a PMM on the side draws its maps.
+            self.performance = PerformanceMap(self.space)
+            self.baseline = True
+            self.curriculum = BASELINES[config.curriculum](
+                config, self.space, make_env(config), generator_rng
+            )
+        else:
+            self.performance = make_performance(config, self.space, self.value_fn, self.eval_env)
+            self.baseline = False
+            self.curriculum = StartCurriculum(
+                self.space,
+                self.performance,
+                make_selector_for(config),
+                update_every=config.update_every,
+                total_iterations=config.iterations,
+                proposals=config.proposals,
+                rng=generator_rng,
+            )
         truth = self._truth_model()
         if truth is not None:
             truth.rollout = self._truth_rollout
-        self.curriculum = StartCurriculum(
-            self.space,
-            self.performance,
-            make_selector_for(config),
-            update_every=config.update_every,
-            total_iterations=config.iterations,
-            proposals=config.proposals,
-            rng=np.random.default_rng([config.seed, _PROPOSAL_STREAM]),
-        )
         self.rng = np.random.default_rng(config.seed)
         self.iteration = 0
         self.env_steps = 0
@@ -153,6 +170,7 @@ class Trainer:
             "policy": self.policy.state_dict(),
             "value_fn": self.value_fn.state_dict(),
             "curriculum": self.curriculum.state_dict(),
+            **({"side_map": self.performance.state_dict()} if self.baseline else {}),
             "window": list(self._window),
         }
 
@@ -166,11 +184,19 @@ class Trainer:
         self.policy.load_state_dict(state["policy"])
         self.value_fn.load_state_dict(state["value_fn"])
         self.curriculum.load_state_dict(state["curriculum"])
+        if self.baseline:
+            self.performance.load_state_dict(state["side_map"])
         self._window = list(state["window"])
 
     def save_map(self) -> None:
         space = self.space
-        if self.performance.tabular:
+        if self.baseline:
+            # The start distribution of a baseline, estimated from draws of a side stream.
+            rng = np.random.default_rng([self.config.seed, _SNAPSHOT_STREAM, self.iteration])
+            cells = space.cell_index(self.curriculum.sample(4096, rng))
+            probabilities = space.to_grid(np.bincount(cells, minlength=space.n_cells) / 4096)
+            values = self.performance.values
+        elif self.performance.tabular:
             values = self.performance.values
             probabilities = self.curriculum.probabilities
         else:
@@ -221,6 +247,10 @@ class Trainer:
             t2 = time.perf_counter()
             batch = rollout.to_batch()
             updated = self.curriculum.observe(batch)
+            if self.baseline:
+                self.performance.observe(batch)
+                if (self.iteration + 1) % config.update_every == 0:
+                    self.performance.refit()
             t3 = time.perf_counter()
             self.iteration += 1
             self.env_steps += batch.num_steps
@@ -268,9 +298,10 @@ class Trainer:
         row: dict[str, Any] = {
             "iteration": self.iteration,
             "env_steps": self.env_steps,
-            "extra_steps": self.eval_steps + self.truth_steps,
+            "extra_steps": self.eval_steps + self.truth_steps + self.curriculum.extra_steps,
             "truth_steps": self.truth_steps,
             "eval_steps": self.eval_steps,
+            **({"curriculum_steps": self.curriculum.extra_steps} if self.baseline else {}),
             "success_rate": success_rate,
             "train_success": mean["train_success"],
             **self.curriculum.stats(),

@@ -1,0 +1,73 @@
+"""The training loop drives any StartGenerator through the same seam as the PM curricula."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+
+from startcurriculum.baselines import StartGenerator
+from startcurriculum.experiments.config import LearnerConfig, TrainConfig
+from startcurriculum.experiments.tasks import BASELINES
+from startcurriculum.experiments.train import train
+
+
+class CornerStarts:
+    """A toy baseline: starts in the bottom-left cell, pretends to walk 7 steps per update."""
+
+    def __init__(self, config, space, walk_env, rng):
+        self.space, self.updates, self.extra_steps = space, 0, 0
+        self.update_every, self.seen = config.update_every, 0
+        self.walk_env = walk_env
+
+    def begin(self):
+        pass
+
+    def sample(self, n, rng):
+        return np.repeat(self.space.cell_center(np.array([1]))[None, 0], n, axis=0)
+
+    def observe(self, batch):
+        assert np.all(batch.starts == self.space.cell_center(np.array([1])))
+        self.seen += 1
+        if self.seen % self.update_every:
+            return False
+        self.updates += 1
+        self.extra_steps += 7
+        return True
+
+    def stats(self):
+        return {"toy_updates": self.updates}
+
+    def state_dict(self):
+        return {"seen": self.seen, "updates": self.updates, "extra": self.extra_steps}
+
+    def load_state_dict(self, state):
+        self.seen, self.updates, self.extra_steps = state["seen"], state["updates"], state["extra"]
+
+
+@pytest.fixture
+def toy_baseline():
+    BASELINES["toy"] = CornerStarts
+    yield
+    del BASELINES["toy"]
+
+
+def test_a_baseline_trains_through_the_seam(tmp_path, toy_baseline):
+    layout = tmp_path / "maze.txt"
+    layout.write_text("....\n...G\n")
+    config = TrainConfig(
+        curriculum="toy", iterations=10, layout=str(layout),
+        learner=LearnerConfig(batch_size=100),
+    )  # fmt: skip
+    train(config, tmp_path / "run")
+    with (tmp_path / "run" / "metrics.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert [r["iteration"] for r in rows] == ["5", "10"]
+    assert [r["curriculum_steps"] for r in rows] == ["7", "14"]
+    assert [r["toy_updates"] for r in rows] == ["1", "2"]
+    extra = [int(r["extra_steps"]) - int(r["eval_steps"]) - int(r["truth_steps"]) for r in rows]
+    assert extra == [7, 14]
+    snapshot = np.load(tmp_path / "run" / "maps" / "iter_000010.npz")
+    assert snapshot["probabilities"][0, 1] == 1.0  # every start in cell (0, 1)
+    assert isinstance(CornerStarts(config, None, None, None), StartGenerator)
