@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from startcurriculum.envs import DiscreteMaze
+from startcurriculum.envs import ContinuousMaze, DiscreteMaze
 from startcurriculum.rl import TRPO, TRPOConfig, ValueFunction, collect, make_policy, run_episodes
 
 WARMUP_ITERATIONS = 3
@@ -41,6 +41,30 @@ def run(repeats: int = 10, seed: int = 0) -> dict[str, Any]:
         return _measure(repeats, seed)
     finally:
         torch.set_num_threads(threads)
+
+
+def _iterations(env: Any, repeats: int, seed: int) -> tuple[list[float], list[float], list[int]]:
+    """Rollout and update times of ``repeats`` TRPO iterations (after a warm-up)."""
+    torch.manual_seed(seed)
+    rng = np.random.default_rng(seed)
+    config = TRPOConfig()
+    space = env.start_space
+    policy = make_policy(env, hidden=config.hidden)
+    trpo = TRPO(policy, ValueFunction(env.observation_dim, hidden=config.hidden), config)
+    rollout_times: list[float] = []
+    update_times: list[float] = []
+    steps: list[int] = []
+    for i in range(WARMUP_ITERATIONS + repeats):
+        t0 = time.perf_counter()
+        batch = collect(env, policy, lambda n: space.sample_uniform(n, rng), config.batch_size, rng)
+        t1 = time.perf_counter()
+        trpo.update(batch)
+        t2 = time.perf_counter()
+        if i >= WARMUP_ITERATIONS:
+            rollout_times.append(t1 - t0)
+            update_times.append(t2 - t1)
+            steps.append(batch.num_steps)
+    return rollout_times, update_times, steps
 
 
 def _measure(repeats: int, seed: int) -> dict[str, Any]:
@@ -80,7 +104,14 @@ def _measure(repeats: int, seed: int) -> dict[str, Any]:
         truth_steps = episodes.num_steps
 
     iteration = [a + b for a, b in zip(rollout_times, update_times, strict=True)]
+    # The continuous maze: a Gaussian policy, 12-D observations, nothing repeats.
+    c_rollout, c_update, c_steps = _iterations(ContinuousMaze(), repeats, seed)
+    c_iteration = [a + b for a, b in zip(c_rollout, c_update, strict=True)]
     return {
+        "continuous_rollout_time": statistics.median(c_rollout),
+        "continuous_update_time": statistics.median(c_update),
+        "continuous_iteration_time": statistics.median(c_iteration),
+        "continuous_batch_steps": statistics.median(c_steps),
         "rollout_time": statistics.median(rollout_times),
         "update_time": statistics.median(update_times),
         "iteration_time": statistics.median(iteration),
