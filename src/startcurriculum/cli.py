@@ -46,7 +46,7 @@ def _seed(text: str) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     from startcurriculum.experiments.config import CURRICULA, EVAL_PROTOCOLS, PERFORMANCE_MODELS
-    from startcurriculum.experiments.tasks import TASKS
+    from startcurriculum.experiments.tasks import BASELINES, TASKS
 
     parser = _Parser(
         prog=PROG,
@@ -60,7 +60,12 @@ def build_parser() -> argparse.ArgumentParser:
         description="Train TRPO with a start-state curriculum; writes a run directory.",
     )
     train.add_argument("--task", choices=list(TASKS), default="maze-discrete")
-    train.add_argument("--curriculum", choices=CURRICULA, default="sg", help="start selector")
+    train.add_argument(
+        "--curriculum",
+        choices=[*CURRICULA, *BASELINES],
+        default="sg",
+        help="start selector, or a baseline that proposes starts itself",
+    )
     train.add_argument(
         "--performance", choices=PERFORMANCE_MODELS, default="pmm", help="performance model"
     )

@@ -5,5 +5,7 @@ They plug into the training loop at the same seam as :class:`~startcurriculum.St
 """
 
 from startcurriculum.baselines.base import StartGenerator
+from startcurriculum.baselines.reverse_curriculum import ReverseCurriculum
+from startcurriculum.baselines.sagg_riac import SaggRiac
 
-__all__ = ["StartGenerator"]
+__all__ = ["ReverseCurriculum", "SaggRiac", "StartGenerator"]

@@ -40,9 +40,26 @@ def make_env(config: Any) -> Any:
     return TASKS[config.task](config)
 
 
+def _reverse_curriculum(
+    config: Any, space: GridStartSpace, walk_env: Any, rng: np.random.Generator
+) -> Any:
+    from startcurriculum.baselines.reverse_curriculum import ReverseCurriculum
+
+    return ReverseCurriculum(space, walk_env, update_every=config.update_every, rng=rng)
+
+
+def _sagg_riac(config: Any, space: GridStartSpace, walk_env: Any, rng: np.random.Generator) -> Any:
+    from startcurriculum.baselines.sagg_riac import SaggRiac
+
+    return SaggRiac(space, update_every=config.update_every, rng=rng)
+
+
 #: curriculum name → factory (config, space, walk_env, rng) → StartGenerator, for the
 #: baselines that are not a PM model plus a selector
-BASELINES: dict[str, Callable[[Any, GridStartSpace, Any, np.random.Generator], Any]] = {}
+BASELINES: dict[str, Callable[[Any, GridStartSpace, Any, np.random.Generator], Any]] = {
+    "rc": _reverse_curriculum,
+    "sagg-riac": _sagg_riac,
+}
 
 
 def make_performance(

@@ -1,0 +1,505 @@
+"""Reverse Curriculum Generation (RC; Florensa et al. 2017) behind the start-generator seam.
+
+RC grows the start distribution outwards from the goal without a performance model: starts
+whose empirical success probability is intermediate ("good starts") seed random-action walks
+("Brownian motion"), and the states those walks visit are the next starts. The paper compares
+against it in §5.2 (settings: reference ``paper-settings.md`` §7 and §9 "RC in the continuous
+maze"). One round, every ``update_every`` (= l) training iterations:
+
+1. label every start of the current set that began at least two training episodes with its success
+   fraction p, and keep the good ones, ``low < p < high``;
+2. admit each good start to a replay buffer unless it lies within ``replay_distance`` of a
+   stored start;
+3. new start set = ``n_new`` states of a Brownian expansion seeded at the good starts, plus
+   ``n_old`` starts replayed from the buffer; training samples it uniformly for the next l
+   iterations.
+
+When no start is good (reference §9): if the mean training success of those l iterations
+(successes / episodes, over all their episodes) was below 0.5 the new set is
+``n_new + n_old`` starts replayed from the buffer (the previous set if the buffer is empty),
+otherwise ``n_new + n_old`` states of a walk 10 × ``walk_steps`` long from the current starts.
+
+Walks cost environment steps that training does not see; they are counted in
+:attr:`ReverseCurriculum.extra_steps`, which the loop reports separately.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Any
+
+import numpy as np
+
+from startcurriculum.spaces import GridStartSpace
+from startcurriculum.types import TrajectoryBatch
+
+#: mean training success below which the no-good-start fallback replays old starts
+FALLBACK_SUCCESS = 0.5
+#: length of the fallback walk, in multiples of ``walk_steps`` (reference §9)
+FALLBACK_WALK_FACTOR = 10
+#: elements of a (candidates, stored, d) difference array held at once by the distance test
+_DISTANCE_CHUNK = 1 << 20
+
+#: stats()' fallback codes
+NO_FALLBACK, REPLAY_FALLBACK, LONG_WALK_FALLBACK = 0, 1, 2
+
+
+def _integer(name: str, value: Any, minimum: int) -> int:
+    """``value`` as an int ≥ ``minimum``, else a ValueError naming the setting."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    if value < minimum:
+        bound = "positive" if minimum == 1 else f"at least {minimum}"
+        raise ValueError(f"{name} must be {bound}, got {value}")
+    return int(value)
+
+
+def _real(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value}")
+    return value
+
+
+def _row_keys(states: np.ndarray) -> np.ndarray:
+    """One opaque byte-string key per row of a float64 (N, d) array.
+
+    Episode starts are the very arrays :meth:`ReverseCurriculum.sample` returned, so exact
+    byte equality identifies a start; keys sort and ``searchsorted`` like any 1-D array, which
+    keeps the look-up of thousands of episodes vectorized.
+    """
+    rows = np.ascontiguousarray(states, dtype=np.float64)
+    return rows.view(np.dtype((np.void, rows.dtype.itemsize * rows.shape[1]))).ravel()
+
+
+def balanced_choice(population: int, k: int, rng: np.random.Generator) -> np.ndarray:
+    """k indices into range(population), in random order, as evenly spread as possible.
+
+    Uniform without replacement when ``k ≤ population``; otherwise every index appears
+    ⌊k / population⌋ or ⌈k / population⌉ times. Used both to pick the seed of each walk (so
+    that every good start seeds walks, instead of ~37 % of them none as with independent
+    draws) and to subsample a start set of exactly k states.
+    """
+    if population <= 0:
+        raise ValueError("cannot choose from an empty set")
+    full, rest = divmod(k, population)
+    picks = np.concatenate(
+        [np.tile(np.arange(population), full), rng.choice(population, size=rest, replace=False)]
+    )
+    return rng.permutation(picks)
+
+
+class ReverseCurriculum:
+    """RC's start generator (Florensa et al. 2017), implementing
+    :class:`~startcurriculum.baselines.base.StartGenerator`.
+
+    Parameters
+    ----------
+    space:
+        The start space S̄ (feasibility, goal cell).
+    walk_env:
+        A vectorized environment used only for the Brownian walks (not the training env; its
+        episodes are reset before every walk step). Anything with ``reset(starts)``,
+        ``step(actions)``, ``controllable`` and ``discrete_actions`` plus ``n_actions`` or
+        ``action_dim`` — :class:`~startcurriculum.envs.ContinuousMaze` or
+        :class:`~startcurriculum.envs.DiscreteMaze`.
+    update_every:
+        l: training iterations per start set.
+    n_new, n_old:
+        N_new states of each expansion and N_old replayed starts per start set (paper:
+        50 and 25 in the mazes).
+    walk_steps:
+        T_B, the length of one walk (paper: 20).
+    walk_states:
+        M, the states an expansion collects before N_new of them are drawn (paper: 1000).
+    low, high:
+        A start is good when ``low < p < high``, strictly (paper: 0.1 and 0.9). The released
+        RC code in effect kept 0 < p < 1 (reference §7): pass ``low=0, high=1``, which with the
+        strict inequalities means exactly that.
+    replay_distance:
+        A good start enters the replay buffer only if it is farther than this (Euclidean) from
+        every start already there (reference §9: 0.1). With 0 only exact duplicates are refused.
+    rng:
+        The generator's own random numbers (walks, subsampling, goal seeds); default
+        ``np.random.default_rng(0)``. :meth:`sample` draws from the loop's generator instead,
+        as :class:`~startcurriculum.StartCurriculum` does.
+
+    Attributes
+    ----------
+    starts:
+        The current start set (S, d); rows may repeat (discrete walks revisit cells), and
+        repeats weigh a state in :meth:`sample` but it is labelled once.
+    buffer:
+        The replay buffer (B, d) of good starts, pairwise farther apart than
+        ``replay_distance``.
+    updates:
+        Rounds (start-set changes after training) so far; the initial set made by
+        :meth:`begin` is not one.
+    extra_steps:
+        Environment steps spent on walks, every walk step of every walk.
+    """
+
+    def __init__(
+        self,
+        space: GridStartSpace,
+        walk_env: Any,
+        update_every: int = 5,
+        n_new: int = 50,
+        n_old: int = 25,
+        walk_steps: int = 20,
+        walk_states: int = 1000,
+        low: float = 0.1,
+        high: float = 0.9,
+        replay_distance: float = 0.1,
+        rng: np.random.Generator | None = None,
+    ):
+        self.update_every = _integer("update_every (l)", update_every, 1)
+        self.n_new = _integer("n_new (N_new)", n_new, 1)
+        self.n_old = _integer("n_old (N_old)", n_old, 0)
+        self.walk_steps = _integer("walk_steps (T_B)", walk_steps, 1)
+        self.walk_states = _integer("walk_states (M)", walk_states, 1)
+        self.low = _real("low", low)
+        self.high = _real("high", high)
+        if not 0.0 <= self.low < self.high <= 1.0:
+            raise ValueError(
+                f"the good-start thresholds need 0 <= low < high <= 1, got low={low}, high={high}"
+            )
+        self.replay_distance = _real("replay_distance", replay_distance)
+        if self.replay_distance < 0.0:
+            raise ValueError(f"replay_distance must be non-negative, got {replay_distance}")
+        self.space = space
+        self.walk_env = walk_env
+        self._check_walk_env()
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+
+        d = space.dim
+        self.starts = np.empty((0, d))
+        self.buffer = np.empty((0, d))
+        self.iteration = 0
+        self.updates = 0
+        self.extra_steps = 0
+        self.last_good = 0
+        self.last_labelled = 0
+        self.last_fallback = NO_FALLBACK
+        self._begun = False
+        # Per distinct start of the set, in the order of ``_keys`` (sorted row bytes).
+        self._keys = _row_keys(self.starts)
+        self._unique = self.starts
+        self._attempts = np.zeros(0, dtype=np.int64)
+        self._successes = np.zeros(0, dtype=np.int64)
+        # Training episodes and successes since the last round, for the fallback choice.
+        self._window_episodes = 0
+        self._window_successes = 0
+
+    def _check_walk_env(self) -> None:
+        env = self.walk_env
+        missing = [name for name in ("reset", "step") if not callable(getattr(env, name, None))]
+        if missing or not hasattr(env, "controllable"):
+            raise ValueError(
+                "walk_env must be a vectorized environment with reset(starts), step(actions) "
+                f"and controllable; {type(env).__name__} lacks {missing or ['controllable']}"
+            )
+        self._discrete = bool(getattr(env, "discrete_actions", False))
+        attribute = "n_actions" if self._discrete else "action_dim"
+        if not isinstance(getattr(env, attribute, None), numbers.Integral):
+            raise ValueError(f"walk_env {type(env).__name__} must define an integer {attribute}")
+        env_space = getattr(env, "start_space", None)
+        if env_space is not None and env_space.shape != self.space.shape:
+            raise ValueError(
+                f"walk_env's start space has grid {env_space.shape}, the curriculum's "
+                f"{self.space.shape}: the walks must run in the same maze"
+            )
+
+    # -- Brownian expansion -----------------------------------------------------------------
+    def walk(
+        self, seeds: np.ndarray, n_walks: int, steps: int, rng: np.random.Generator | None = None
+    ) -> np.ndarray:
+        """``n_walks`` random-action walks of ``steps`` steps, all stepped together.
+
+        Returns the trajectories (n_walks, steps, d): the state after each step (the seed
+        itself is not included). Each walk starts at one of ``seeds``, spread evenly over them
+        (:func:`balanced_choice`). Actions are 𝒩(0, 1) per axis in the env's [-1, 1] units for
+        a continuous env (the maze scales by 100 and clips: 100·𝒩(0, 1)), uniform over
+        ``range(n_actions)`` for a discrete one. The episodes are reset to their current
+        positions before every step: the velocity returns to 0, so a walk step moves at most
+        one cell per axis and the walk is a random walk over positions, not a random
+        acceleration process whose speed builds up (reference §9). Under the asymmetric
+        dynamics each step's non-positive components are a quarter as long, so the walks drift
+        towards +x, +y: the bias the paper's §5.2.7 (Fig. 5b) probes. Goal termination is
+        ignored: the walk goes on through the goal. Every step counts in :attr:`extra_steps`.
+        ``rng`` defaults to the generator's own.
+        """
+        seeds = self._states(seeds, "seeds")
+        n_walks = _integer("n_walks", n_walks, 1)
+        steps = _integer("steps", steps, 1)
+        rng = self.rng if rng is None else rng
+        env = self.walk_env
+        position = seeds[balanced_choice(seeds.shape[0], n_walks, rng)]
+        out = np.empty((n_walks, steps, self.space.dim))
+        for t in range(steps):
+            env.reset(position)
+            if self._discrete:
+                actions = rng.integers(int(env.n_actions), size=n_walks)
+            else:
+                actions = rng.standard_normal((n_walks, int(env.action_dim)))
+            env.step(actions)
+            position = np.asarray(env.controllable, dtype=np.float64)
+            out[:, t] = position
+        self.extra_steps += n_walks * steps
+        return out
+
+    def expand(
+        self, seeds: np.ndarray, rng: np.random.Generator | None = None, steps: int | None = None
+    ) -> np.ndarray:
+        """A Brownian expansion: exactly M = ``walk_states`` feasible states (M, d).
+
+        Runs ⌈M / steps⌉ walks of ``steps`` (default ``walk_steps``) at once from ``seeds``,
+        repeated while fewer than M feasible states came back (the mazes keep every state
+        feasible, so one round suffices), and keeps the first M states in walk order — only
+        the tail of the last walk is cut, and the caller subsamples uniformly anyway.
+        ``rng`` defaults to the generator's own; :meth:`begin` and the rounds use their own.
+        """
+        steps = self.walk_steps if steps is None else _integer("steps", steps, 1)
+        collected: list[np.ndarray] = []
+        total = 0
+        while total < self.walk_states:
+            n_walks = -(-(self.walk_states - total) // steps)
+            states = self.walk(seeds, n_walks, steps, rng).reshape(-1, self.space.dim)
+            states = states[self.space.is_feasible(states)]
+            if states.shape[0] == 0:
+                raise RuntimeError("walk_env's walks left the feasible start space")
+            collected.append(states)
+            total += states.shape[0]
+        return np.concatenate(collected)[: self.walk_states]
+
+    def _states(self, states: np.ndarray, name: str) -> np.ndarray:
+        states = np.asarray(states, dtype=np.float64)
+        if states.ndim != 2 or states.shape[1] != self.space.dim or states.shape[0] == 0:
+            raise ValueError(
+                f"{name} must be a non-empty (N, {self.space.dim}) array, got shape {states.shape}"
+            )
+        return states
+
+    def _goal_seeds(self) -> np.ndarray:
+        """One goal seed per walk: the goal cell's centre, or uniform inside it if continuous."""
+        n_walks = -(-self.walk_states // self.walk_steps)
+        return self.space.sample_in_cells(np.full(n_walks, self.space.goal_index), self.rng)
+
+    # -- the replay buffer ------------------------------------------------------------------
+    def _far_from_buffer(self, candidates: np.ndarray) -> np.ndarray:
+        """True where a candidate is farther than ``replay_distance`` from every stored start.
+
+        Squared distances against the whole buffer, in chunks of stored starts that bound the
+        (candidates, chunk, d) difference array (no loop over single stored starts).
+        """
+        far = np.ones(candidates.shape[0], dtype=bool)
+        stored = self.buffer
+        if stored.shape[0] == 0 or candidates.shape[0] == 0:
+            return far
+        limit = self.replay_distance**2
+        chunk = max(1, _DISTANCE_CHUNK // (candidates.shape[0] * candidates.shape[1]))
+        for begin in range(0, stored.shape[0], chunk):
+            block = stored[begin : begin + chunk]
+            d2 = ((candidates[:, None, :] - block[None, :, :]) ** 2).sum(axis=2)
+            far &= (d2 > limit).all(axis=1)
+        return far
+
+    def admit(self, candidates: np.ndarray) -> np.ndarray:
+        """Add good starts to the replay buffer; returns which candidates were admitted.
+
+        A candidate enters only if it is farther than ``replay_distance`` from every start
+        already stored *and* from every candidate admitted before it in this call: the RC
+        criterion applied one candidate at a time, in the given order, so two close good starts
+        of the same round do not both enter. Implementation: one vectorized test against the
+        buffer, then a greedy pass over the survivors using their pairwise distance matrix —
+        the loop runs over the (few) candidates of a round, never over stored starts.
+        """
+        candidates = np.asarray(candidates, dtype=np.float64).reshape(-1, self.space.dim)
+        admitted = self._far_from_buffer(candidates)
+        survivors = np.flatnonzero(admitted)
+        if survivors.size > 1:
+            sub = candidates[survivors]
+            close = ((sub[:, None, :] - sub[None, :, :]) ** 2).sum(axis=2) <= (
+                self.replay_distance**2
+            )
+            keep = np.zeros(survivors.size, dtype=bool)
+            for i in range(survivors.size):
+                keep[i] = not np.any(close[i, :i] & keep[:i])
+            admitted[survivors[~keep]] = False
+        self.buffer = np.concatenate([self.buffer, candidates[admitted]])
+        return admitted
+
+    # -- the start set ----------------------------------------------------------------------
+    def set_starts(self, starts: np.ndarray) -> None:
+        """Replace the start set (and skip :meth:`begin`'s initialisation if it has not run):
+        for callers that bring their own starts, e.g. ASP-RC's Alice end states."""
+        starts = self._states(starts, "starts")
+        feasible = self.space.is_feasible(starts)
+        if not feasible.all():
+            bad = tuple(starts[~feasible][0].tolist())
+            raise ValueError(f"start {bad} is not feasible (in a wall or outside the grid)")
+        self._begun = True
+        self._install(starts)
+
+    def _install(self, starts: np.ndarray) -> None:
+        """Make ``starts`` the start set, with fresh labelling counts."""
+        self.starts = np.ascontiguousarray(starts, dtype=np.float64)
+        keys = _row_keys(self.starts)
+        self._keys, first = np.unique(keys, return_index=True)
+        self._unique = self.starts[first]
+        self._attempts = np.zeros(self._keys.size, dtype=np.int64)
+        self._successes = np.zeros(self._keys.size, dtype=np.int64)
+        self._window_episodes = 0
+        self._window_successes = 0
+
+    def _lookup(self, states: np.ndarray) -> np.ndarray:
+        """Index into the distinct starts of each episode start (exact match required)."""
+        keys = _row_keys(self._states(states, "episode starts"))
+        index = np.minimum(np.searchsorted(self._keys, keys), self._keys.size - 1)
+        missing = self._keys[index] != keys
+        if missing.any():
+            bad = np.asarray(states, dtype=np.float64)[np.flatnonzero(missing)[0]]
+            raise ValueError(
+                f"episode start {tuple(bad.tolist())} is not in RC's current start set: "
+                "observe() takes the episodes of the starts sample() returned since the last "
+                "update"
+            )
+        return index
+
+    def labels(self) -> tuple[np.ndarray, np.ndarray]:
+        """The distinct starts seen at least twice since the set was made, and their success
+        fractions p; starts seen once are not labelled (reference §7)."""
+        seen = self._attempts >= 2
+        return self._unique[seen], self._successes[seen] / self._attempts[seen]
+
+    def good_starts(self) -> np.ndarray:
+        """The labelled starts with ``low < p < high``."""
+        states, p = self.labels()
+        return states[(p > self.low) & (p < self.high)]
+
+    # -- StartGenerator ---------------------------------------------------------------------
+    def begin(self) -> None:
+        """The initial start set: two expansions from the goal, then N_new of the states.
+
+        The first expansion starts at the goal; the second is seeded with its M states, so
+        the first starts reach about two walk lengths from the goal (reference §9).
+        """
+        if self._begun:
+            return
+        self._begun = True
+        around_goal = self.expand(self._goal_seeds())
+        states = self.expand(around_goal)
+        self._install(states[balanced_choice(states.shape[0], self.n_new, self.rng)])
+
+    def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """n starts drawn uniformly, with replacement, from the start set (copies of rows)."""
+        self.begin()
+        return self.starts[rng.integers(self.starts.shape[0], size=int(n))]
+
+    def observe(self, batch: TrajectoryBatch) -> bool:
+        """Count each start's episodes and successes; every l iterations, the next start set.
+
+        Returns True on the iterations that made a new start set.
+        """
+        self.begin()
+        if batch.num_episodes:
+            index = self._lookup(batch.starts)
+            success = np.asarray(batch.success, dtype=bool)
+            size = self._keys.size
+            self._attempts += np.bincount(index, minlength=size)
+            self._successes += np.bincount(index, weights=success, minlength=size).astype(np.int64)
+            self._window_episodes += int(success.size)
+            self._window_successes += int(success.sum())
+        self.iteration += 1
+        if self.iteration % self.update_every == 0:
+            self._update()
+            return True
+        return False
+
+    def _update(self) -> None:
+        states, p = self.labels()
+        good = states[(p > self.low) & (p < self.high)]
+        self.last_labelled = int(states.shape[0])
+        self.last_good = int(good.shape[0])
+        rng = self.rng
+        if good.shape[0]:
+            self.last_fallback = NO_FALLBACK
+            self.admit(good)
+            expanded = self.expand(good)
+            parts = [expanded[balanced_choice(expanded.shape[0], self.n_new, rng)]]
+            if self.n_old and self.buffer.shape[0]:
+                parts.append(self.buffer[balanced_choice(self.buffer.shape[0], self.n_old, rng)])
+            starts = np.concatenate(parts)
+        else:
+            k = self.n_new + self.n_old
+            # Episode-weighted mean success of the l iterations (0 when none ran).
+            success = self._window_successes / max(self._window_episodes, 1)
+            if success < FALLBACK_SUCCESS:
+                # Mostly failing: the starts moved too far out; go back to known-good ones.
+                self.last_fallback = REPLAY_FALLBACK
+                if self.buffer.shape[0]:
+                    starts = self.buffer[balanced_choice(self.buffer.shape[0], k, rng)]
+                else:
+                    starts = self.starts
+            else:
+                # Mostly succeeding: every start is too easy; jump farther out.
+                self.last_fallback = LONG_WALK_FALLBACK
+                expanded = self.expand(self.starts, steps=FALLBACK_WALK_FACTOR * self.walk_steps)
+                starts = expanded[balanced_choice(expanded.shape[0], k, rng)]
+        self._install(starts)
+        self.updates += 1
+
+    def stats(self) -> dict[str, float]:
+        """``rc_starts`` (rows of the start set), ``rc_labelled`` and ``rc_good`` (starts seen
+        twice / good at the last round), ``rc_buffer`` (replay buffer size), ``rc_fallback``
+        (last round: 0 none, 1 replay, 2 long walk)."""
+        return {
+            "rc_starts": int(self.starts.shape[0]),
+            "rc_labelled": self.last_labelled,
+            "rc_good": self.last_good,
+            "rc_buffer": int(self.buffer.shape[0]),
+            "rc_fallback": self.last_fallback,
+        }
+
+    # -- checkpointing ----------------------------------------------------------------------
+    def state_dict(self) -> dict[str, Any]:
+        return {
+            "iteration": self.iteration,
+            "updates": self.updates,
+            "extra_steps": self.extra_steps,
+            "begun": self._begun,
+            "starts": self.starts.copy(),
+            "attempts": self._attempts.copy(),
+            "successes": self._successes.copy(),
+            "window_episodes": self._window_episodes,
+            "window_successes": self._window_successes,
+            "buffer": self.buffer.copy(),
+            "last_good": self.last_good,
+            "last_labelled": self.last_labelled,
+            "last_fallback": self.last_fallback,
+            "rng": self.rng.bit_generator.state,
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        # _install derives the distinct starts in the same (sorted-bytes) order as when the
+        # counts were saved, so the saved counts line up with them.
+        self._install(np.asarray(state["starts"], dtype=np.float64).reshape(-1, self.space.dim))
+        attempts = np.asarray(state["attempts"], dtype=np.int64)
+        if attempts.shape != self._attempts.shape:
+            raise ValueError("RC checkpoint: counts do not match its start set")
+        self._attempts = attempts.copy()
+        self._successes = np.asarray(state["successes"], dtype=np.int64).copy()
+        self._window_episodes = int(state["window_episodes"])
+        self._window_successes = int(state["window_successes"])
+        self.buffer = np.asarray(state["buffer"], dtype=np.float64).reshape(-1, self.space.dim)
+        self.iteration = int(state["iteration"])
+        self.updates = int(state["updates"])
+        self.extra_steps = int(state["extra_steps"])
+        self._begun = bool(state["begun"])
+        self.last_good = int(state["last_good"])
+        self.last_labelled = int(state["last_labelled"])
+        self.last_fallback = int(state["last_fallback"])
+        self.rng.bit_generator.state = state["rng"]
