@@ -12,6 +12,8 @@ from startcurriculum.experiments.config import LearnerConfig, TrainConfig
 from startcurriculum.experiments.tasks import BASELINES
 from startcurriculum.experiments.train import train
 
+OBSERVED: list[int] = []
+
 
 class CornerStarts:
     """A toy baseline: starts in the bottom-left cell, pretends to walk 7 steps per update."""
@@ -29,6 +31,7 @@ class CornerStarts:
 
     def observe(self, batch):
         assert np.all(batch.starts == self.space.cell_center(np.array([1])))
+        OBSERVED.append(batch.num_episodes)
         self.seen += 1
         if self.seen % self.update_every:
             return False
@@ -71,3 +74,39 @@ def test_a_baseline_trains_through_the_seam(tmp_path, toy_baseline):
     snapshot = np.load(tmp_path / "run" / "maps" / "iter_000010.npz")
     assert snapshot["probabilities"][0, 1] == 1.0  # every start in cell (0, 1)
     assert isinstance(CornerStarts(config, None, None, None), StartGenerator)
+
+
+class SelfPlayToy(CornerStarts):
+    """Every second iteration hands the learner a batch of its own (one-step episodes)."""
+
+    def self_play(self, iteration, policy, rng):
+        if iteration % 2:
+            return None
+        from startcurriculum.rl import run_episodes
+
+        env = self.walk_env
+        starts = self.space.cell_center(np.full(120, 1))
+        return run_episodes(env, policy, starts, rng, record_obs=True)
+
+
+def test_a_self_play_hook_can_supply_the_learners_batch(tmp_path):
+    BASELINES["toy-self-play"] = SelfPlayToy
+    OBSERVED.clear()
+    try:
+        layout = tmp_path / "maze.txt"
+        layout.write_text("....\n...G\n")
+        config = TrainConfig(
+            curriculum="toy-self-play", iterations=4, update_every=2, layout=str(layout),
+            horizon=5, learner=LearnerConfig(batch_size=100),
+        )  # fmt: skip
+        train(config, tmp_path / "run")
+        with (tmp_path / "run" / "metrics.csv").open() as handle:
+            rows = list(csv.DictReader(handle))
+        # the hook's batches (iterations 0 and 2) have exactly 120 episodes of ≤ 5 steps;
+        # the collected ones (≥ 100 steps of ≤ 5-step episodes) between 20 and 100
+        assert [r["iteration"] for r in rows] == ["2", "4"]
+        assert OBSERVED[0] == OBSERVED[2] == 120
+        assert 20 <= OBSERVED[1] <= 100 and 20 <= OBSERVED[3] <= 100
+        assert int(rows[-1]["env_steps"]) > 0
+    finally:
+        del BASELINES["toy-self-play"]

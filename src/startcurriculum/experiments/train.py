@@ -232,16 +232,23 @@ class Trainer:
             self.save_map()
         bar = _progress(config.iterations, self.iteration, progress)
         success_rate = float("nan")
+        # A generator with a ``self_play`` hook (asymmetric self-play) may hand over the
+        # learner's batch for an iteration: self-play episodes with their own rewards.
+        self_play = getattr(self.curriculum, "self_play", None)
         while self.iteration < config.iterations:
             t0 = time.perf_counter()
-            rollout = collect(
-                self.env,
-                self.policy,
-                self._sample_starts,
-                config.learner.batch_size,
-                self.rng,
-                n_slots=config.learner.parallel_episodes,
-            )
+            rollout = None
+            if self_play is not None:
+                rollout = self_play(self.iteration, self.policy, self.rng)
+            if rollout is None:
+                rollout = collect(
+                    self.env,
+                    self.policy,
+                    self._sample_starts,
+                    config.learner.batch_size,
+                    self.rng,
+                    n_slots=config.learner.parallel_episodes,
+                )
             t1 = time.perf_counter()
             stats = self.trpo.update(rollout)
             t2 = time.perf_counter()
