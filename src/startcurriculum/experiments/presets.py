@@ -52,6 +52,31 @@ PRESETS: dict[str, Preset] = {
         },
         common={"task": "maze-discrete"},
     ),
+    "fig3": Preset(
+        name="fig3",
+        description="Paper Fig. 3 (§5.2.1): PM model choice on the continuous maze — SG with the "
+        "PMM against SG with TRPO's critic as PMN (probed at zero velocity, 100 proposals, "
+        "Δ = 1), and UST.",
+        methods={
+            "ust": {"curriculum": "ust", "performance": "pmm"},
+            "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
+            "sg-pmn": {"curriculum": "sg", "performance": "critic"},
+        },
+        common={"task": "maze-continuous"},
+    ),
+    "fig5b": Preset(
+        name="fig5b",
+        description="Paper Fig. 5b (§5.2.7): the continuous maze with asymmetric dynamics "
+        "(non-positive accelerations × 0.25). Compare with the symmetric runs of fig5a.",
+        methods={
+            "ust": {"curriculum": "ust", "performance": "pmm"},
+            "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
+            "tpg-pmm": {"curriculum": "tpg", "performance": "pmm"},
+            "spcrl-pmm": {"curriculum": "spcrl", "performance": "pmm"},
+            "rc": {"curriculum": "rc", "performance": "pmm"},
+        },
+        common={"task": "maze-continuous", "asymmetric": True},
+    ),
     "goal-cell": Preset(
         name="goal-cell",
         description="Ablation (ours): SG PMM as released, whose goal cell reads 0 because the "
