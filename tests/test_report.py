@@ -358,3 +358,10 @@ def test_method_label_marks_a_pinned_goal_cell() -> None:
     config = {"curriculum": "sg", "performance": "pmm", "pmm_goal_value": 1.0}
     assert method_label(config) == "SG PMM (goal=1)"
     assert method_label({**config, "pmm_goal_value": None}) == "SG PMM"
+
+
+def test_method_label_marks_asymmetric_dynamics() -> None:
+    assert method_label({"curriculum": "rc", "asymmetric": True}) == "RC (asym)"
+    assert method_label({"curriculum": "sg", "performance": "pmm", "asymmetric": False}) == (
+        "SG PMM"
+    )

@@ -48,7 +48,14 @@ class Run:
 
 
 def method_label(config: dict) -> str:
-    """The paper's name for a run's method, e.g. ``"UST"``, ``"SG"``, ``"SG PMM"``, ``"RC"``."""
+    """The paper's name for a run's method, e.g. ``"UST"``, ``"SG"``, ``"SG PMM"``, ``"RC"``;
+    runs under the asymmetric dynamics of Fig. 5b get `` (asym)``."""
+    label = _base_label(config)
+    return label + " (asym)" if config.get("asymmetric") else label
+
+
+def _base_label(config: dict) -> str:
+    """The method's name from its curriculum and performance model."""
     try:
         curriculum = str(config["curriculum"]).strip().lower()
     except KeyError:
