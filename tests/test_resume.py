@@ -65,6 +65,7 @@ def kill_after_rows(cmd: list[str], metrics: Path, at_least: int) -> bool:
         ("maze-discrete", "tpg", "truth"),
         ("maze-continuous", "sg", "pmn"),
         ("maze-continuous", "rc", "pmm"),
+        ("maze-discrete", "asp", "pmm"),
     ],
 )
 def test_sigkill_then_resume_matches_uninterrupted(tmp_path, task, curriculum, performance):

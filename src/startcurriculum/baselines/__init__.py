@@ -7,5 +7,12 @@ They plug into the training loop at the same seam as :class:`~startcurriculum.St
 from startcurriculum.baselines.base import StartGenerator
 from startcurriculum.baselines.reverse_curriculum import ReverseCurriculum
 from startcurriculum.baselines.sagg_riac import SaggRiac
+from startcurriculum.baselines.self_play import AsymmetricSelfPlay, AsymmetricSelfPlayRC
 
-__all__ = ["ReverseCurriculum", "SaggRiac", "StartGenerator"]
+__all__ = [
+    "AsymmetricSelfPlay",
+    "AsymmetricSelfPlayRC",
+    "ReverseCurriculum",
+    "SaggRiac",
+    "StartGenerator",
+]

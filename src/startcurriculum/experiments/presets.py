@@ -64,6 +64,23 @@ PRESETS: dict[str, Preset] = {
         },
         common={"task": "maze-continuous"},
     ),
+    "fig5a": Preset(
+        name="fig5a",
+        description="Paper Fig. 5a (§5.2.4): curriculum generation algorithms on the continuous "
+        "maze — the PM-based curricula with the PMM and the baselines RC, ASP, ASP-RC and "
+        "SAGG-RIAC.",
+        methods={
+            "ust": {"curriculum": "ust", "performance": "pmm"},
+            "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
+            "tpg-pmm": {"curriculum": "tpg", "performance": "pmm"},
+            "spcrl-pmm": {"curriculum": "spcrl", "performance": "pmm"},
+            "rc": {"curriculum": "rc", "performance": "pmm"},
+            "asp": {"curriculum": "asp", "performance": "pmm"},
+            "asp-rc": {"curriculum": "asp-rc", "performance": "pmm"},
+            "sagg-riac": {"curriculum": "sagg-riac", "performance": "pmm"},
+        },
+        common={"task": "maze-continuous"},
+    ),
     "fig5b": Preset(
         name="fig5b",
         description="Paper Fig. 5b (§5.2.7): the continuous maze with asymmetric dynamics "

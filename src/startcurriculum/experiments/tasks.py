@@ -48,6 +48,52 @@ def _reverse_curriculum(
     return ReverseCurriculum(space, walk_env, update_every=config.update_every, rng=rng)
 
 
+def _learner_trpo_config(config: Any) -> Any:
+    from startcurriculum.rl import TRPOConfig
+
+    learner = config.learner
+    return TRPOConfig(
+        batch_size=learner.batch_size,
+        max_kl=learner.max_kl,
+        damping=learner.damping,
+        hidden=learner.hidden,
+        discount=learner.discount,
+        gae_lambda=learner.gae_lambda,
+        cg_iters=learner.cg_iters,
+        line_search_steps=learner.line_search_steps,
+        accept_ratio=learner.accept_ratio,
+        critic_iters=learner.critic_iters,
+        normalize_advantages=learner.normalize_advantages,
+    )
+
+
+def _self_play(config: Any, space: GridStartSpace, env: Any, rng: np.random.Generator) -> Any:
+    from startcurriculum.baselines.self_play import AsymmetricSelfPlay
+
+    return AsymmetricSelfPlay(
+        space,
+        env,
+        policy_hidden=config.learner.hidden,
+        update_every=config.update_every,
+        trpo_config=_learner_trpo_config(config),
+        rng=rng,
+    )
+
+
+def _self_play_rc(config: Any, space: GridStartSpace, env: Any, rng: np.random.Generator) -> Any:
+    from startcurriculum.baselines.self_play import AsymmetricSelfPlayRC
+
+    return AsymmetricSelfPlayRC(
+        space,
+        env,
+        make_env(config),
+        policy_hidden=config.learner.hidden,
+        update_every=config.update_every,
+        trpo_config=_learner_trpo_config(config),
+        rng=rng,
+    )
+
+
 def _sagg_riac(config: Any, space: GridStartSpace, walk_env: Any, rng: np.random.Generator) -> Any:
     from startcurriculum.baselines.sagg_riac import SaggRiac
 
@@ -58,6 +104,8 @@ def _sagg_riac(config: Any, space: GridStartSpace, walk_env: Any, rng: np.random
 #: baselines that are not a PM model plus a selector
 BASELINES: dict[str, Callable[[Any, GridStartSpace, Any, np.random.Generator], Any]] = {
     "rc": _reverse_curriculum,
+    "asp": _self_play,
+    "asp-rc": _self_play_rc,
     "sagg-riac": _sagg_riac,
 }
 
