@@ -129,14 +129,15 @@ def test_temporal_gain_on_a_network_uses_the_previous_model():
             return self.level * (states[:, 0] > 4.5)
 
         def snapshot(self):
-            level = self.level
-            return lambda states: level * (states[:, 0] > 4.5)
+            frozen = Shifting()
+            frozen.level = self.level
+            return frozen
 
         def state_dict(self):
-            return {}
+            return {"level": self.level}
 
         def load_state_dict(self, state):
-            pass
+            self.level = state["level"]
 
     curriculum = StartCurriculum(
         space, Shifting(), TemporalGain(0.2), update_every=1, proposals=200,
@@ -167,5 +168,59 @@ def test_critic_performance_probes_the_value_function():
     frozen = model.snapshot()
     with torch.no_grad():
         value_fn.weight[0, 2] = 0.2
-    np.testing.assert_allclose(frozen(np.array([[3.0, 1.0]])), [0.3], rtol=1e-6)
+    np.testing.assert_allclose(frozen.predict(np.array([[3.0, 1.0]])), [0.3], rtol=1e-6)
     np.testing.assert_allclose(model.predict(np.array([[3.0, 1.0]])), [0.6], rtol=1e-6)
+
+
+def test_temporal_gain_on_a_model_fit_every_batch():
+    """A PMN is fit in observe(), before the update: J_{i-l} must be the model frozen at the
+    previous update, not the model after this batch (which would make every gain 0)."""
+    space = open_space()
+
+    class FitsInObserve:
+        tabular, fits_before_training = False, False
+
+        def __init__(self, level=0.0):
+            self.level = level
+
+        def observe(self, batch):
+            self.level += 0.25
+
+        def refit(self):
+            pass
+
+        def predict(self, states):
+            return self.level * (states[:, 0] > 4.5)
+
+        def snapshot(self):
+            return FitsInObserve(self.level)
+
+        def state_dict(self):
+            return {"level": self.level}
+
+        def load_state_dict(self, state):
+            self.level = state["level"]
+
+    def fresh():
+        return StartCurriculum(
+            space, FitsInObserve(), TemporalGain(0.2), update_every=2, proposals=100,
+            rng=np.random.default_rng(0),
+        )  # fmt: skip
+
+    curriculum = fresh()
+    batch = ramp_batch(space, 1)
+    for _ in range(4):
+        curriculum.observe(batch)
+    right = curriculum.candidates[:, 0] > 4.5
+    # levels 0.5 at the first update and 1.0 at the second: previous is the first model
+    np.testing.assert_allclose(curriculum.values, 1.0 * right)
+    np.testing.assert_allclose(curriculum.previous, 0.5 * right)
+    assert curriculum.probabilities[~right].sum() == 0
+
+    clone = fresh()
+    clone.load_state_dict(curriculum.state_dict())
+    for c in (curriculum, clone):
+        c.observe(batch)
+        c.observe(batch)
+    np.testing.assert_allclose(clone.previous, curriculum.previous)
+    np.testing.assert_allclose(clone.previous, 1.0 * (clone.candidates[:, 0] > 4.5))

@@ -62,6 +62,8 @@ class StartCurriculum:
         self.probabilities = np.zeros(space.shape)
         self.probabilities[space.goal] = 1.0
         self._begun = False
+        #: network models: a frozen copy of the model at the last update (TPG's J_{i-l})
+        self._previous_model: Any = None
 
     @property
     def extra_steps(self) -> int:
@@ -106,14 +108,18 @@ class StartCurriculum:
             self.values = self.performance.values
             self.previous = previous
         else:
-            # The model as it was, to evaluate J_{i-l} at the new proposals (TPG).
-            before = self.performance.snapshot() if self.updates else None
             self.performance.refit()
             self.candidates = self.space.sample_uniform(self.proposals, self.rng)
             self.values = self.performance.predict(self.candidates)
+            # J_{i-l} at the new proposals (TPG): the model frozen at the previous update —
+            # not now, since network models are fit on every batch before this point.
+            previous = self._previous_model
             self.previous = (
-                before(self.candidates) if before is not None else np.zeros(self.proposals)
+                previous.predict(self.candidates)
+                if previous is not None
+                else np.zeros(self.proposals)
             )
+            self._previous_model = self.performance.snapshot()
         self.probabilities = self.selector.probabilities(self.context())
         self.updates += 1
 
@@ -172,6 +178,9 @@ class StartCurriculum:
             "candidates": None if self.candidates is None else self.candidates.copy(),
             "rng": self.rng.bit_generator.state,
             "performance": self.performance.state_dict(),
+            "previous_model": (
+                None if self._previous_model is None else self._previous_model.state_dict()
+            ),
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -189,3 +198,7 @@ class StartCurriculum:
         self.candidates = None if candidates is None else np.array(candidates, dtype=float)
         if "rng" in state:
             self.rng.bit_generator.state = state["rng"]
+        self._previous_model = None
+        if state.get("previous_model") is not None:
+            self._previous_model = self.performance.snapshot()
+            self._previous_model.load_state_dict(state["previous_model"])

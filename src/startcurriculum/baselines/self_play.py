@@ -609,9 +609,10 @@ class AsymmetricSelfPlayRC:
     k·l (:meth:`self_play`, before that iteration's batch) Alice plays a round (Bob steps ≥
     the batch size and at least ``n_new`` episodes), takes one TRPO step, and the new start
     set is ``n_new`` of her end states (distinct episodes) plus ``n_old`` starts replayed from
-    the buffer (none while it is empty), installed with ``rc.set_starts``. Before the first
-    round (:meth:`begin`) the start set is ``n_new`` starts in the goal cell, the curricula's
-    initial distribution, so nothing walks before training.
+    the buffer (none while it is empty), installed with ``rc.set_starts``. :meth:`begin`
+    fills the start set with ``n_new`` starts in the goal cell so that nothing walks before
+    training; the training loop calls :meth:`self_play` before its first batch, so in a run
+    the first l iterations already train on the end states of the untrained Alice.
 
     Reading of the paper. §9 of the reference (Alice's end states *are* the starts) is
     followed by default. The paper's wording "used as the good states in the RC algorithm"

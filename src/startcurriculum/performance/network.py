@@ -89,10 +89,9 @@ class StartValueNetwork:
         with torch.no_grad():
             return self.net(self._inputs(states)).squeeze(-1).double().numpy()
 
-    def snapshot(self) -> Callable[[np.ndarray], np.ndarray]:
-        """J of the model as it is now, unaffected by later fits (TPG's J_{i-l})."""
-        frozen = copy.deepcopy(self)
-        return frozen.predict
+    def snapshot(self) -> StartValueNetwork:
+        """A copy of the model as it is now, unaffected by later fits (TPG's J_{i-l})."""
+        return copy.deepcopy(self)
 
     def state_dict(self) -> dict[str, Any]:
         return {"net": copy.deepcopy(self.net.state_dict())}
@@ -133,12 +132,15 @@ class CriticPerformance:
         with torch.no_grad():
             return self.value_fn(obs).reshape(-1).double().numpy()
 
-    def snapshot(self) -> Callable[[np.ndarray], np.ndarray]:
-        frozen = CriticPerformance(self.space, copy.deepcopy(self.value_fn), self.observe_states)
-        return frozen.predict
+    def snapshot(self) -> CriticPerformance:
+        """A copy reading a frozen copy of the critic (TPG's J_{i-l})."""
+        return CriticPerformance(self.space, copy.deepcopy(self.value_fn), self.observe_states)
 
     def state_dict(self) -> dict[str, Any]:
-        return {}  # the critic's weights are checkpointed with the learner
+        # The learner checkpoints the live critic too; restoring the same weights is harmless
+        # and lets a frozen copy be restored on its own.
+        return {"value_fn": copy.deepcopy(self.value_fn.state_dict())}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        pass
+        if "value_fn" in state:
+            self.value_fn.load_state_dict(state["value_fn"])
