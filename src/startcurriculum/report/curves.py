@@ -52,10 +52,14 @@ class AlignedGroup:
     extra_steps: np.ndarray  # (runs, k)
     #: the part of extra_steps spent on ground-truth maps (0 for runs without one)
     map_steps: np.ndarray  # (runs, k)
+    #: the part of extra_steps spent on evaluation (the same for every method)
+    eval_steps: np.ndarray  # (runs, k)
 
     @property
     def total_steps(self) -> np.ndarray:
-        return self.env_steps + self.extra_steps
+        """Steps the method itself consumed: training plus its own extra rollouts (ground-truth
+        maps, random walks, Alice's self-play); evaluation, a measurement, is left out."""
+        return self.env_steps + self.extra_steps - self.eval_steps
 
 
 def align_group(task: str, label: str, runs: list[Run]) -> AlignedGroup | None:
@@ -89,6 +93,7 @@ def align_group(task: str, label: str, runs: list[Run]) -> AlignedGroup | None:
         env_steps=stack("env_steps"),
         extra_steps=stack("extra_steps"),
         map_steps=stack("truth_steps"),
+        eval_steps=stack("eval_steps"),
     )
 
 
@@ -331,7 +336,7 @@ def _plot_curves(groups: list[AlignedGroup], labels: list[str], path: Path, step
     if steps:
         if any_shown:  # matplotlib refuses a log axis without positive data
             axes.set_xscale("log")
-        axes.set_xlabel("environment steps (training + extra: maps, evaluation)")
+        axes.set_xlabel("environment steps: training + the method's own extra rollouts")
     else:
         axes.set_xlabel("iteration")
     axes.set_ylabel("goal-reaching probability (uniform starts)")
