@@ -48,7 +48,8 @@ def _reverse_curriculum(
     return ReverseCurriculum(space, walk_env, update_every=config.update_every, rng=rng)
 
 
-def _learner_trpo_config(config: Any) -> Any:
+def learner_trpo_config(config: Any) -> Any:
+    """TRPO's settings from a run's :class:`LearnerConfig` (for the learner and for Alice)."""
     from startcurriculum.rl import TRPOConfig
 
     learner = config.learner
@@ -75,7 +76,7 @@ def _self_play(config: Any, space: GridStartSpace, env: Any, rng: np.random.Gene
         env,
         policy_hidden=config.learner.hidden,
         update_every=config.update_every,
-        trpo_config=_learner_trpo_config(config),
+        trpo_config=learner_trpo_config(config),
         rng=rng,
     )
 
@@ -89,7 +90,7 @@ def _self_play_rc(config: Any, space: GridStartSpace, env: Any, rng: np.random.G
         make_env(config),
         policy_hidden=config.learner.hidden,
         update_every=config.update_every,
-        trpo_config=_learner_trpo_config(config),
+        trpo_config=learner_trpo_config(config),
         rng=rng,
     )
 

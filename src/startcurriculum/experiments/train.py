@@ -24,6 +24,7 @@ from startcurriculum.experiments.config import TrainConfig, config_differences
 from startcurriculum.experiments.rundir import RunDirectory
 from startcurriculum.experiments.tasks import (
     BASELINES,
+    learner_trpo_config,
     make_env,
     make_performance,
     make_selector_for,
@@ -63,7 +64,7 @@ class Trainer:
     def __init__(self, config: TrainConfig, run: RunDirectory):
         import torch
 
-        from startcurriculum.rl import TRPO, TRPOConfig, ValueFunction, make_policy
+        from startcurriculum.rl import TRPO, ValueFunction, make_policy
 
         self.config = config.validate()
         self.run = run
@@ -76,23 +77,7 @@ class Trainer:
         learner = config.learner
         self.policy = make_policy(self.env, hidden=learner.hidden)
         self.value_fn = ValueFunction(self.env.observation_dim, hidden=learner.hidden)
-        self.trpo = TRPO(
-            self.policy,
-            self.value_fn,
-            TRPOConfig(
-                batch_size=learner.batch_size,
-                max_kl=learner.max_kl,
-                damping=learner.damping,
-                hidden=learner.hidden,
-                discount=learner.discount,
-                gae_lambda=learner.gae_lambda,
-                cg_iters=learner.cg_iters,
-                line_search_steps=learner.line_search_steps,
-                accept_ratio=learner.accept_ratio,
-                critic_iters=learner.critic_iters,
-                normalize_advantages=learner.normalize_advantages,
-            ),
-        )
+        self.trpo = TRPO(self.policy, self.value_fn, learner_trpo_config(config))
         generator_rng = np.random.default_rng([config.seed, _PROPOSAL_STREAM])
         self.curriculum: StartGenerator
         if config.curriculum in BASELINES:
