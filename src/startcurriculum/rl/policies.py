@@ -14,6 +14,7 @@ per step.
 
 from __future__ import annotations
 
+import abc
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -116,31 +117,31 @@ def _forward_no_grad(net: nn.Sequential, obs: np.ndarray) -> np.ndarray:
         return torch.addmm(last.bias, h, last.weight.t()).numpy()
 
 
-class Policy(nn.Module):
+class Policy(nn.Module, metaclass=abc.ABCMeta):
     """Common interface of the stochastic policies TRPO optimises."""
 
     discrete: bool
 
+    @abc.abstractmethod
     def distribution(self, obs: torch.Tensor) -> DistParams:
         """Distribution parameters for each row of ``obs`` (differentiable)."""
-        raise NotImplementedError
 
     def forward(self, obs: torch.Tensor) -> DistParams:
         return self.distribution(obs)
 
+    @abc.abstractmethod
     def log_prob_params(
         self, params: DistParams, actions: torch.Tensor, index: torch.Tensor | None = None
     ) -> torch.Tensor:
         """log π(a_i | row index[i]) per sample (``index`` None: sample i is row i)."""
-        raise NotImplementedError
 
+    @abc.abstractmethod
     def kl_params(self, old: DistParams, new: DistParams) -> torch.Tensor:
         """KL(old ‖ new) per row."""
-        raise NotImplementedError
 
+    @abc.abstractmethod
     def entropy_params(self, params: DistParams) -> torch.Tensor:
         """Entropy per row."""
-        raise NotImplementedError
 
     def act(
         self, obs: np.ndarray, rng: np.random.Generator, deduplicate: bool = False
@@ -164,8 +165,9 @@ class Policy(nn.Module):
         """The network's raw output for ``obs`` (logits, or the Gaussian mean)."""
         return _forward_no_grad(self.net, obs)
 
+    @abc.abstractmethod
     def _sample(self, out: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        raise NotImplementedError
+        """Draw one action per row from the network output ``out`` with ``rng``."""
 
     # -- conveniences on observations -------------------------------------------------------
     def old_params(self, obs: torch.Tensor) -> DistParams:
