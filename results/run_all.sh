@@ -18,3 +18,7 @@ if [ ! -e results/goal-cell/sg-pmm ]; then
   cp -r results/fig2b/sg-pmm results/goal-cell/sg-pmm
 fi
 $SC reproduce goal-cell --seeds 5 --iterations 2000 --workers 2 --out results/goal-cell --resume --no-progress
+# §5.2 (issue 4): the continuous maze.
+$SC reproduce fig3 --seeds 5 --iterations 2000 --workers 2 --out results/fig3 --resume --no-progress
+$SC reproduce fig5a --seeds 5 --iterations 2000 --workers 2 --out results/fig5a --resume --no-progress
+$SC reproduce fig5b --seeds 5 --iterations 2000 --workers 2 --out results/fig5b --resume --no-progress
