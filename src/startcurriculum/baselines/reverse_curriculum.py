@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from startcurriculum.baselines.base import check_integer
 from startcurriculum.spaces import GridStartSpace
 from startcurriculum.types import TrajectoryBatch
 
@@ -43,16 +44,6 @@ _DISTANCE_CHUNK = 1 << 20
 
 #: stats()' fallback codes
 NO_FALLBACK, REPLAY_FALLBACK, LONG_WALK_FALLBACK = 0, 1, 2
-
-
-def _integer(name: str, value: Any, minimum: int) -> int:
-    """``value`` as an int ≥ ``minimum``, else a ValueError naming the setting."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"{name} must be an integer, got {value!r}")
-    if value < minimum:
-        bound = "positive" if minimum == 1 else f"at least {minimum}"
-        raise ValueError(f"{name} must be {bound}, got {value}")
-    return int(value)
 
 
 def _real(name: str, value: Any) -> float:
@@ -156,11 +147,11 @@ class ReverseCurriculum:
         replay_distance: float = 0.1,
         rng: np.random.Generator | None = None,
     ):
-        self.update_every = _integer("update_every (l)", update_every, 1)
-        self.n_new = _integer("n_new (N_new)", n_new, 1)
-        self.n_old = _integer("n_old (N_old)", n_old, 0)
-        self.walk_steps = _integer("walk_steps (T_B)", walk_steps, 1)
-        self.walk_states = _integer("walk_states (M)", walk_states, 1)
+        self.update_every = check_integer("update_every (l)", update_every, 1)
+        self.n_new = check_integer("n_new (N_new)", n_new, 1)
+        self.n_old = check_integer("n_old (N_old)", n_old, 0)
+        self.walk_steps = check_integer("walk_steps (T_B)", walk_steps, 1)
+        self.walk_states = check_integer("walk_states (M)", walk_states, 1)
         self.low = _real("low", low)
         self.high = _real("high", high)
         if not 0.0 <= self.low < self.high <= 1.0:
@@ -233,8 +224,8 @@ class ReverseCurriculum:
         ``rng`` defaults to the generator's own.
         """
         seeds = self._states(seeds, "seeds")
-        n_walks = _integer("n_walks", n_walks, 1)
-        steps = _integer("steps", steps, 1)
+        n_walks = check_integer("n_walks", n_walks, 1)
+        steps = check_integer("steps", steps, 1)
         rng = self.rng if rng is None else rng
         env = self.walk_env
         position = seeds[balanced_choice(seeds.shape[0], n_walks, rng)]
@@ -262,7 +253,7 @@ class ReverseCurriculum:
         the tail of the last walk is cut, and the caller subsamples uniformly anyway.
         ``rng`` defaults to the generator's own; :meth:`begin` and the rounds use their own.
         """
-        steps = self.walk_steps if steps is None else _integer("steps", steps, 1)
+        steps = self.walk_steps if steps is None else check_integer("steps", steps, 1)
         collected: list[np.ndarray] = []
         total = 0
         while total < self.walk_states:

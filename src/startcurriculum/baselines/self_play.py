@@ -55,6 +55,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from startcurriculum.baselines.base import check_integer
 from startcurriculum.baselines.reverse_curriculum import ReverseCurriculum, balanced_choice
 from startcurriculum.spaces import GridStartSpace
 from startcurriculum.types import TrajectoryBatch
@@ -69,15 +70,6 @@ STOP_TANH = 0.99
 MIN_BOB_STEPS = 5
 #: an RC ``update_every`` that never comes round: ASP-RC makes RC's rounds itself
 _NEVER = 1 << 62
-
-
-def _integer(name: str, value: Any, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"{name} must be an integer, got {value!r}")
-    if value < minimum:
-        bound = "positive" if minimum == 1 else f"at least {minimum}"
-        raise ValueError(f"{name} must be {bound}, got {value}")
-    return int(value)
 
 
 def _hidden(value: Any) -> tuple[int, ...]:
@@ -284,8 +276,8 @@ class AsymmetricSelfPlay:
         from startcurriculum.rl import TRPO, TRPOConfig, ValueFunction
         from startcurriculum.rl.policies import CategoricalPolicy, GaussianPolicy
 
-        self.update_every = _integer("update_every (l)", update_every, 1)
-        self.max_parallel = _integer("max_parallel", max_parallel, 1)
+        self.update_every = check_integer("update_every (l)", update_every, 1)
+        self.max_parallel = check_integer("max_parallel", max_parallel, 1)
         self.policy_hidden = _hidden(policy_hidden)
         if trpo_config is None:
             trpo_config = TRPOConfig()
@@ -344,7 +336,7 @@ class AsymmetricSelfPlay:
         """
         from startcurriculum.rl.rollout import Rollout
 
-        n = _integer("n", n, 1)
+        n = check_integer("n", n, 1)
         env, horizon2 = self.env, self.double_horizon
 
         # Alice's phase: decisions t = 0 … 2T−1 of the episodes that have neither stopped nor
@@ -538,7 +530,7 @@ class AsymmetricSelfPlay:
     ) -> Rollout | None:
         """At iterations 0, l, 2l, …: a self-play round, and Bob's self-play rollout for the
         loop to train the learner on; at the others None (train on the task)."""
-        iteration = _integer("iteration", iteration, 0)
+        iteration = check_integer("iteration", iteration, 0)
         if iteration % self.update_every:
             return None
         return self.play_round(bob_policy, rng).bob
@@ -696,7 +688,7 @@ class AsymmetricSelfPlayRC:
     def self_play(self, iteration: int, bob_policy: Any, rng: np.random.Generator) -> None:
         """At iterations 0, l, 2l, …: a self-play round (Alice trained, Bob not) and a new RC
         start set from her end states. Always None: the loop trains Bob on the task."""
-        iteration = _integer("iteration", iteration, 0)
+        iteration = check_integer("iteration", iteration, 0)
         if iteration % self.update_every:
             return None
         self.begin()
