@@ -37,6 +37,13 @@ def _int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
 
 
+def _float(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+
+
 def _seed(text: str) -> int:
     value = _int(text)
     if value < 0:
@@ -88,6 +95,24 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--eval-rollouts", type=_positive_int, default=5)
     train.add_argument(
         "--batch-size", type=_positive_int, default=3200, help="steps per TRPO iteration"
+    )
+    train.add_argument(
+        "--proposals",
+        type=_positive_int,
+        default=100,
+        help="network PM models: proposal starts per update",
+    )
+    train.add_argument(
+        "--sg-delta", type=_float, default=1.0, help="SG with a network PM: probe step Δ"
+    )
+    train.add_argument(
+        "--sg-full-one-sided",
+        action="store_true",
+        help="SG: drop the ½ on one-sided differences at walls (the released code keeps it)",
+    )
+    train.add_argument("--tpg-temperature", type=_float, default=0.2, help="TPG's η")
+    train.add_argument(
+        "--asymmetry", type=_float, default=0.25, help="--asymmetric's factor, in (0, 1]"
     )
     train.add_argument("--resume", action="store_true", help="continue the run found in --out")
     train.add_argument("--overwrite", action="store_true", help="replace a run already in --out")
@@ -157,6 +182,11 @@ def _cmd_train(args: argparse.Namespace) -> int:
         seed=args.seed,
         update_every=args.update_every,
         asymmetric=args.asymmetric,
+        asymmetry=args.asymmetry,
+        proposals=args.proposals,
+        sg_delta=args.sg_delta,
+        sg_half_one_sided=not args.sg_full_one_sided,
+        tpg_temperature=args.tpg_temperature,
         layout=str(args.layout) if args.layout is not None else None,
         eval_protocol=args.eval_protocol,
         eval_rollouts=args.eval_rollouts,

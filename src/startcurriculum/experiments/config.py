@@ -104,6 +104,8 @@ class TrainConfig:
             value = getattr(self, name)
             if not isinstance(value, int) or value <= 0:
                 raise UserError(f"{name} must be a positive integer, got {value!r}")
+        if not self.tpg_temperature > 0:
+            raise UserError(f"tpg_temperature (η) must be positive, got {self.tpg_temperature!r}")
         if not self.sg_delta > 0:
             raise UserError(f"sg_delta (Δ) must be positive, got {self.sg_delta!r}")
         if not 0 < self.asymmetry <= 1:
