@@ -24,16 +24,7 @@ def grid_gradient_norm(
     for axis in range(values.ndim):
         j_plus, ok_plus = _neighbour(values, free, axis, +1)
         j_minus, ok_minus = _neighbour(values, free, axis, -1)
-        one_sided = 0.5 if half_one_sided else 1.0
-        diff = np.where(
-            ok_plus & ok_minus,
-            0.5 * (j_plus - j_minus),
-            np.where(
-                ok_plus,
-                one_sided * (j_plus - values),
-                np.where(ok_minus, one_sided * (values - j_minus), 0.0),
-            ),
-        )
+        diff = _difference(values, j_plus, ok_plus, j_minus, ok_minus, half_one_sided)
         squared += diff**2
     return np.where(free, np.sqrt(squared), 0.0)
 
@@ -88,8 +79,22 @@ def probe_gradient_norm(
     j_plus, j_minus = predicted[:, 0, :], predicted[:, 1, :]
     ok_plus, ok_minus = ok[:, 0, :], ok[:, 1, :]
     centre = np.asarray(values, dtype=float)[:, None]
+    diff = _difference(centre, j_plus, ok_plus, j_minus, ok_minus, half_one_sided)
+    return np.sqrt((diff**2).sum(axis=1))
+
+
+def _difference(
+    centre: np.ndarray,
+    j_plus: np.ndarray,
+    ok_plus: np.ndarray,
+    j_minus: np.ndarray,
+    ok_minus: np.ndarray,
+    half_one_sided: bool,
+) -> np.ndarray:
+    """One axis of eq. 11: central ½(J+ − J−) where both neighbours are usable, one-sided
+    against the centre (×½ when ``half_one_sided``) where one is, 0 where neither is."""
     one_sided = 0.5 if half_one_sided else 1.0
-    diff = np.where(
+    return np.where(
         ok_plus & ok_minus,
         0.5 * (j_plus - j_minus),
         np.where(
@@ -98,7 +103,6 @@ def probe_gradient_norm(
             np.where(ok_minus, one_sided * (centre - j_minus), 0.0),
         ),
     )
-    return np.sqrt((diff**2).sum(axis=1))
 
 
 class SpatialGradient:
