@@ -18,7 +18,19 @@ if [ ! -e results/goal-cell/sg-pmm ]; then
   cp -r results/fig2b/sg-pmm results/goal-cell/sg-pmm
 fi
 $SC reproduce goal-cell --seeds 5 --iterations 2000 --workers 2 --out results/goal-cell --resume --no-progress
-# §5.2 (issue 4): the continuous maze.
-$SC reproduce fig3 --seeds 5 --iterations 2000 --workers 2 --out results/fig3 --resume --no-progress
-$SC reproduce fig5a --seeds 5 --iterations 2000 --workers 2 --out results/fig5a --resume --no-progress
-$SC reproduce fig5b --seeds 5 --iterations 2000 --workers 2 --out results/fig5b --resume --no-progress
+# §5.2 (issue 4): the continuous maze. Three seeds of every method first, then the
+# fourth and fifth, so that an interrupted budget still leaves every method comparable.
+# fig5a's "ust" and "sg-pmm" are fig3's (same config and seeds): reuse them.
+for seeds in 3 5; do
+  $SC reproduce fig3 --seeds $seeds --iterations 2000 --workers 2 --out results/fig3 --resume --no-progress
+  for method in ust sg-pmm; do
+    for ((k = 0; k < seeds; k++)); do
+      if [ ! -e results/fig5a/$method/seed_$k ]; then
+        mkdir -p results/fig5a/$method
+        cp -r results/fig3/$method/seed_$k results/fig5a/$method/seed_$k
+      fi
+    done
+  done
+  $SC reproduce fig5a --seeds $seeds --iterations 2000 --workers 2 --out results/fig5a --resume --no-progress
+  $SC reproduce fig5b --seeds $seeds --iterations 2000 --workers 2 --out results/fig5b --resume --no-progress
+done
