@@ -8,6 +8,9 @@
 - ``iteration_time``: the two together (median of the per-iteration sums);
 - ``truth_map_time``: ``run_episodes`` of 10 starts on every free cell (4750 episodes), the
   ground-truth map of paper §5.1.
+- ``continuous_*``: the same on the continuous maze (Gaussian policy, 12-D observations), and
+  ``continuous_update_time_autograd_fisher`` for the update with ``TRPOConfig(fisher="autograd")``
+  (Fisher products by differentiating the KL twice) on the same iterations, for the ratio;
 
 The policy trains while it is timed (each repeat is the next TRPO iteration), from an untrained
 start, after a few untimed warm-up iterations. Torch runs on one thread, as in training.
@@ -43,11 +46,13 @@ def run(repeats: int = 10, seed: int = 0) -> dict[str, Any]:
         torch.set_num_threads(threads)
 
 
-def _iterations(env: Any, repeats: int, seed: int) -> tuple[list[float], list[float], list[int]]:
+def _iterations(
+    env: Any, repeats: int, seed: int, config: TRPOConfig | None = None
+) -> tuple[list[float], list[float], list[int]]:
     """Rollout and update times of ``repeats`` TRPO iterations (after a warm-up)."""
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
-    config = TRPOConfig()
+    config = config or TRPOConfig()
     space = env.start_space
     policy = make_policy(env, hidden=config.hidden)
     trpo = TRPO(policy, ValueFunction(env.observation_dim, hidden=config.hidden), config)
@@ -107,7 +112,12 @@ def _measure(repeats: int, seed: int) -> dict[str, Any]:
     # The continuous maze: a Gaussian policy, 12-D observations, nothing repeats.
     c_rollout, c_update, c_steps = _iterations(ContinuousMaze(), repeats, seed)
     c_iteration = [a + b for a, b in zip(c_rollout, c_update, strict=True)]
+    # Side by side: the same iterations with the Fisher products by double autograd.
+    _, c_update_autograd, _ = _iterations(
+        ContinuousMaze(), repeats, seed, TRPOConfig(fisher="autograd")
+    )
     return {
+        "continuous_update_time_autograd_fisher": statistics.median(c_update_autograd),
         "continuous_rollout_time": statistics.median(c_rollout),
         "continuous_update_time": statistics.median(c_update),
         "continuous_iteration_time": statistics.median(c_iteration),

@@ -12,7 +12,9 @@ from torch.distributions import Categorical, Normal, kl_divergence
 from startcurriculum.envs import DiscreteMaze, parse_layout
 from startcurriculum.rl import (
     TRPO,
+    CategoricalPolicy,
     GaussianPolicy,
+    Policy,
     Rollout,
     TRPOConfig,
     ValueFunction,
@@ -21,6 +23,7 @@ from startcurriculum.rl import (
     make_policy,
     run_episodes,
 )
+from startcurriculum.rl.policies import kl_hessian_product
 
 CORRIDOR = "G.......\n"  # 8 × 1, goal at the left end
 
@@ -72,6 +75,7 @@ def test_gae_rejects_inconsistent_episodes() -> None:
         ("critic_iters", True, "critic_iters"),
         ("hidden", (), "hidden"),
         ("hidden", (64, 0), "hidden"),
+        ("fisher", "exact", "fisher"),
     ],
 )
 def test_config_validation(field: str, value: object, message: str) -> None:
@@ -226,6 +230,72 @@ def test_deduplication_is_exact(rng: np.random.Generator) -> None:
     for key in ("kl", "surrogate_gain", "expected_improvement", "entropy", "value_loss_before"):
         assert stats_a[key] == pytest.approx(stats_b[key], rel=1e-3, abs=1e-8), key
     assert stats_a["line_search_steps"] == stats_b["line_search_steps"]
+    torch.testing.assert_close(
+        flat_params(trpo_a.policy), flat_params(trpo_b.policy), rtol=1e-4, atol=1e-6
+    )
+
+
+def _random_policy_and_obs(discrete: bool, seed: int) -> tuple[Policy, torch.Tensor]:
+    torch.manual_seed(seed)
+    policy = CategoricalPolicy(5, 4) if discrete else GaussianPolicy(5, 3)
+    with torch.no_grad():  # away from the near-zero initial output and unit std
+        for p in policy.parameters():
+            p.add_(0.3 * torch.randn_like(p))
+    return policy, torch.randn(40, 5)
+
+
+@pytest.mark.parametrize("discrete", [True, False])
+@pytest.mark.parametrize("weighted", [False, True])
+def test_analytic_fisher_equals_the_kl_hessian(discrete: bool, weighted: bool) -> None:
+    policy, obs = _random_policy_and_obs(discrete, seed=int(discrete) + 2 * int(weighted))
+    weights = torch.rand(obs.shape[0]) if weighted else None
+    if weights is not None:
+        weights /= weights.sum()
+    params = [p for p in policy.parameters() if p.requires_grad]
+    analytic = policy.fisher_product(obs, weights)
+    autograd = kl_hessian_product(policy, obs, weights, params)
+    for k in range(3):
+        v = torch.randn(sum(p.numel() for p in params), generator=torch.Generator().manual_seed(k))
+        fa, fb = analytic(v), autograd(v)
+        assert not fa.requires_grad
+        # float32 sums in a different order: agree to 1e-5 of the largest entry
+        torch.testing.assert_close(fa, fb, rtol=1e-4, atol=1e-5 * float(fb.abs().max()))
+        assert float(v @ fa) > 0  # positive definite along a random direction
+
+
+def test_fisher_of_a_gaussian_log_std_is_two() -> None:
+    policy, obs = _random_policy_and_obs(discrete=False, seed=7)
+    params = [p for p in policy.parameters() if p.requires_grad]
+    v = torch.cat(
+        [torch.ones(3) if p is policy.log_std else torch.zeros(p.numel()) for p in params]
+    )
+    fv = policy.fisher_product(obs)(v)
+    torch.testing.assert_close(fv, 2.0 * v)
+
+
+def test_fisher_falls_back_to_autograd_for_other_networks() -> None:
+    class TanhPolicy(GaussianPolicy):
+        def __init__(self) -> None:
+            super().__init__(5, 2)
+            self.net = torch.nn.Sequential(
+                torch.nn.Linear(5, 8), torch.nn.Tanh(), torch.nn.Linear(8, 2)
+            )
+
+    torch.manual_seed(0)
+    policy, obs = TanhPolicy(), torch.randn(30, 5)
+    params = [p for p in policy.parameters() if p.requires_grad]
+    v = torch.randn(sum(p.numel() for p in params))
+    expected = kl_hessian_product(policy, obs, None, params)(v)
+    torch.testing.assert_close(policy.fisher_product(obs)(v), expected)
+
+
+def test_both_fisher_products_give_the_same_step(rng: np.random.Generator) -> None:
+    env, trpo_a = corridor_setup(seed=5, max_kl=1e-3)
+    _, trpo_b = corridor_setup(seed=5, max_kl=1e-3, fisher="autograd")
+    ro = corridor_batch(env, trpo_a, rng, 400)
+    stats_a, stats_b = trpo_a.update(ro), trpo_b.update(ro)
+    assert stats_a["line_search_steps"] == stats_b["line_search_steps"]
+    assert stats_a["kl"] == pytest.approx(stats_b["kl"], rel=1e-3)
     torch.testing.assert_close(
         flat_params(trpo_a.policy), flat_params(trpo_b.policy), rtol=1e-4, atol=1e-6
     )

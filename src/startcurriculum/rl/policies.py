@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import abc
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -117,6 +117,87 @@ def _forward_no_grad(net: nn.Sequential, obs: np.ndarray) -> np.ndarray:
         return torch.addmm(last.bias, h, last.weight.t()).numpy()
 
 
+class _Linearization:
+    """A network built by :func:`mlp`, linearised at its current parameters on a fixed batch.
+
+    With the activations of one forward pass cached, the Jacobian J of the output with respect
+    to the layer parameters is applied without autograd: ``jvp`` (J·v) pushes a tangent forward
+    through the layers, ``vjp`` (Jᵀ·u) pulls a cotangent back; each costs two or three matrix
+    products per layer. This is what makes TRPO's Fisher-vector products cheap (see
+    :meth:`Policy.fisher_product`).
+    """
+
+    def __init__(self, net: nn.Sequential, obs: torch.Tensor):
+        self.linears = [m for m in net if isinstance(m, nn.Linear)]
+        # Detached: products built from them record no autograd graph.
+        self.weights = [layer.weight.detach() for layer in self.linears]
+        self.inputs: list[torch.Tensor] = []
+        self.masks: list[torch.Tensor] = []
+        with torch.no_grad():
+            h = obs
+            for layer in self.linears[:-1]:
+                self.inputs.append(h)
+                pre = torch.addmm(layer.bias, h, layer.weight.t())
+                self.masks.append((pre > 0).to(pre.dtype))
+                h = pre.clamp_min_(0.0)
+            self.inputs.append(h)
+            last = self.linears[-1]
+            self.output = torch.addmm(last.bias, h, last.weight.t())
+
+    @staticmethod
+    def supports(net: nn.Module) -> bool:
+        """Whether ``net`` has exactly the structure :func:`mlp` builds."""
+        if not isinstance(net, nn.Sequential) or len(net) % 2 != 1:
+            return False
+        return all(isinstance(m, nn.Linear if i % 2 == 0 else nn.ReLU) for i, m in enumerate(net))
+
+    def jvp(self, tangents: Sequence[tuple[torch.Tensor, torch.Tensor]]) -> torch.Tensor:
+        """J·v for per-layer (weight, bias) tangents; returns the output tangent (rows, out)."""
+        dh: torch.Tensor | None = None
+        last = len(self.linears) - 1
+        for k, (weight, (dw, db)) in enumerate(zip(self.weights, tangents, strict=True)):
+            da = torch.addmm(db, self.inputs[k], dw.t())
+            if dh is not None:
+                da.addmm_(dh, weight.t())
+            if k == last:
+                return da
+            dh = da.mul_(self.masks[k])
+        raise AssertionError("unreachable: an mlp has at least one layer")
+
+    def vjp(self, cotangent: torch.Tensor) -> list[tuple[torch.Tensor, torch.Tensor]]:
+        """Jᵀ·u for an output cotangent (rows, out); returns per-layer (weight, bias) parts."""
+        grads: list[tuple[torch.Tensor, torch.Tensor]] = []
+        g = cotangent
+        for k in range(len(self.linears) - 1, -1, -1):
+            grads.append((g.t() @ self.inputs[k], g.sum(0)))
+            if k > 0:
+                g = (g @ self.weights[k]).mul_(self.masks[k - 1])
+        grads.reverse()
+        return grads
+
+
+def kl_hessian_product(
+    policy: Policy,
+    obs: torch.Tensor,
+    weights: torch.Tensor | None,
+    params: Sequence[torch.Tensor],
+) -> Callable[[torch.Tensor], torch.Tensor]:
+    """The Fisher-vector product by differentiating the mean KL twice with autograd."""
+    dist = policy.distribution(obs)
+    old = tuple(d.detach().clone() for d in dist)
+    kl = _weighted_mean(policy.kl_params(old, dist), weights)
+    grads = torch.autograd.grad(kl, params, create_graph=True)
+    kl_grad = torch.cat([g.reshape(-1) for g in grads])
+
+    def product(v: torch.Tensor) -> torch.Tensor:
+        hv = torch.autograd.grad(
+            kl_grad, params, grad_outputs=v, retain_graph=True, materialize_grads=True
+        )
+        return torch.cat([h.reshape(-1) for h in hv]).detach()
+
+    return product
+
+
 class Policy(nn.Module, metaclass=abc.ABCMeta):
     """Common interface of the stochastic policies TRPO optimises."""
 
@@ -142,6 +223,69 @@ class Policy(nn.Module, metaclass=abc.ABCMeta):
     @abc.abstractmethod
     def entropy_params(self, params: DistParams) -> torch.Tensor:
         """Entropy per row."""
+
+    def fisher_product(
+        self, obs: torch.Tensor, weights: torch.Tensor | None = None
+    ) -> Callable[[torch.Tensor], torch.Tensor]:
+        """``v ↦ F v`` for the Fisher matrix F of the policy at its current parameters on the
+        rows of ``obs`` (``weights`` summing to 1, or a plain mean), over the flat vector of
+        the trainable parameters in ``parameters()`` order.
+
+        F is the Hessian of the mean KL(current ‖ new) at new = current. For a network built
+        by :func:`mlp`, F = Jᵀ H J exactly, with J the Jacobian of the network output and H
+        the Hessian of the KL in that output (the KL's gradient vanishes there, so no
+        second-derivative term), computed from cached activations (:class:`_Linearization`):
+        about a third of the cost of differentiating the KL twice with autograd, which is the
+        fallback for any other network.
+        """
+        params = [p for p in self.parameters() if p.requires_grad]
+        net = getattr(self, "net", None)
+        if net is None or not _Linearization.supports(net):
+            return kl_hessian_product(self, obs, weights, params)
+        lin = _Linearization(net, obs)
+        layer_params = [q for layer in lin.linears for q in (layer.weight, layer.bias)]
+        position = {id(q): i for i, q in enumerate(params)}
+        if not all(id(q) in position for q in layer_params):
+            return kl_hessian_product(self, obs, weights, params)
+        layer_slots = [position[id(q)] for q in layer_params]
+        extra_slots = sorted(set(range(len(params))) - set(layer_slots))
+        extra = [params[i] for i in extra_slots]
+        sizes = [q.numel() for q in params]
+        n_rows = obs.shape[0]
+        row_weights = (
+            torch.full((n_rows, 1), 1.0 / n_rows) if weights is None else weights.reshape(-1, 1)
+        )
+        output_hessian = self._output_fisher(lin.output)
+
+        def product(v: torch.Tensor) -> torch.Tensor:
+            chunks = [c.view_as(q) for c, q in zip(torch.split(v, sizes), params, strict=True)]
+            layer_chunks = [chunks[i] for i in layer_slots]
+            tangents = list(zip(layer_chunks[0::2], layer_chunks[1::2], strict=True))
+            u = output_hessian(lin.jvp(tangents)).mul_(row_weights)
+            parts: list[torch.Tensor] = [torch.empty(0)] * len(params)
+            for slot, g in zip(layer_slots, (g for pair in lin.vjp(u) for g in pair), strict=True):
+                parts[slot] = g
+            extra_parts = self._extra_fisher(extra, [chunks[i] for i in extra_slots])
+            for slot, g in zip(extra_slots, extra_parts, strict=True):
+                parts[slot] = g
+            return torch.cat([g.reshape(-1) for g in parts])
+
+        return product
+
+    def _output_fisher(self, output: torch.Tensor) -> Callable[[torch.Tensor], torch.Tensor]:
+        """``u ↦ H u`` per row, H the Hessian of the KL in the network output at ``output``."""
+        raise NotImplementedError(f"{type(self).__name__} has no analytic output Fisher")
+
+    def _extra_fisher(
+        self, params: Sequence[torch.Tensor], chunks: Sequence[torch.Tensor]
+    ) -> list[torch.Tensor]:
+        """The Fisher block of trainable parameters outside ``net`` (none by default)."""
+        if params:
+            raise NotImplementedError(
+                f"{type(self).__name__} has parameters outside its network and no Fisher "
+                "block for them"
+            )
+        return []
 
     def act(
         self, obs: np.ndarray, rng: np.random.Generator, deduplicate: bool = False
@@ -229,6 +373,16 @@ class CategoricalPolicy(Policy):
     def entropy_params(self, params: DistParams) -> torch.Tensor:
         return -(params[0].exp() * params[0]).sum(-1)
 
+    def _output_fisher(self, output: torch.Tensor) -> Callable[[torch.Tensor], torch.Tensor]:
+        # On the logits: H = diag(p) - p pᵀ per row.
+        p = torch.softmax(output, dim=-1)
+
+        def apply(u: torch.Tensor) -> torch.Tensor:
+            pu = p * u
+            return pu.sub_(p * pu.sum(-1, keepdim=True))
+
+        return apply
+
     def probabilities(self, obs: np.ndarray) -> np.ndarray:
         """Action probabilities (N, n_actions) as float64."""
         logits = self._network_output(np.asarray(obs)).astype(np.float64)
@@ -293,6 +447,19 @@ class GaussianPolicy(Policy):
         mean, log_std = params
         value = log_std.sum() + self.action_dim * _HALF_LOG_2PI_E
         return value.expand(mean.shape[0])
+
+    def _output_fisher(self, output: torch.Tensor) -> Callable[[torch.Tensor], torch.Tensor]:
+        # On the mean: H = diag(1/σ²); the mean-log-std cross terms vanish at new = current.
+        precision = torch.exp(-2.0 * self.log_std.detach())
+        return lambda u: u * precision
+
+    def _extra_fisher(
+        self, params: Sequence[torch.Tensor], chunks: Sequence[torch.Tensor]
+    ) -> list[torch.Tensor]:
+        # The KL's second derivative in each log-std is 2, whatever the row weights.
+        if len(params) != 1 or params[0] is not self.log_std:
+            return super()._extra_fisher(params, chunks)
+        return [2.0 * chunks[0]]
 
     def _sample(self, out: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         with torch.no_grad():

@@ -6,7 +6,9 @@ One :meth:`TRPO.update` per batch, with the paper's settings (Table 1; reference
    treated as terminal (the time limit is part of this finite-horizon task, as in the
    reference rllab code), then normalised;
 2. the natural gradient direction s ≈ F⁻¹g by ``cg_iters`` conjugate-gradient steps on
-   Fisher-vector products (Hessian of the mean KL(old ‖ new), plus damping);
+   Fisher-vector products (Hessian of the mean KL(old ‖ new), plus damping), by default in
+   the Gauss-Newton form Jᵀ H J from cached activations (:meth:`Policy.fisher_product`; the
+   same matrix as differentiating the KL twice, ``fisher="autograd"``, at a third of the cost);
 3. the step sqrt(2·max_kl / sᵀFs)·s, shrunk by halving until the surrogate improvement is at
    least ``accept_ratio`` of the linear prediction and the mean KL is within ``max_kl``; if no
    trial passes, the old parameters are kept;
@@ -34,7 +36,13 @@ import numpy as np
 import torch
 from torch import nn
 
-from startcurriculum.rl.policies import DistParams, Policy, ValueFunction, distinct_rows
+from startcurriculum.rl.policies import (
+    DistParams,
+    Policy,
+    ValueFunction,
+    distinct_rows,
+    kl_hessian_product,
+)
 from startcurriculum.rl.rollout import Rollout
 
 
@@ -71,6 +79,9 @@ class TRPOConfig:
     critic_line_search: str | None = "strong_wolfe"
     # Evaluate networks once per distinct observation (exact; see the module docstring).
     deduplicate: bool = True
+    # Fisher-vector products: "analytic" (Jᵀ H J from cached activations, the fast path of
+    # Policy.fisher_product) or "autograd" (the KL differentiated twice); the same matrix.
+    fisher: str = "analytic"
 
     def __post_init__(self) -> None:
         self.hidden = tuple(self.hidden)
@@ -109,6 +120,10 @@ class TRPOConfig:
             raise ValueError(
                 "TRPOConfig.critic_line_search must be 'strong_wolfe' or None, "
                 f"got {self.critic_line_search!r}"
+            )
+        if self.fisher not in ("analytic", "autograd"):
+            raise ValueError(
+                f"TRPOConfig.fisher must be 'analytic' or 'autograd', got {self.fisher!r}"
             )
         for name in ("normalize_advantages", "deduplicate"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
@@ -310,16 +325,14 @@ class TRPO:
         if not torch.isfinite(g).all() or float(g @ g) == 0.0:
             return rejected
 
-        # Fisher-vector products: the Hessian of the mean KL at θ_old. The first-derivative
-        # graph is built once; each product is then a single backward pass through it.
-        kl = _weighted(policy.kl_params(old, dist), weights)
-        kl_grad = self._params.flat(torch.autograd.grad(kl, params, create_graph=True))
+        # Fisher-vector products (the Hessian of the mean KL at θ_old), plus damping.
+        if cfg.fisher == "analytic":
+            fisher = policy.fisher_product(obs, weights)
+        else:
+            fisher = kl_hessian_product(policy, obs, weights, params)
 
         def fisher_vector(v: torch.Tensor) -> torch.Tensor:
-            hv = torch.autograd.grad(
-                kl_grad, params, grad_outputs=v, retain_graph=True, materialize_grads=True
-            )
-            return self._params.flat(hv).add_(v, alpha=cfg.damping)
+            return fisher(v).add_(v, alpha=cfg.damping)
 
         direction = conjugate_gradient(fisher_vector, g, cfg.cg_iters)
         shs = float(direction @ fisher_vector(direction))
