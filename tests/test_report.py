@@ -308,6 +308,43 @@ def test_write_report_without_runs(tmp_path: Path) -> None:
     assert not (tmp_path / "report").exists()
 
 
+def _table_rows(path: Path) -> list[list[str]]:
+    lines = [line for line in path.read_text().splitlines() if line.startswith("| ")]
+    return [[cell.strip() for cell in line.strip("|").split("|")] for line in lines[1:]]
+
+
+def test_report_of_several_directories_finished_only(tmp_path: Path) -> None:
+    # fig5b next to fig5a: one table over both sweeps; a run still training (no done.json)
+    # would cut its method's curve, so --finished-only leaves it out.
+    rows = [(0, 0, 0, 0.1), (10, 100, 0, 0.3), (20, 200, 0, 0.5)]
+    sym = write_run(tmp_path / "fig5a" / "sg" / "seed_0", "maze/sg/pmm", 0, rows)
+    asym = write_run(tmp_path / "fig5b" / "sg" / "seed_0", "maze/sg/pmm", 0, rows[:2])
+    config = json.loads((asym / "config.json").read_text()) | {"asymmetric": True}
+    (asym / "config.json").write_text(json.dumps(config))
+    write_run(tmp_path / "fig5b" / "sg" / "seed_1", "maze/sg/pmm", 1, rows)
+    (asym.parent / "seed_1" / "config.json").write_text(json.dumps(config | {"seed": 1}))
+    for done in (sym, asym.parent / "seed_1"):
+        (done / "done.json").write_text("{}")
+    roots = [tmp_path / "fig5a", tmp_path / "fig5b"]
+    with pytest.raises(ValueError, match="give --out"):
+        write_report(roots)
+
+    write_report(roots, tmp_path / "all")
+    table = {row[1]: row for row in _table_rows(tmp_path / "all" / "summary.md")}
+    assert set(table) == {"SG PMM", "SG PMM (asym)"}
+    assert table["SG PMM (asym)"][2:4] == ["2", "10"]  # cut to the unfinished run's rows
+
+    write_report(roots, tmp_path / "finished", finished_only=True)
+    table = {row[1]: row for row in _table_rows(tmp_path / "finished" / "summary.md")}
+    assert table["SG PMM (asym)"][2:4] == ["1", "20"]
+    assert table["SG PMM"][2:4] == ["1", "20"]
+
+    (sym / "done.json").unlink()
+    (asym.parent / "seed_1" / "done.json").unlink()
+    with pytest.raises(ValueError, match="no finished runs"):
+        write_report(roots, tmp_path / "none", finished_only=True)
+
+
 def test_plot_maps(runs_root: Path) -> None:
     run = runs_root / "point-mass" / "sg"
     for iteration in (5, 10, 15):

@@ -122,10 +122,19 @@ def build_parser() -> argparse.ArgumentParser:
         "report",
         help="learning curves and tables over all runs under a directory",
         description="Learning curves (mean ± s.e. over seeds) and a table of final and "
-        "area-under-curve success with 95%% bootstrap CIs, over all runs under DIR.",
+        "area-under-curve success with 95%% bootstrap CIs, over all runs under DIR (several "
+        "DIRs are drawn together, e.g. fig5a next to fig5b).",
     )
-    report.add_argument("dir", type=Path)
-    report.add_argument("--out", type=Path, default=None, help="default: DIR/report")
+    report.add_argument("dir", type=Path, nargs="+")
+    report.add_argument(
+        "--out", type=Path, default=None, help="default: DIR/report (required for several DIRs)"
+    )
+    report.add_argument(
+        "--finished-only",
+        action="store_true",
+        help="leave out runs still training (no done.json), which would cut their method's "
+        "curves to the shortest run",
+    )
 
     maps = sub.add_parser(
         "maps",
@@ -213,10 +222,11 @@ def _cmd_train(args: argparse.Namespace) -> int:
 def _cmd_report(args: argparse.Namespace) -> int:
     from startcurriculum.report import write_report
 
-    if not args.dir.is_dir():
-        raise UserError(f"{args.dir} is not a directory")
+    for directory in args.dir:
+        if not directory.is_dir():
+            raise UserError(f"{directory} is not a directory")
     try:
-        paths = write_report(args.dir, args.out)
+        paths = write_report(args.dir, args.out, finished_only=args.finished_only)
     except ValueError as exc:
         raise UserError(str(exc)) from None
     for path in paths:

@@ -6,6 +6,7 @@ import csv
 import json
 import re
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -13,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from startcurriculum.errors import UserError
+from startcurriculum.experiments.rundir import DONE as DONE_FILE
 from startcurriculum.report.runs import Run, find_runs, group_runs
 from startcurriculum.report.stats import area_under_curve, bootstrap_ci, mean_and_sem
 
@@ -97,16 +99,32 @@ def align_group(task: str, label: str, runs: list[Run]) -> AlignedGroup | None:
     )
 
 
-def write_report(root: Path | str, out: Path | str | None = None) -> list[Path]:
-    """Draw learning curves per task and write ``summary.csv``/``summary.md`` for all runs.
+def write_report(
+    root: Path | str | Sequence[Path | str],
+    out: Path | str | None = None,
+    finished_only: bool = False,
+) -> list[Path]:
+    """Draw learning curves per task and write ``summary.csv``/``summary.md`` for all runs
+    under ``root`` — one directory, or several drawn together (e.g. a sweep next to its
+    ablation), in which case ``out`` is required.
 
-    ``out`` defaults to ``root/"report"``. Returns the written paths.
+    ``out`` defaults to ``root/"report"``. ``finished_only`` leaves out runs without
+    ``done.json`` (still training), which would otherwise cut their method's curve to the
+    shortest run. Returns the written paths.
     """
-    root = Path(root)
-    out = root / "report" if out is None else Path(out)
-    runs = find_runs(root)
+    roots = [Path(root)] if isinstance(root, (str, Path)) else [Path(r) for r in root]
+    if not roots:
+        raise UserError("report needs at least one directory")
+    if out is None and len(roots) > 1:
+        raise UserError("give --out when reporting several directories together")
+    out = roots[0] / "report" if out is None else Path(out)
+    runs = [run for r in roots for run in find_runs(r)]
+    if finished_only:
+        runs = [run for run in runs if (run.path / DONE_FILE).exists()]
+    where = ", ".join(str(r) for r in roots)
     if not runs:
-        raise UserError(f"no runs with metrics found under {root}")
+        finished = "finished " if finished_only else ""
+        raise UserError(f"no {finished}runs with metrics found under {where}")
     aligned = []
     for (task, label), members in group_runs(runs).items():
         group = align_group(task, label, members)
@@ -119,7 +137,7 @@ def write_report(root: Path | str, out: Path | str | None = None) -> list[Path]:
         else:
             aligned.append(group)
     if not aligned:
-        raise UserError(f"no runs under {root} share an evaluation iteration with their group")
+        raise UserError(f"no runs under {where} share an evaluation iteration with their group")
     out.mkdir(parents=True, exist_ok=True)
 
     # One colour per method across every figure, so a method is recognisable between tasks.
@@ -132,7 +150,8 @@ def write_report(root: Path | str, out: Path | str | None = None) -> list[Path]:
         written.append(_plot_curves(groups, labels, out / f"{stem}_steps.png", steps=True))
     rows = [summarise(group) for group in aligned]
     written.append(_write_summary_csv(rows, out / "summary.csv"))
-    written.append(_write_summary_md(rows, out / "summary.md", _budget_note(root)))
+    notes = "".join(_budget_note(r) for r in roots)
+    written.append(_write_summary_md(rows, out / "summary.md", notes))
     written.append(_write_timing_md(aligned, out / "timing.md"))
     return written
 

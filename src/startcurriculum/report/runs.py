@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 
 from startcurriculum.errors import UserError
+from startcurriculum.experiments.rundir import CONFIG as CONFIG_FILE
+from startcurriculum.experiments.rundir import METRICS as METRICS_FILE
 
-CONFIG_FILE = "config.json"
-METRICS_FILE = "metrics.csv"
 #: The columns the report needs; a metrics file without them cannot be summarised.
 REQUIRED_COLUMNS = ("iteration", "env_steps", "extra_steps", "success_rate")
 #: Start-state baselines from other papers: they have no performance-measure variant.
