@@ -3,10 +3,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SC=${SC:-.venv/bin/startcurriculum}
-for sweep in fig2a fig2b long goal-cell; do
+for sweep in fig2a fig2b long goal-cell fig3 fig5a; do
   if [ -d "results/$sweep" ]; then
-    $SC report "results/$sweep" --out "docs/results/$sweep" > /dev/null
+    $SC report "results/$sweep" --out "docs/results/$sweep" --finished-only > /dev/null
   fi
 done
+# Fig. 5b: the asymmetric runs drawn next to their symmetric counterparts of fig5a.
+if [ -d results/fig5b ]; then
+  $SC report results/fig5b results/fig5a/{ust,sg-pmm,tpg-pmm,spcrl-pmm,rc} \
+    --out docs/results/fig5b --finished-only > /dev/null
+fi
 # Fig. 1b/1c: the SG PMM run of fig2b, seed 0, after 1000 iterations (its snapshot is committed).
 $SC maps results/fig2b/sg-pmm/seed_0 --iteration 1000 --out docs/results/fig1_maps.png

@@ -402,3 +402,12 @@ def test_method_label_marks_asymmetric_dynamics() -> None:
     assert method_label({"curriculum": "sg", "performance": "pmm", "asymmetric": False}) == (
         "SG PMM"
     )
+
+
+def test_asymmetric_variant_shares_its_methods_colour() -> None:
+    from startcurriculum.report.curves import method_colours
+
+    colours = method_colours(["UST", "UST (asym)", "SG PMM", "SG PMM (asym)"])
+    assert colours["UST"] == colours["UST (asym)"]
+    assert colours["SG PMM"] == colours["SG PMM (asym)"]
+    assert colours["UST"] != colours["SG PMM"]

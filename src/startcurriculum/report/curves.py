@@ -319,12 +319,25 @@ def new_figure(width: float, height: float) -> Figure:
     return figure
 
 
+#: Variants drawn in their base method's colour with a dashed line, e.g. "SG PMM (asym)".
+VARIANT_SUFFIXES = (" (asym)",)
+
+
+def _base_method(label: str) -> str:
+    for suffix in VARIANT_SUFFIXES:
+        label = label.removesuffix(suffix)
+    return label
+
+
 def method_colours(labels: list[str]) -> dict[str, object]:
-    """A fixed colour per method label."""
+    """A fixed colour per method label; a variant (:data:`VARIANT_SUFFIXES`) shares its base
+    method's colour, so that Fig. 5b reads as pairs."""
     import matplotlib
 
-    cmap = matplotlib.colormaps["tab10" if len(labels) <= 10 else "tab20"]
-    return {label: cmap(k % cmap.N) for k, label in enumerate(labels)}
+    bases = list(dict.fromkeys(_base_method(label) for label in labels))
+    cmap = matplotlib.colormaps["tab10" if len(bases) <= 10 else "tab20"]
+    colour = {base: cmap(k % cmap.N) for k, base in enumerate(bases)}
+    return {label: colour[_base_method(label)] for label in labels}
 
 
 def _plot_curves(groups: list[AlignedGroup], labels: list[str], path: Path, steps: bool) -> Path:
@@ -343,7 +356,14 @@ def _plot_curves(groups: list[AlignedGroup], labels: list[str], path: Path, step
             shown = np.ones_like(x, dtype=bool)
         any_shown |= bool(shown.any())
         colour = colours[group.label]
-        axes.plot(x[shown], mean[shown], color=colour, label=f"{group.label} (n={len(group.runs)})")
+        style = "-" if _base_method(group.label) == group.label else "--"
+        axes.plot(
+            x[shown],
+            mean[shown],
+            color=colour,
+            linestyle=style,
+            label=f"{group.label} (n={len(group.runs)})",
+        )
         axes.fill_between(
             x[shown],
             (mean - sem)[shown],
