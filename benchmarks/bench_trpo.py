@@ -10,7 +10,8 @@
   ground-truth map of paper §5.1.
 - ``continuous_*``: the same on the continuous maze (Gaussian policy, 12-D observations), and
   ``continuous_update_time_autograd_fisher`` for the update with ``TRPOConfig(fisher="autograd")``
-  (Fisher products by differentiating the KL twice) on the same iterations, for the ratio;
+  (Fisher products by differentiating the KL twice) and ``..._fixed_step_critic`` with
+  ``TRPOConfig(critic_line_search=None)`` on the same iterations, for the ratios;
 
 The policy trains while it is timed (each repeat is the next TRPO iteration), from an untrained
 start, after a few untimed warm-up iterations. Torch runs on one thread, as in training.
@@ -116,8 +117,13 @@ def _measure(repeats: int, seed: int) -> dict[str, Any]:
     _, c_update_autograd, _ = _iterations(
         ContinuousMaze(), repeats, seed, TRPOConfig(fisher="autograd")
     )
+    # ... and with the fixed-step L-BFGS critic of the 2018 code (fewer evaluations per fit).
+    _, c_update_fixed, _ = _iterations(
+        ContinuousMaze(), repeats, seed, TRPOConfig(critic_line_search=None)
+    )
     return {
         "continuous_update_time_autograd_fisher": statistics.median(c_update_autograd),
+        "continuous_update_time_fixed_step_critic": statistics.median(c_update_fixed),
         "continuous_rollout_time": statistics.median(c_rollout),
         "continuous_update_time": statistics.median(c_update),
         "continuous_iteration_time": statistics.median(c_iteration),
