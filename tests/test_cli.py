@@ -69,6 +69,14 @@ def test_train_report_maps_end_to_end(tmp_path, tiny_layout):
     assert report.returncode == 0, report.stderr
     written = [Path(p) for p in report.stdout.split()]
     assert any(p.suffix == ".png" for p in written) and all(p.exists() for p in written)
+    # Several directories together, finished runs only (this one is finished).
+    both = cli(
+        "report", str(out), str(tmp_path / "runs"), "--out", str(tmp_path / "both"),
+        "--finished-only",
+    )  # fmt: skip
+    assert both.returncode == 0, both.stderr
+    table = (tmp_path / "both" / "summary.md").read_text()
+    assert "| SG PMM | 1 | 10 |" in table  # the run under both directories counts once
 
 
 def test_existing_run_is_not_overwritten(tmp_path, tiny_layout):
@@ -102,6 +110,7 @@ def test_existing_run_is_not_overwritten(tmp_path, tiny_layout):
         (["train", "--sg-delta", "abc", "--out", "x"], ["--sg-delta", "must be a number"]),
         (["train", "--layout", "missing.txt", "--out", "x"], ["missing.txt does not exist"]),
         (["report", "nowhere"], ["nowhere is not a directory"]),
+        (["report", ".", "."], ["give --out when reporting several directories"]),
         (["maps", "nowhere"], ["no map snapshots"]),
         (["bench", "--only", "nope"], ["unknown benchmark 'nope'"]),
     ],

@@ -118,7 +118,9 @@ def write_report(
     if out is None and len(roots) > 1:
         raise UserError("give --out when reporting several directories together")
     out = roots[0] / "report" if out is None else Path(out)
-    runs = [run for r in roots for run in find_runs(r)]
+    # A run under two of the roots (nested directories) counts once.
+    found = {run.path.resolve(): run for r in roots for run in find_runs(r)}
+    runs = list(found.values())
     if finished_only:
         runs = [run for run in runs if (run.path / DONE_FILE).exists()]
     where = ", ".join(str(r) for r in roots)
