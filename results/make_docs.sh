@@ -3,7 +3,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SC=${SC:-.venv/bin/startcurriculum}
-for sweep in fig2a fig2b long goal-cell fig3 fig5a; do
+for sweep in fig2a fig2b long goal-cell fig3 fig5a tpg-gains; do
   if [ -d "results/$sweep" ]; then
     $SC report "results/$sweep" --out "docs/results/$sweep" --finished-only > /dev/null
   fi

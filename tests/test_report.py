@@ -397,6 +397,12 @@ def test_method_label_marks_a_pinned_goal_cell() -> None:
     assert method_label({**config, "pmm_goal_value": None}) == "SG PMM"
 
 
+def test_method_label_marks_tpg_over_all_gains() -> None:
+    config = {"curriculum": "tpg", "performance": "pmm", "tpg_positive_only": False}
+    assert method_label(config) == "TPG PMM (all gains)"
+    assert method_label({**config, "tpg_positive_only": True}) == "TPG PMM"
+
+
 def test_method_label_marks_asymmetric_dynamics() -> None:
     assert method_label({"curriculum": "rc", "asymmetric": True}) == "RC (asym)"
     assert method_label({"curriculum": "sg", "performance": "pmm", "asymmetric": False}) == (

@@ -112,6 +112,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     train.add_argument("--tpg-temperature", type=_float, default=0.2, help="TPG's η")
     train.add_argument(
+        "--tpg-all-gains",
+        action="store_true",
+        help="TPG: Boltzmann over every free cell's gain (default: positive gains only, as in "
+        "the paper's footnote 2)",
+    )
+    train.add_argument(
         "--asymmetry", type=_float, default=0.25, help="--asymmetric's factor, in (0, 1]"
     )
     train.add_argument("--resume", action="store_true", help="continue the run found in --out")
@@ -196,6 +202,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         sg_delta=args.sg_delta,
         sg_half_one_sided=not args.sg_full_one_sided,
         tpg_temperature=args.tpg_temperature,
+        tpg_positive_only=not args.tpg_all_gains,
         layout=str(args.layout) if args.layout is not None else None,
         eval_protocol=args.eval_protocol,
         eval_rollouts=args.eval_rollouts,

@@ -106,6 +106,20 @@ PRESETS: dict[str, Preset] = {
         paper_seeds=0,
         paper_iterations=0,
     ),
+    "tpg-gains": Preset(
+        name="tpg-gains",
+        description="Ablation (ours): TPG PMM on the continuous maze with positive gains only "
+        "(the paper's footnote 2; fig5a's runs) against a Boltzmann over every free cell's "
+        "gain, which keeps cells that no recent trajectory visited (gain 0) in play.",
+        methods={
+            "tpg-pmm": {"curriculum": "tpg", "performance": "pmm"},
+            "tpg-pmm-all": {"curriculum": "tpg", "performance": "pmm", "tpg_positive_only": False},
+        },
+        common={"task": "maze-continuous"},
+        default_seeds=3,
+        paper_seeds=0,
+        paper_iterations=0,
+    ),
     "long": Preset(
         name="long",
         description="UST against SG PMM at the paper's full length (5000 iterations).",

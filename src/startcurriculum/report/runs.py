@@ -72,6 +72,8 @@ def _base_label(config: dict) -> str:
     suffix = _PERFORMANCE_SUFFIX.get(performance, " " + performance.upper())
     if performance == "pmm" and config.get("pmm_goal_value") is not None:
         suffix += f" (goal={config['pmm_goal_value']:g})"
+    if curriculum == "tpg" and config.get("tpg_positive_only") is False:
+        suffix += " (all gains)"
     return name + suffix
 
 
