@@ -75,7 +75,9 @@ def test_killed_sweep_resumes_and_keeps_finished_runs(tmp_path):
     for run, mtime in finished.items():
         assert (run / "done.json").stat().st_mtime_ns == mtime  # finished runs untouched
     summary = (out / "report" / "summary.md").read_text()
-    assert "2 seeds × 30 iterations per method (the paper: 10 seeds × 5000" in summary
+    assert (
+        "last swept with 2 seeds × 30 iterations per method (the paper: 10 seeds × 5000" in summary
+    )
     assert json.loads((out / "sweep.json").read_text())["overrides"]["layout"] == str(layout)
 
 

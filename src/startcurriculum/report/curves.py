@@ -201,9 +201,12 @@ def _budget_note(root: Path) -> str:
             if sweep["paper_seeds"]
             else "not an experiment of the paper"
         )
+        # The manifest holds the latest invocation; runs kept from a larger one (or copied
+        # in) still count, so the table's seed column is the authority.
         return (
-            f"Preset `{sweep['preset']}`: {sweep['seeds']} seeds × {sweep['iterations']} "
-            f"iterations per method ({paper}).\n\n"
+            f"Preset `{sweep['preset']}`, last swept with {sweep['seeds']} seeds × "
+            f"{sweep['iterations']} iterations per method ({paper}); the `seeds` column "
+            "counts the runs found.\n\n"
         )
     except (ValueError, KeyError):
         return ""
