@@ -8,7 +8,9 @@ first). Per run: the curriculum's last start distribution over its choices (the 
 for a PMM, the 100 proposals for a PMN) — its entropy against the uniform one's and the share
 of starts its top 10 % of choices receive — and, from 10 rollouts of the final policy out of
 every free cell, the success per cell against the critic at (cell, v = 0): their means, their
-correlation and the mean absolute difference. Prints one markdown table.
+correlation and the mean absolute difference; and the frontier — the share of free cells whose
+success lies in (0.1, 0.9) — against the share of the curriculum's starts that land there.
+Prints one markdown table.
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ from startcurriculum.report import method_label
 from startcurriculum.rl import ValueFunction, make_policy, run_episodes
 
 ROLLOUTS_PER_CELL = 10
+#: a cell is on the frontier when the final policy's success from it lies strictly inside
+FRONTIER = (0.1, 0.9)
 
 
 def entropy(p: np.ndarray) -> float:
@@ -37,10 +41,16 @@ def diagnose(run: Path) -> str:
     env = ContinuousMaze(asymmetric=bool(config.get("asymmetric", False)))
     space = env.start_space
     state = torch.load(run / "checkpoint.pt", weights_only=False)
-    p = np.asarray(state["curriculum"]["probabilities"], dtype=float).ravel()
+    curriculum = state["curriculum"]
+    p = np.asarray(curriculum["probabilities"], dtype=float).ravel()
+    p = p / p.sum()
     if p.size == space.free.size:  # a map over all cells: keep the free ones
         p = p[space.free_cells]
-    top = np.sort(p)[::-1][: max(1, p.size // 10)].sum() / p.sum()
+        start_cells = np.arange(space.free_cells.size)
+    else:  # over proposals: the free cell each proposal lies in
+        candidates = np.asarray(curriculum["candidates"], dtype=float)
+        start_cells = np.searchsorted(space.free_cells, space.cell_index(candidates))
+    top = np.sort(p)[::-1][: max(1, p.size // 10)].sum()
 
     policy = make_policy(env)
     policy.load_state_dict(state["policy"])
@@ -55,10 +65,13 @@ def diagnose(run: Path) -> str:
         obs = torch.as_tensor(env.observe(starts[::ROLLOUTS_PER_CELL]), dtype=torch.float32)
         value = critic(obs).numpy().astype(float)
     corr = np.corrcoef(value, success)[0, 1]
+    frontier = (success > FRONTIER[0]) & (success < FRONTIER[1])
+    on_frontier = float(p[frontier[start_cells]].sum())
     return (
         f"| {method_label(config)} | {config['seed']} | {state['iteration']} | {p.size} "
         f"| {entropy(p):.2f} / {np.log(p.size):.2f} | {top:.2f} | {success.mean():.2f} "
-        f"| {value.mean():.2f} | {corr:.2f} | {np.abs(value - success).mean():.2f} |"
+        f"| {value.mean():.2f} | {corr:.2f} | {np.abs(value - success).mean():.2f} "
+        f"| {frontier.mean():.2f} | {on_frontier:.2f} |"
     )
 
 
@@ -69,9 +82,10 @@ def main(paths: list[str]) -> int:
     torch.set_num_threads(1)
     print(
         "| method | seed | iteration | choices | entropy / uniform | top-10 % share "
-        "| success | critic at v=0 | correlation | mean abs. difference |"
+        "| success | critic at v=0 | correlation | mean abs. difference "
+        "| frontier cells | starts on the frontier |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for path in paths:
         run = Path(path)
         if not (run / "checkpoint.pt").exists():
