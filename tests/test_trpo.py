@@ -273,16 +273,31 @@ def test_fisher_of_a_gaussian_log_std_is_two() -> None:
     torch.testing.assert_close(fv, 2.0 * v)
 
 
-def test_fisher_falls_back_to_autograd_for_other_networks() -> None:
-    class TanhPolicy(GaussianPolicy):
-        def __init__(self) -> None:
-            super().__init__(5, 2)
-            self.net = torch.nn.Sequential(
-                torch.nn.Linear(5, 8), torch.nn.Tanh(), torch.nn.Linear(8, 2)
-            )
+class _TanhPolicy(GaussianPolicy):
+    """Not an mlp() network: no analytic Fisher."""
 
+    def __init__(self) -> None:
+        super().__init__(5, 2)
+        self.net = torch.nn.Sequential(
+            torch.nn.Linear(5, 8), torch.nn.Tanh(), torch.nn.Linear(8, 2)
+        )
+
+
+class _ScaledPolicy(GaussianPolicy):
+    """An mlp() network plus a trainable parameter without a known Fisher block."""
+
+    def __init__(self) -> None:
+        super().__init__(5, 2)
+        self.scale = torch.nn.Parameter(torch.tensor(1.5))
+
+    def distribution(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.scale * self.net(obs), self.log_std
+
+
+@pytest.mark.parametrize("make", [_TanhPolicy, _ScaledPolicy])
+def test_fisher_falls_back_to_autograd_without_an_analytic_form(make: type) -> None:
     torch.manual_seed(0)
-    policy, obs = TanhPolicy(), torch.randn(30, 5)
+    policy, obs = make(), torch.randn(30, 5)
     params = [p for p in policy.parameters() if p.requires_grad]
     v = torch.randn(sum(p.numel() for p in params))
     expected = kl_hessian_product(policy, obs, None, params)(v)

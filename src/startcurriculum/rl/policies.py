@@ -249,13 +249,15 @@ class Policy(nn.Module, metaclass=abc.ABCMeta):
             return kl_hessian_product(self, obs, weights, params)
         layer_slots = [position[id(q)] for q in layer_params]
         extra_slots = sorted(set(range(len(params))) - set(layer_slots))
-        extra = [params[i] for i in extra_slots]
+        output_hessian = self._output_fisher(lin.output)
+        extra_block = self._extra_fisher([params[i] for i in extra_slots])
+        if output_hessian is None or extra_block is None:  # no analytic form: the fallback
+            return kl_hessian_product(self, obs, weights, params)
         sizes = [q.numel() for q in params]
         n_rows = obs.shape[0]
         row_weights = (
             torch.full((n_rows, 1), 1.0 / n_rows) if weights is None else weights.reshape(-1, 1)
         )
-        output_hessian = self._output_fisher(lin.output)
 
         def product(v: torch.Tensor) -> torch.Tensor:
             chunks = [c.view_as(q) for c, q in zip(torch.split(v, sizes), params, strict=True)]
@@ -265,27 +267,25 @@ class Policy(nn.Module, metaclass=abc.ABCMeta):
             parts: list[torch.Tensor] = [torch.empty(0)] * len(params)
             for slot, g in zip(layer_slots, (g for pair in lin.vjp(u) for g in pair), strict=True):
                 parts[slot] = g
-            extra_parts = self._extra_fisher(extra, [chunks[i] for i in extra_slots])
+            extra_parts = extra_block([chunks[i] for i in extra_slots])
             for slot, g in zip(extra_slots, extra_parts, strict=True):
                 parts[slot] = g
             return torch.cat([g.reshape(-1) for g in parts])
 
         return product
 
-    def _output_fisher(self, output: torch.Tensor) -> Callable[[torch.Tensor], torch.Tensor]:
-        """``u ↦ H u`` per row, H the Hessian of the KL in the network output at ``output``."""
-        raise NotImplementedError(f"{type(self).__name__} has no analytic output Fisher")
+    def _output_fisher(self, output: torch.Tensor) -> Callable[[torch.Tensor], torch.Tensor] | None:
+        """``u ↦ H u`` per row, H the Hessian of the KL in the network output at ``output``;
+        None (the default) when a subclass has no analytic form, which selects the autograd
+        fallback of :meth:`fisher_product`."""
+        return None
 
     def _extra_fisher(
-        self, params: Sequence[torch.Tensor], chunks: Sequence[torch.Tensor]
-    ) -> list[torch.Tensor]:
-        """The Fisher block of trainable parameters outside ``net`` (none by default)."""
-        if params:
-            raise NotImplementedError(
-                f"{type(self).__name__} has parameters outside its network and no Fisher "
-                "block for them"
-            )
-        return []
+        self, params: Sequence[torch.Tensor]
+    ) -> Callable[[Sequence[torch.Tensor]], list[torch.Tensor]] | None:
+        """The Fisher block of the trainable parameters outside ``net``, as a map from their
+        tangents to their parts of F v; None when unknown (selects the autograd fallback)."""
+        return (lambda chunks: []) if not params else None
 
     def act(
         self, obs: np.ndarray, rng: np.random.Generator, deduplicate: bool = False
@@ -373,7 +373,7 @@ class CategoricalPolicy(Policy):
     def entropy_params(self, params: DistParams) -> torch.Tensor:
         return -(params[0].exp() * params[0]).sum(-1)
 
-    def _output_fisher(self, output: torch.Tensor) -> Callable[[torch.Tensor], torch.Tensor]:
+    def _output_fisher(self, output: torch.Tensor) -> Callable[[torch.Tensor], torch.Tensor] | None:
         # On the logits: H = diag(p) - p pᵀ per row.
         p = torch.softmax(output, dim=-1)
 
@@ -448,18 +448,18 @@ class GaussianPolicy(Policy):
         value = log_std.sum() + self.action_dim * _HALF_LOG_2PI_E
         return value.expand(mean.shape[0])
 
-    def _output_fisher(self, output: torch.Tensor) -> Callable[[torch.Tensor], torch.Tensor]:
+    def _output_fisher(self, output: torch.Tensor) -> Callable[[torch.Tensor], torch.Tensor] | None:
         # On the mean: H = diag(1/σ²); the mean-log-std cross terms vanish at new = current.
         precision = torch.exp(-2.0 * self.log_std.detach())
         return lambda u: u * precision
 
     def _extra_fisher(
-        self, params: Sequence[torch.Tensor], chunks: Sequence[torch.Tensor]
-    ) -> list[torch.Tensor]:
+        self, params: Sequence[torch.Tensor]
+    ) -> Callable[[Sequence[torch.Tensor]], list[torch.Tensor]] | None:
         # The KL's second derivative in each log-std is 2, whatever the row weights.
         if len(params) != 1 or params[0] is not self.log_std:
-            return super()._extra_fisher(params, chunks)
-        return [2.0 * chunks[0]]
+            return super()._extra_fisher(params)
+        return lambda chunks: [2.0 * chunks[0]]
 
     def _sample(self, out: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         with torch.no_grad():
