@@ -417,3 +417,40 @@ def test_asymmetric_variant_shares_its_methods_colour() -> None:
     assert colours["UST"] == colours["UST (asym)"]
     assert colours["SG PMM"] == colours["SG PMM (asym)"]
     assert colours["UST"] != colours["SG PMM"]
+
+
+def test_bootstrap_difference_ci() -> None:
+    from startcurriculum.report.stats import bootstrap_difference_ci
+
+    low, high = bootstrap_difference_ci(np.array([0.5, 0.5]), np.array([0.2, 0.2]))
+    assert low == pytest.approx(0.3) and high == pytest.approx(0.3)
+    a, b = np.array([0.6, 0.7, 0.8]), np.array([0.1, 0.2, 0.3])
+    low, high = bootstrap_difference_ci(a, b)
+    assert 0.3 < low < 0.5 < high < 0.7
+    with pytest.raises(ValueError, match="non-empty"):
+        bootstrap_difference_ci(np.array([]), b)
+
+
+def test_variants_table_pairs_a_variant_with_its_base(tmp_path: Path) -> None:
+    for seed, top in enumerate((0.8, 0.6)):
+        write_run(
+            tmp_path / "sym" / f"s{seed}", "maze/sg/pmm", seed, [(0, 0, 0, 0.1), (5, 1, 0, top)]
+        )
+        run = write_run(
+            tmp_path / "asym" / f"s{seed}",
+            "maze/sg/pmm",
+            seed,
+            [(0, 0, 0, 0.1), (5, 1, 0, top - 0.3)],
+        )
+        config = json.loads((run / "config.json").read_text()) | {"asymmetric": True}
+        (run / "config.json").write_text(json.dumps(config))
+    written = write_report([tmp_path / "sym", tmp_path / "asym"], tmp_path / "out")
+    assert tmp_path / "out" / "variants.md" in written
+    rows = _table_rows(tmp_path / "out" / "variants.md")
+    # final = mean over the last 3 rows: (0.1 + top) / 2 for the base, (0.1 + top - 0.3) / 2;
+    # resampling the groups independently spans the extremes -0.25 and -0.05
+    assert rows == [
+        ["maze", "SG PMM", "SG PMM (asym)", "0.400 (n=2)", "0.250 (n=2)", "-0.150 [-0.250, -0.050]"]
+    ]
+    # without a pair there is no variants table
+    assert not any(p.name == "variants.md" for p in write_report(tmp_path / "sym"))

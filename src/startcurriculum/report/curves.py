@@ -16,7 +16,12 @@ import numpy as np
 from startcurriculum.errors import UserError
 from startcurriculum.experiments.rundir import DONE as DONE_FILE
 from startcurriculum.report.runs import Run, find_runs, group_runs
-from startcurriculum.report.stats import area_under_curve, bootstrap_ci, mean_and_sem
+from startcurriculum.report.stats import (
+    area_under_curve,
+    bootstrap_ci,
+    bootstrap_difference_ci,
+    mean_and_sem,
+)
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -155,12 +160,59 @@ def write_report(
     notes = "".join(_budget_note(r) for r in roots)
     written.append(_write_summary_md(rows, out / "summary.md", notes))
     written.append(_write_timing_md(aligned, out / "timing.md"))
+    variants = _write_variants_md(aligned, out / "variants.md")
+    if variants is not None:
+        written.append(variants)
     return written
+
+
+def _final(group: AlignedGroup) -> np.ndarray:
+    """Each run's final success: its mean over the last FINAL_ROWS evaluations."""
+    return group.success[:, -FINAL_ROWS:].mean(axis=1)
+
+
+def _write_variants_md(groups: list[AlignedGroup], path: Path) -> Path | None:
+    """Each variant (e.g. "SG PMM (asym)") against its base method on the same task: the
+    change of final success with a 95% bootstrap interval. None if no pair is present."""
+    by_key = {(group.task, group.label): group for group in groups}
+    lines = []
+    for group in groups:
+        base = by_key.get((group.task, _base_method(group.label)))
+        if base is None or base is group:
+            continue
+        variant_final, base_final = _final(group), _final(base)
+        low, high = bootstrap_difference_ci(variant_final, base_final)
+        cells = (
+            group.task,
+            base.label,
+            group.label,
+            f"{base_final.mean():.3f} (n={base_final.size})",
+            f"{variant_final.mean():.3f} (n={variant_final.size})",
+            f"{variant_final.mean() - base_final.mean():+.3f} [{low:+.3f}, {high:+.3f}]",
+        )
+        lines.append("| " + " | ".join(cells) + " |")
+    if not lines:
+        return None
+    header = ("task", "method", "variant", "final", "variant final", "change [95% CI]")
+    text = (
+        f"Final success (each run's mean over its last {FINAL_ROWS} evaluations) of each "
+        "variant against its base method; the 95% interval of the change resamples the two "
+        "groups' runs independently.\n\n"
+        "| "
+        + " | ".join(header)
+        + " |\n|"
+        + "|".join("---" for _ in header)
+        + "|\n"
+        + "\n".join(lines)
+        + "\n"
+    )
+    path.write_text(text, encoding="utf-8")
+    return path
 
 
 def summarise(group: AlignedGroup) -> dict[str, object]:
     """One summary row: final success and AUC (means with 95% bootstrap CIs) and data cost."""
-    final = group.success[:, -FINAL_ROWS:].mean(axis=1)
+    final = _final(group)
     auc = np.array([area_under_curve(group.iterations, curve) for curve in group.success])
     final_low, final_high = bootstrap_ci(final)
     auc_low, auc_high = bootstrap_ci(auc)

@@ -64,6 +64,31 @@ def bootstrap_ci(
     return float(low), float(high)
 
 
+def bootstrap_difference_ci(
+    a: np.ndarray,
+    b: np.ndarray,
+    confidence: float = 0.95,
+    resamples: int = 10000,
+    rng: np.random.Generator | None = None,
+) -> tuple[float, float]:
+    """Percentile bootstrap interval of mean(a) − mean(b) for two independent 1-D samples.
+
+    Each resample draws both samples anew with replacement (a and b are separate runs, not
+    pairs). ``rng`` defaults to ``Generator(PCG64(0))``.
+    """
+    rng = np.random.default_rng(0) if rng is None else rng
+    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if x.ndim != 1 or y.ndim != 1 or x.size == 0 or y.size == 0:
+        raise ValueError("bootstrap_difference_ci needs two non-empty 1-D samples")
+    if not 0.0 < confidence < 1.0:
+        raise ValueError(f"confidence must lie in (0, 1), got {confidence}")
+    means_x = x[rng.integers(0, x.size, size=(resamples, x.size))].mean(axis=1)
+    means_y = y[rng.integers(0, y.size, size=(resamples, y.size))].mean(axis=1)
+    alpha = 1.0 - confidence
+    low, high = np.quantile(means_x - means_y, [alpha / 2, 1.0 - alpha / 2])
+    return float(low), float(high)
+
+
 def area_under_curve(iterations: np.ndarray, success: np.ndarray) -> float:
     """Normalised area under a learning curve.
 
