@@ -263,6 +263,29 @@ def test_analytic_fisher_equals_the_kl_hessian(discrete: bool, weighted: bool) -
         assert float(v @ fa) > 0  # positive definite along a random direction
 
 
+@pytest.mark.parametrize("discrete", [True, False])
+def test_analytic_fisher_with_unnormalised_weights(discrete: bool) -> None:
+    policy, obs = _random_policy_and_obs(discrete, seed=11)
+    weights = 3.0 * torch.rand(obs.shape[0])
+    params = [p for p in policy.parameters() if p.requires_grad]
+    v = torch.randn(sum(p.numel() for p in params))
+    expected = kl_hessian_product(policy, obs, weights, params)(v)
+    actual = policy.fisher_product(obs, weights)(v)
+    torch.testing.assert_close(actual, expected, rtol=1e-4, atol=1e-5 * float(expected.abs().max()))
+
+
+def test_fisher_product_is_a_snapshot_of_the_parameters() -> None:
+    policy, obs = _random_policy_and_obs(discrete=False, seed=12)
+    params = [p for p in policy.parameters() if p.requires_grad]
+    v = torch.randn(sum(p.numel() for p in params))
+    product = policy.fisher_product(obs)
+    before = product(v)
+    with torch.no_grad():
+        for p in params:
+            p.mul_(2.0)
+    torch.testing.assert_close(product(v), before)
+
+
 def test_fisher_of_a_gaussian_log_std_is_two() -> None:
     policy, obs = _random_policy_and_obs(discrete=False, seed=7)
     params = [p for p in policy.parameters() if p.requires_grad]
@@ -294,7 +317,27 @@ class _ScaledPolicy(GaussianPolicy):
         return self.scale * self.net(obs), self.log_std
 
 
-@pytest.mark.parametrize("make", [_TanhPolicy, _ScaledPolicy])
+class _SquashedPolicy(GaussianPolicy):
+    """An mlp() network, no extra parameter, but a transformed output (tanh mean)."""
+
+    def distribution(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        return torch.tanh(self.net(obs)), self.log_std
+
+    def __init__(self) -> None:
+        super().__init__(5, 2)
+
+
+class _NoBiasPolicy(CategoricalPolicy):
+    """Linear layers without bias: not what mlp() builds."""
+
+    def __init__(self) -> None:
+        super().__init__(5, 3)
+        self.net = torch.nn.Sequential(
+            torch.nn.Linear(5, 8, bias=False), torch.nn.ReLU(), torch.nn.Linear(8, 3, bias=False)
+        )
+
+
+@pytest.mark.parametrize("make", [_TanhPolicy, _ScaledPolicy, _SquashedPolicy, _NoBiasPolicy])
 def test_fisher_falls_back_to_autograd_without_an_analytic_form(make: type) -> None:
     torch.manual_seed(0)
     policy, obs = make(), torch.randn(30, 5)

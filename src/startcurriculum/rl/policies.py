@@ -129,8 +129,9 @@ class _Linearization:
 
     def __init__(self, net: nn.Sequential, obs: torch.Tensor):
         self.linears = [m for m in net if isinstance(m, nn.Linear)]
-        # Detached: products built from them record no autograd graph.
-        self.weights = [layer.weight.detach() for layer in self.linears]
+        # Detached copies: products record no autograd graph, and a later in-place update of
+        # the parameters cannot mix new weights into this linearisation.
+        self.weights = [layer.weight.detach().clone() for layer in self.linears]
         self.inputs: list[torch.Tensor] = []
         self.masks: list[torch.Tensor] = []
         with torch.no_grad():
@@ -149,7 +150,10 @@ class _Linearization:
         """Whether ``net`` has exactly the structure :func:`mlp` builds."""
         if not isinstance(net, nn.Sequential) or len(net) % 2 != 1:
             return False
-        return all(isinstance(m, nn.Linear if i % 2 == 0 else nn.ReLU) for i, m in enumerate(net))
+        return all(
+            isinstance(m, nn.ReLU) if i % 2 else isinstance(m, nn.Linear) and m.bias is not None
+            for i, m in enumerate(net)
+        )
 
     def jvp(self, tangents: Sequence[tuple[torch.Tensor, torch.Tensor]]) -> torch.Tensor:
         """J·v for per-layer (weight, bias) tangents; returns the output tangent (rows, out)."""
@@ -174,6 +178,11 @@ class _Linearization:
                 g = (g @ self.weights[k]).mul_(self.masks[k - 1])
         grads.reverse()
         return grads
+
+
+def _inherits(obj: object, cls: type, names: Sequence[str]) -> bool:
+    """Whether ``obj``'s class uses ``cls``'s own definitions of the methods ``names``."""
+    return all(getattr(type(obj), name) is getattr(cls, name) for name in names)
 
 
 def kl_hessian_product(
@@ -249,15 +258,15 @@ class Policy(nn.Module, metaclass=abc.ABCMeta):
             return kl_hessian_product(self, obs, weights, params)
         layer_slots = [position[id(q)] for q in layer_params]
         extra_slots = sorted(set(range(len(params))) - set(layer_slots))
-        output_hessian = self._output_fisher(lin.output)
-        extra_block = self._extra_fisher([params[i] for i in extra_slots])
-        if output_hessian is None or extra_block is None:  # no analytic form: the fallback
-            return kl_hessian_product(self, obs, weights, params)
-        sizes = [q.numel() for q in params]
         n_rows = obs.shape[0]
         row_weights = (
             torch.full((n_rows, 1), 1.0 / n_rows) if weights is None else weights.reshape(-1, 1)
         )
+        output_hessian = self._output_fisher(lin.output)
+        extra_block = self._extra_fisher([params[i] for i in extra_slots], float(row_weights.sum()))
+        if output_hessian is None or extra_block is None:  # no analytic form: the fallback
+            return kl_hessian_product(self, obs, weights, params)
+        sizes = [q.numel() for q in params]
 
         def product(v: torch.Tensor) -> torch.Tensor:
             chunks = [c.view_as(q) for c, q in zip(torch.split(v, sizes), params, strict=True)]
@@ -281,7 +290,7 @@ class Policy(nn.Module, metaclass=abc.ABCMeta):
         return None
 
     def _extra_fisher(
-        self, params: Sequence[torch.Tensor]
+        self, params: Sequence[torch.Tensor], total_weight: float
     ) -> Callable[[Sequence[torch.Tensor]], list[torch.Tensor]] | None:
         """The Fisher block of the trainable parameters outside ``net``, as a map from their
         tangents to their parts of F v; None when unknown (selects the autograd fallback)."""
@@ -374,7 +383,9 @@ class CategoricalPolicy(Policy):
         return -(params[0].exp() * params[0]).sum(-1)
 
     def _output_fisher(self, output: torch.Tensor) -> Callable[[torch.Tensor], torch.Tensor] | None:
-        # On the logits: H = diag(p) - p pᵀ per row.
+        # On the logits: H = diag(p) - p pᵀ per row; only for this class's distribution.
+        if not _inherits(self, CategoricalPolicy, ("distribution", "kl_params")):
+            return None
         p = torch.softmax(output, dim=-1)
 
         def apply(u: torch.Tensor) -> torch.Tensor:
@@ -450,16 +461,19 @@ class GaussianPolicy(Policy):
 
     def _output_fisher(self, output: torch.Tensor) -> Callable[[torch.Tensor], torch.Tensor] | None:
         # On the mean: H = diag(1/σ²); the mean-log-std cross terms vanish at new = current.
+        # Only for this class's distribution (a subclass may transform the network output).
+        if not _inherits(self, GaussianPolicy, ("distribution", "kl_params")):
+            return None
         precision = torch.exp(-2.0 * self.log_std.detach())
         return lambda u: u * precision
 
     def _extra_fisher(
-        self, params: Sequence[torch.Tensor]
+        self, params: Sequence[torch.Tensor], total_weight: float
     ) -> Callable[[Sequence[torch.Tensor]], list[torch.Tensor]] | None:
-        # The KL's second derivative in each log-std is 2, whatever the row weights.
+        # The KL's second derivative in each log-std is 2 per row: 2 × the weights' sum (1).
         if len(params) != 1 or params[0] is not self.log_std:
-            return super()._extra_fisher(params)
-        return lambda chunks: [2.0 * chunks[0]]
+            return super()._extra_fisher(params, total_weight)
+        return lambda chunks: [(2.0 * total_weight) * chunks[0]]
 
     def _sample(self, out: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         with torch.no_grad():

@@ -311,8 +311,7 @@ class TRPO:
 
         surr = surrogate(logp)
         surr_old = float(surr.detach())
-        # One forward pass serves the gradient and the KL graph, hence retain_graph.
-        g = self._params.flat(torch.autograd.grad(surr, params, retain_graph=True))
+        g = self._params.flat(torch.autograd.grad(surr, params))
         rejected = {
             "kl": 0.0,
             "surrogate_gain": 0.0,
