@@ -79,6 +79,16 @@ def test_train_report_maps_end_to_end(tmp_path, tiny_layout):
     assert "| SG PMM | 1 | 10 |" in table  # the run under both directories counts once
 
 
+def test_tpg_all_gains_flag_reaches_the_config(tmp_path, tiny_layout):
+    out = tmp_path / "tpg"
+    result = cli(
+        "train", "--layout", str(tiny_layout), "--curriculum", "tpg", "--tpg-all-gains",
+        "--iterations", "5", "--batch-size", "200", "--out", str(out), "--no-progress",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert json.loads((out / "config.json").read_text())["tpg_positive_only"] is False
+
+
 def test_existing_run_is_not_overwritten(tmp_path, tiny_layout):
     out = tmp_path / "run"
     args = ["train", "--layout", str(tiny_layout), "--iterations", "5", "--batch-size", "200"]
@@ -110,7 +120,7 @@ def test_existing_run_is_not_overwritten(tmp_path, tiny_layout):
         (["train", "--sg-delta", "abc", "--out", "x"], ["--sg-delta", "must be a number"]),
         (["train", "--layout", "missing.txt", "--out", "x"], ["missing.txt does not exist"]),
         (["report", "nowhere"], ["nowhere is not a directory"]),
-        (["report", ".", "."], ["give --out when reporting several directories"]),
+        (["report", ".", ".."], ["give --out when reporting several directories"]),
         (["maps", "nowhere"], ["no map snapshots"]),
         (["bench", "--only", "nope"], ["unknown benchmark 'nope'"]),
     ],

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -450,7 +451,41 @@ def test_variants_table_pairs_a_variant_with_its_base(tmp_path: Path) -> None:
     # final = mean over the last 3 rows: (0.1 + top) / 2 for the base, (0.1 + top - 0.3) / 2;
     # resampling the groups independently spans the extremes -0.25 and -0.05
     assert rows == [
-        ["maze", "SG PMM", "SG PMM (asym)", "0.400 (n=2)", "0.250 (n=2)", "-0.150 [-0.250, -0.050]"]
+        [
+            "maze",
+            "SG PMM",
+            "SG PMM (asym)",
+            "5",
+            "0.400 (n=2)",
+            "0.250 (n=2)",
+            "-0.150 [-0.250, -0.050]",
+        ]
     ]
-    # without a pair there is no variants table
-    assert not any(p.name == "variants.md" for p in write_report(tmp_path / "sym"))
+    # without a pair there is no variants table, and an old one is removed
+    assert not any(
+        p.name == "variants.md" for p in write_report(tmp_path / "sym", tmp_path / "out")
+    )
+    assert not (tmp_path / "out" / "variants.md").exists()
+
+
+def test_variants_compare_at_common_iterations(tmp_path: Path) -> None:
+    # An unfinished variant is compared with its base at the variant's last evaluation.
+    rows = [(0, 0, 0, 0.0), (5, 1, 0, 0.3), (10, 2, 0, 0.6), (15, 3, 0, 0.9)]
+    write_run(tmp_path / "base", "maze/tpg/pmm", 0, rows)
+    variant = write_run(tmp_path / "all", "maze/tpg/pmm", 0, rows[:3])
+    config = json.loads((variant / "config.json").read_text()) | {"tpg_positive_only": False}
+    (variant / "config.json").write_text(json.dumps(config))
+    write_report(tmp_path, tmp_path / "out")
+    (row,) = _table_rows(tmp_path / "out" / "variants.md")
+    assert row[1:5] == ["TPG PMM", "TPG PMM (all gains)", "10", "0.300 (n=1)"]
+    assert row[6] == "+0.000 [+0.000, +0.000]"
+
+
+def test_copied_runs_count_once(tmp_path: Path) -> None:
+    rows = [(0, 0, 0, 0.0), (5, 1, 0, 0.5)]
+    write_run(tmp_path / "fig3" / "ust" / "seed_0", "maze/ust/pmm", 0, rows)
+    shutil.copytree(tmp_path / "fig3", tmp_path / "fig5a")
+    write_run(tmp_path / "fig5a" / "ust" / "seed_1", "maze/ust/pmm", 1, rows)
+    write_report([tmp_path / "fig3", tmp_path / "fig5a"], tmp_path / "out")
+    (row,) = _table_rows(tmp_path / "out" / "summary.md")
+    assert row[1:3] == ["UST", "2"]

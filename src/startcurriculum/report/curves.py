@@ -15,7 +15,7 @@ import numpy as np
 
 from startcurriculum.errors import UserError
 from startcurriculum.experiments.rundir import DONE as DONE_FILE
-from startcurriculum.report.runs import Run, find_runs, group_runs
+from startcurriculum.report.runs import METRICS_FILE, Run, find_runs, group_runs
 from startcurriculum.report.stats import (
     area_under_curve,
     bootstrap_ci,
@@ -118,14 +118,20 @@ def write_report(
     shortest run. Returns the written paths.
     """
     roots = [Path(root)] if isinstance(root, (str, Path)) else [Path(r) for r in root]
+    roots = list(dict.fromkeys(roots))
     if not roots:
         raise UserError("report needs at least one directory")
     if out is None and len(roots) > 1:
         raise UserError("give --out when reporting several directories together")
     out = roots[0] / "report" if out is None else Path(out)
-    # A run under two of the roots (nested directories) counts once.
+    # A run under two of the roots (nested directories) counts once, and so does a run copied
+    # between sweeps (run_all.sh reuses fig3's runs in fig5a): same config, same metrics.
     found = {run.path.resolve(): run for r in roots for run in find_runs(r)}
-    runs = list(found.values())
+    by_content: dict[tuple[str, bytes], Run] = {}
+    for run in found.values():
+        key = (json.dumps(run.config, sort_keys=True), (run.path / METRICS_FILE).read_bytes())
+        by_content.setdefault(key, run)
+    runs = sorted(by_content.values(), key=lambda run: run.path)
     if finished_only:
         runs = [run for run in runs if (run.path / DONE_FILE).exists()]
     where = ", ".join(str(r) for r in roots)
@@ -157,12 +163,16 @@ def write_report(
         written.append(_plot_curves(groups, labels, out / f"{stem}_steps.png", steps=True))
     rows = [summarise(group) for group in aligned]
     written.append(_write_summary_csv(rows, out / "summary.csv"))
-    notes = "".join(_budget_note(r) for r in roots)
+    notes = "".join(
+        (f"`{r}`: " if len(roots) > 1 and _budget_note(r) else "") + _budget_note(r) for r in roots
+    )
     written.append(_write_summary_md(rows, out / "summary.md", notes))
     written.append(_write_timing_md(aligned, out / "timing.md"))
     variants = _write_variants_md(aligned, out / "variants.md")
     if variants is not None:
         written.append(variants)
+    else:  # no pair now: a table from an earlier report would be stale
+        (out / "variants.md").unlink(missing_ok=True)
     return written
 
 
@@ -180,12 +190,20 @@ def _write_variants_md(groups: list[AlignedGroup], path: Path) -> Path | None:
         base = by_key.get((group.task, _base_method(group.label)))
         if base is None or base is group:
             continue
-        variant_final, base_final = _final(group), _final(base)
+        # Compare at the same evaluations: the common prefix of the two groups' iterations.
+        length = min(group.iterations.size, base.iterations.size)
+        same = group.iterations[:length] == base.iterations[:length]
+        length = length if same.all() else int(np.argmin(same))
+        if length == 0:
+            continue
+        variant_final = group.success[:, :length][:, -FINAL_ROWS:].mean(axis=1)
+        base_final = base.success[:, :length][:, -FINAL_ROWS:].mean(axis=1)
         low, high = bootstrap_difference_ci(variant_final, base_final)
         cells = (
             group.task,
             base.label,
             group.label,
+            str(int(group.iterations[length - 1])),
             f"{base_final.mean():.3f} (n={base_final.size})",
             f"{variant_final.mean():.3f} (n={variant_final.size})",
             f"{variant_final.mean() - base_final.mean():+.3f} [{low:+.3f}, {high:+.3f}]",
@@ -193,7 +211,9 @@ def _write_variants_md(groups: list[AlignedGroup], path: Path) -> Path | None:
         lines.append("| " + " | ".join(cells) + " |")
     if not lines:
         return None
-    header = ("task", "method", "variant", "final", "variant final", "change [95% CI]")
+    header = (
+        "task", "method", "variant", "iterations", "final", "variant final", "change [95% CI]"
+    )  # fmt: skip
     text = (
         f"Final success (each run's mean over its last {FINAL_ROWS} evaluations) of each "
         "variant against its base method; the 95% interval of the change resamples the two "
@@ -376,18 +396,20 @@ def new_figure(width: float, height: float) -> Figure:
     return figure
 
 
-#: Variants drawn in their base method's colour with a dashed line, e.g. "SG PMM (asym)".
-VARIANT_SUFFIXES = (" (asym)",)
+#: Label suffixes that mark a variant of a method — asymmetric dynamics, TPG over all gains, a
+#: pinned goal cell — drawn in the base method's colour with a dashed line and compared with
+#: it in ``variants.md``.
+VARIANT_SUFFIX = re.compile(r" \((?:asym|all gains|goal=[^)]*)\)$")
 
 
 def _base_method(label: str) -> str:
-    for suffix in VARIANT_SUFFIXES:
-        label = label.removesuffix(suffix)
+    while (match := VARIANT_SUFFIX.search(label)) is not None:
+        label = label[: match.start()]
     return label
 
 
 def method_colours(labels: list[str]) -> dict[str, object]:
-    """A fixed colour per method label; a variant (:data:`VARIANT_SUFFIXES`) shares its base
+    """A fixed colour per method label; a variant (:data:`VARIANT_SUFFIX`) shares its base
     method's colour, so that Fig. 5b reads as pairs."""
     import matplotlib
 
