@@ -3,13 +3,14 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SC=${SC:-.venv/bin/startcurriculum}
+finished() { compgen -G "results/$1/*/seed_*/done.json" > /dev/null; }
 for sweep in fig2a fig2b long goal-cell fig3 fig5a tpg-gains; do
-  if [ -d "results/$sweep" ]; then
+  if finished "$sweep"; then
     $SC report "results/$sweep" --out "docs/results/$sweep" --finished-only > /dev/null
   fi
 done
 # Fig. 5b: the asymmetric runs drawn next to their symmetric counterparts of fig5a.
-if [ -d results/fig5b ]; then
+if finished fig5b; then
   $SC report results/fig5b results/fig5a/{ust,sg-pmm,tpg-pmm,spcrl-pmm,rc} \
     --out docs/results/fig5b --finished-only > /dev/null
 fi
