@@ -154,7 +154,11 @@ def write_report(
     out.mkdir(parents=True, exist_ok=True)
 
     # One colour per method across every figure, so a method is recognisable between tasks.
-    labels = sorted({group.label for group in aligned}, key=lambda label: (label != "UST", label))
+    def order(label: str) -> tuple[bool, str, str]:  # UST first; a variant after its method
+        return _base_method(label) != "UST", _base_method(label), label
+
+    aligned.sort(key=lambda group: (group.task, order(group.label)))
+    labels = sorted({group.label for group in aligned}, key=order)
     written = []
     for task in dict.fromkeys(group.task for group in aligned):
         groups = [group for group in aligned if group.task == task]
