@@ -15,7 +15,7 @@ import numpy as np
 
 from startcurriculum.errors import UserError
 from startcurriculum.experiments.rundir import DONE as DONE_FILE
-from startcurriculum.report.runs import METRICS_FILE, Run, find_runs, group_runs
+from startcurriculum.report.runs import Run, find_runs, group_runs
 from startcurriculum.report.stats import (
     area_under_curve,
     bootstrap_ci,
@@ -127,10 +127,10 @@ def write_report(
     # A run under two of the roots (nested directories) counts once, and so does a run copied
     # between sweeps (run_all.sh reuses fig3's runs in fig5a): same config, same metrics.
     found = {run.path.resolve(): run for r in roots for run in find_runs(r)}
-    by_content: dict[tuple[str, bytes], Run] = {}
+    by_content: dict[tuple[str, tuple[tuple[str, bytes], ...]], Run] = {}
     for run in found.values():
-        key = (json.dumps(run.config, sort_keys=True), (run.path / METRICS_FILE).read_bytes())
-        by_content.setdefault(key, run)
+        metrics = tuple((name, np.asarray(v).tobytes()) for name, v in sorted(run.metrics.items()))
+        by_content.setdefault((json.dumps(run.config, sort_keys=True), metrics), run)
     runs = sorted(by_content.values(), key=lambda run: run.path)
     if finished_only:
         runs = [run for run in runs if (run.path / DONE_FILE).exists()]
@@ -167,10 +167,9 @@ def write_report(
         written.append(_plot_curves(groups, labels, out / f"{stem}_steps.png", steps=True))
     rows = [summarise(group) for group in aligned]
     written.append(_write_summary_csv(rows, out / "summary.csv"))
-    notes = "".join(
-        (f"`{r}`: " if len(roots) > 1 and _budget_note(r) else "") + _budget_note(r) for r in roots
-    )
-    written.append(_write_summary_md(rows, out / "summary.md", notes))
+    notes = [(r, _budget_note(r)) for r in roots]
+    notes_text = "".join((f"`{r}`: " if len(roots) > 1 and n else "") + n for r, n in notes)
+    written.append(_write_summary_md(rows, out / "summary.md", notes_text))
     written.append(_write_timing_md(aligned, out / "timing.md"))
     variants = _write_variants_md(aligned, out / "variants.md")
     if variants is not None:
@@ -180,9 +179,9 @@ def write_report(
     return written
 
 
-def _final(group: AlignedGroup) -> np.ndarray:
-    """Each run's final success: its mean over the last FINAL_ROWS evaluations."""
-    return group.success[:, -FINAL_ROWS:].mean(axis=1)
+def _final(success: np.ndarray) -> np.ndarray:
+    """Each run's (row's) final success: its mean over the last FINAL_ROWS evaluations."""
+    return success[:, -FINAL_ROWS:].mean(axis=1)
 
 
 def _write_variants_md(groups: list[AlignedGroup], path: Path) -> Path | None:
@@ -194,20 +193,18 @@ def _write_variants_md(groups: list[AlignedGroup], path: Path) -> Path | None:
         base = by_key.get((group.task, _base_method(group.label)))
         if base is None or base is group:
             continue
-        # Compare at the same evaluations: the common prefix of the two groups' iterations.
-        length = min(group.iterations.size, base.iterations.size)
-        same = group.iterations[:length] == base.iterations[:length]
-        length = length if same.all() else int(np.argmin(same))
-        if length == 0:
+        # Compare at the same evaluations: both groups' runs aligned together.
+        joint = align_group(group.task, group.label, [*base.runs, *group.runs])
+        if joint is None:
             continue
-        variant_final = group.success[:, :length][:, -FINAL_ROWS:].mean(axis=1)
-        base_final = base.success[:, :length][:, -FINAL_ROWS:].mean(axis=1)
+        base_final = _final(joint.success[: len(base.runs)])
+        variant_final = _final(joint.success[len(base.runs) :])
         low, high = bootstrap_difference_ci(variant_final, base_final)
         cells = (
             group.task,
             base.label,
             group.label,
-            str(int(group.iterations[length - 1])),
+            str(int(joint.iterations[-1])),
             f"{base_final.mean():.3f} (n={base_final.size})",
             f"{variant_final.mean():.3f} (n={variant_final.size})",
             f"{variant_final.mean() - base_final.mean():+.3f} [{low:+.3f}, {high:+.3f}]",
@@ -236,7 +233,7 @@ def _write_variants_md(groups: list[AlignedGroup], path: Path) -> Path | None:
 
 def summarise(group: AlignedGroup) -> dict[str, object]:
     """One summary row: final success and AUC (means with 95% bootstrap CIs) and data cost."""
-    final = _final(group)
+    final = _final(group.success)
     auc = np.array([area_under_curve(group.iterations, curve) for curve in group.success])
     final_low, final_high = bootstrap_ci(final)
     auc_low, auc_high = bootstrap_ci(auc)
