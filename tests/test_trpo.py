@@ -24,8 +24,35 @@ from startcurriculum.rl import (
     run_episodes,
 )
 from startcurriculum.rl.policies import kl_hessian_product
+from startcurriculum.rl.trpo import _conjugate_gradient, conjugate_gradient
 
 CORRIDOR = "G.......\n"  # 8 × 1, goal at the left end
+
+
+def _spd(n: int, seed: int) -> torch.Tensor:
+    m = torch.randn(n, n, generator=torch.Generator().manual_seed(seed), dtype=torch.float64)
+    return m @ m.T + n * torch.eye(n, dtype=torch.float64)
+
+
+def test_conjugate_gradient_solves_in_n_steps_and_accumulates_the_product() -> None:
+    a = _spd(6, 0)
+    b = torch.arange(1.0, 7.0, dtype=torch.float64)
+    x, ax = _conjugate_gradient(lambda v: a @ v, b, iters=6, residual_tol=0.0)
+    torch.testing.assert_close(a @ x, b)
+    torch.testing.assert_close(ax, a @ x)
+    # After fewer steps x is not the solution, but A·x is still A times it (what TRPO's
+    # sᵀFs needs), and the public function returns the same x.
+    x2, ax2 = _conjugate_gradient(lambda v: a @ v, b, iters=2)
+    assert float((a @ x2 - b).norm()) > 1e-3
+    torch.testing.assert_close(ax2, a @ x2)
+    torch.testing.assert_close(conjugate_gradient(lambda v: a @ v, b, iters=2), x2)
+
+
+def test_conjugate_gradient_stops_on_non_positive_curvature() -> None:
+    a = -torch.eye(3, dtype=torch.float64)
+    b = torch.ones(3, dtype=torch.float64)
+    x, ax = _conjugate_gradient(lambda v: a @ v, b, iters=5)
+    assert float(x.abs().sum()) == 0.0 and float(ax.abs().sum()) == 0.0
 
 
 def test_gae_hand_computed_two_episodes() -> None:

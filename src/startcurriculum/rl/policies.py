@@ -38,7 +38,9 @@ def mlp(in_dim: int, out_dim: int, hidden: Sequence[int] = (64, 64, 64)) -> nn.S
     layers: list[nn.Module] = []
     width = in_dim
     for h in hidden:
-        layers += [nn.Linear(width, int(h)), nn.ReLU()]
+        # In place: a Linear's backward needs its input, not its output, so the ReLU can
+        # overwrite it (one 3200 × 64 buffer less per layer and pass, ≈ 6 % of a critic pass).
+        layers += [nn.Linear(width, int(h)), nn.ReLU(inplace=True)]
         width = int(h)
     layers.append(nn.Linear(width, out_dim))
     return nn.Sequential(*layers)

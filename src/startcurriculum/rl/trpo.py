@@ -192,7 +192,19 @@ def conjugate_gradient(
     residual_tol: float = 1e-10,
 ) -> torch.Tensor:
     """Approximately solve A x = b for symmetric positive-definite A given only A·v."""
+    return _conjugate_gradient(matvec, b, iters, residual_tol)[0]
+
+
+def _conjugate_gradient(
+    matvec: Callable[[torch.Tensor], torch.Tensor],
+    b: torch.Tensor,
+    iters: int,
+    residual_tol: float = 1e-10,
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """:func:`conjugate_gradient`'s x and A·x; A·x = Σ α_k A·p_k is accumulated from the
+    products CG computes anyway, which spares TRPO one more product for sᵀFs."""
     x = torch.zeros_like(b)
+    ax = torch.zeros_like(b)
     r = b.clone()
     p = b.clone()
     rr = float(r @ r)
@@ -205,11 +217,12 @@ def conjugate_gradient(
             break
         alpha = rr / curvature
         x.add_(p, alpha=alpha)
+        ax.add_(ap, alpha=alpha)
         r.add_(ap, alpha=-alpha)
         rr_new = float(r @ r)
         p = r + (rr_new / rr) * p
         rr = rr_new
-    return x
+    return x, ax
 
 
 class _ParameterVector:
@@ -333,8 +346,8 @@ class TRPO:
         def fisher_vector(v: torch.Tensor) -> torch.Tensor:
             return fisher(v).add_(v, alpha=cfg.damping)
 
-        direction = conjugate_gradient(fisher_vector, g, cfg.cg_iters)
-        shs = float(direction @ fisher_vector(direction))
+        direction, f_direction = _conjugate_gradient(fisher_vector, g, cfg.cg_iters)
+        shs = float(direction @ f_direction)
         if not (math.isfinite(shs) and shs > 0):
             return rejected
         full_step = direction * math.sqrt(2.0 * cfg.max_kl / shs)
