@@ -35,10 +35,10 @@ for seeds in 3 5; do
   $SC reproduce fig5b --seeds $seeds --iterations 2000 --workers 2 --out results/fig5b --resume --no-progress
 done
 # Our ablation of TPG's positive-gain mask (docs/results.md); its "tpg-pmm" is fig5a's.
-for ((k = 0; k < 3; k++)); do
+for ((k = 0; k < 5; k++)); do
   if [ ! -e results/tpg-gains/tpg-pmm/seed_$k ]; then
     mkdir -p results/tpg-gains/tpg-pmm
     cp -r results/fig5a/tpg-pmm/seed_$k results/tpg-gains/tpg-pmm/seed_$k
   fi
 done
-$SC reproduce tpg-gains --seeds 3 --iterations 2000 --workers 2 --out results/tpg-gains --resume --no-progress
+$SC reproduce tpg-gains --seeds 5 --iterations 2000 --workers 2 --out results/tpg-gains --resume --no-progress
