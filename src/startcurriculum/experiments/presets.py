@@ -116,7 +116,6 @@ PRESETS: dict[str, Preset] = {
             "tpg-pmm-all": {"curriculum": "tpg", "performance": "pmm", "tpg_positive_only": False},
         },
         common={"task": "maze-continuous"},
-        default_seeds=3,
         paper_seeds=0,
         paper_iterations=0,
     ),
