@@ -4,6 +4,7 @@ non-timing value identical to an uninterrupted run with the same seed."""
 from __future__ import annotations
 
 import csv
+import json
 import signal
 import subprocess
 import sys
@@ -90,6 +91,14 @@ def test_sigkill_then_resume_matches_uninterrupted(tmp_path, task, curriculum, p
     expected, got = rows(reference / "metrics.csv"), rows(metrics)
     assert [r["iteration"] for r in got] == [str(i) for i in range(5, ITERATIONS + 1, 5)]
     assert got == expected
+
+    # code.json: the first start and every resume that kept something, in order.
+    records = json.loads((run / "code.json").read_text())
+    starts = [r["started_at_iteration"] for r in records]
+    assert starts[0] == 0 and len(starts) >= 2
+    assert starts == sorted(set(starts)) and starts[-1] < ITERATIONS
+    assert all(s % 5 == 0 for s in starts)  # resumes start at checkpoints
+    assert len({(r["commit"], r["torch"]) for r in records}) == 1
 
 
 def test_metrics_rows_with_new_columns_keep_the_file_aligned(tmp_path):

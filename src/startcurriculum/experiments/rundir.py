@@ -24,6 +24,7 @@ CONFIG = "config.json"
 METRICS = "metrics.csv"
 CHECKPOINT = "checkpoint.pt"
 DONE = "done.json"
+CODE = "code.json"
 MAPS = "maps"
 
 
@@ -65,6 +66,10 @@ class RunDirectory:
     def done_path(self) -> Path:
         return self.path / DONE
 
+    @property
+    def code_path(self) -> Path:
+        return self.path / CODE
+
     def map_path(self, iteration: int) -> Path:
         return self.path / MAPS / f"iter_{iteration:06d}.npz"
 
@@ -88,7 +93,8 @@ class RunDirectory:
 
     def clear(self) -> None:
         """Remove a previous run's files (only those a run writes)."""
-        for path in (self.config_path, self.metrics_path, self.checkpoint_path, self.done_path):
+        files = (self.config_path, self.metrics_path, self.checkpoint_path, self.done_path)
+        for path in (*files, self.code_path):
             path.unlink(missing_ok=True)
         for leftover in self.path.glob(".*.tmp"):  # an atomic write cut short by a kill
             leftover.unlink(missing_ok=True)
@@ -175,6 +181,21 @@ class RunDirectory:
         import torch
 
         return torch.load(self.checkpoint_path, map_location="cpu", weights_only=False)
+
+    def record_code(self, record: dict[str, Any]) -> None:
+        """Append ``record`` (:func:`~startcurriculum.experiments.provenance.code_record`) to
+        ``code.json``, first dropping records of invocations that started at or after its
+        iteration: they produced nothing that the run still holds."""
+        from startcurriculum.experiments.provenance import read_code_records
+
+        start = record["started_at_iteration"]
+        kept = [
+            r
+            for r in read_code_records(self.code_path)
+            if isinstance(r, dict) and r.get("started_at_iteration", -1) < start
+        ]
+        text = json.dumps([*kept, record], indent=2) + "\n"
+        atomic_write(self.code_path, lambda handle: handle.write(text), binary=False)
 
     def mark_done(self, summary: dict[str, Any]) -> None:
         text = json.dumps(summary, indent=2, sort_keys=True) + "\n"

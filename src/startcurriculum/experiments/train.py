@@ -21,6 +21,7 @@ from startcurriculum.baselines.base import StartGenerator
 from startcurriculum.curriculum import StartCurriculum
 from startcurriculum.errors import UserError
 from startcurriculum.experiments.config import TrainConfig, config_differences
+from startcurriculum.experiments.provenance import code_record
 from startcurriculum.experiments.rundir import RunDirectory
 from startcurriculum.experiments.tasks import (
     BASELINES,
@@ -365,4 +366,6 @@ def train(
         # A run killed before its first checkpoint starts over.
         run.clear()
         config.save(run.config_path)
+    if trainer.iteration < config.iterations:  # a finished run resumed trains nothing
+        run.record_code(code_record(trainer.iteration))
     return trainer.train(progress=progress)
