@@ -4,6 +4,7 @@ Training is deterministic for a given code, and chaotic across codes: two versio
 differs only in float rounding part ways within the first evaluations. So a run whose first
 metrics rows are reproduced exactly by a source tree was (at least at its start) trained by
 code that computes the same numbers. Runs from before `code.json` existed have no other record.
+The replay trains the run's own `config.json` with the source tree's `train`.
 
     git worktree add --detach /tmp/code-X COMMIT
     .venv/bin/python results/which_code.py /tmp/code-X/src results/fig5a results/fig5b --seconds 35
@@ -16,30 +17,23 @@ files (copies) are replayed once. Timing columns are ignored.
 from __future__ import annotations
 
 import argparse
-import csv
-import json
+import contextlib
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
+from startcurriculum.experiments.rundir import RunDirectory
 
-def train_args(config: dict) -> list[str]:
-    args = ["--task", config["task"], "--curriculum", config["curriculum"],
-            "--performance", config["performance"], "--iterations", str(config["iterations"]),
-            "--seed", str(config["seed"])]  # fmt: skip
-    if config.get("asymmetric"):
-        args.append("--asymmetric")
-    if config.get("tpg_positive_only") is False:
-        args.append("--tpg-all-gains")
-    return args
-
-
-def rows(path: Path) -> list[dict[str, str]]:
-    with path.open() as handle:
-        return list(csv.DictReader(handle))
+#: run in the replayed source tree: train the run's own saved config into a fresh directory
+REPLAY = """
+import sys
+from pathlib import Path
+from startcurriculum.experiments.config import TrainConfig
+from startcurriculum.experiments.train import train
+train(TrainConfig.load(Path(sys.argv[1])), sys.argv[2])
+"""
 
 
 def first_difference(replayed: list[dict], committed: list[dict]) -> str | None:
@@ -66,15 +60,15 @@ def main() -> int:
             if metrics in seen:
                 continue
             seen.add(metrics)
-            config = json.loads((run / "config.json").read_text())
             with tempfile.TemporaryDirectory() as tmp:
                 out = Path(tmp) / "run"
-                cmd = [shutil.which("timeout") or "timeout", str(args.seconds), sys.executable,
-                       "-m", "startcurriculum.cli", "train", *train_args(config),
-                       "--out", str(out), "--no-progress"]  # fmt: skip
-                subprocess.run(cmd, env=env, cwd=tmp, capture_output=True, check=False)
-                replayed = rows(out / "metrics.csv") if (out / "metrics.csv").exists() else []
-            differs = first_difference(replayed, rows(run / "metrics.csv")) or "-"
+                cmd = [sys.executable, "-c", REPLAY, str(run.resolve() / "config.json"), str(out)]
+                # A timeout is the usual end: the replay only needs its first rows.
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    subprocess.run(cmd, env=env, cwd=tmp, capture_output=True, timeout=args.seconds)
+                # read_metrics drops a row cut short by the kill
+                replayed = RunDirectory(out).read_metrics()
+            differs = first_difference(replayed, RunDirectory(run).read_metrics()) or "-"
             if not replayed:
                 differs = "? (nothing replayed: give it more --seconds)"
             print(f"{run}\treplayed rows {len(replayed)}\tfirst difference {differs}")

@@ -10,7 +10,6 @@ from.
 
 from __future__ import annotations
 
-import json
 import platform
 import subprocess
 from datetime import datetime, timezone
@@ -66,12 +65,3 @@ def code_record(iteration: int) -> dict[str, Any]:
         "numpy": np.__version__,
         "torch": torch.__version__,
     }
-
-
-def read_code_records(path: Path) -> list[dict[str, Any]]:
-    """The records of ``code.json``; an unreadable file (a hand edit) reads as none."""
-    try:
-        records = json.loads(path.read_text())
-    except (OSError, ValueError):
-        return []
-    return records if isinstance(records, list) else []

@@ -93,8 +93,13 @@ class RunDirectory:
 
     def clear(self) -> None:
         """Remove a previous run's files (only those a run writes)."""
-        files = (self.config_path, self.metrics_path, self.checkpoint_path, self.done_path)
-        for path in (*files, self.code_path):
+        for path in (
+            self.config_path,
+            self.metrics_path,
+            self.checkpoint_path,
+            self.done_path,
+            self.code_path,
+        ):
             path.unlink(missing_ok=True)
         for leftover in self.path.glob(".*.tmp"):  # an atomic write cut short by a kill
             leftover.unlink(missing_ok=True)
@@ -182,18 +187,20 @@ class RunDirectory:
 
         return torch.load(self.checkpoint_path, map_location="cpu", weights_only=False)
 
+    def read_code_records(self) -> list[dict[str, Any]]:
+        """The records of ``code.json``; an unreadable file (a hand edit) reads as none."""
+        try:
+            records = json.loads(self.code_path.read_text())
+        except (OSError, ValueError):
+            return []
+        return [r for r in records if isinstance(r, dict)] if isinstance(records, list) else []
+
     def record_code(self, record: dict[str, Any]) -> None:
         """Append ``record`` (:func:`~startcurriculum.experiments.provenance.code_record`) to
         ``code.json``, first dropping records of invocations that started at or after its
         iteration: they produced nothing that the run still holds."""
-        from startcurriculum.experiments.provenance import read_code_records
-
         start = record["started_at_iteration"]
-        kept = [
-            r
-            for r in read_code_records(self.code_path)
-            if isinstance(r, dict) and r.get("started_at_iteration", -1) < start
-        ]
+        kept = [r for r in self.read_code_records() if r.get("started_at_iteration", -1) < start]
         text = json.dumps([*kept, record], indent=2) + "\n"
         atomic_write(self.code_path, lambda handle: handle.write(text), binary=False)
 
