@@ -27,7 +27,7 @@ SIDE = parse_layout("...\n..#\nG..\n", name="side")
 
 
 def _step(maze: ContinuousMaze, *actions: tuple[float, float]):
-    return maze.step(np.array(actions, dtype=float))
+    return maze.step(np.array(actions, dtype=float))[:3]
 
 
 def test_interface_attributes():

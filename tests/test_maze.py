@@ -55,7 +55,7 @@ def test_moves_walls_edges_and_goal():
     # (24,1) right → goal (25,1); (25,2) down → goal
     starts = np.array([[0, 0], [0, 0], [6, 1], [24, 1], [25, 2]])
     maze.reset(starts)
-    obs, reward, terminated = maze.step(np.array([0, 3, 1, 1, 2]))
+    obs, reward, terminated, _ = maze.step(np.array([0, 3, 1, 1, 2]))
     np.testing.assert_array_equal(maze.controllable, [[0, 1], [0, 0], [6, 1], [25, 1], [25, 1]])
     np.testing.assert_array_equal(terminated, [False, False, False, True, True])
     np.testing.assert_array_equal(reward, [0, 0, 0, 1, 1])
@@ -145,8 +145,8 @@ def test_gymnasium_truncates_at_horizon(tmp_path):
 def test_bumping_at_the_goal_is_not_success():
     maze = DiscreteMaze(layout=parse_layout("...\n..G\n"))
     maze.reset(np.array([[2, 0], [2, 0]]))
-    _, reward, terminated = maze.step(np.array([1, 0]))  # right: edge, stays; up: leaves
+    _, reward, terminated, _ = maze.step(np.array([1, 0]))  # right: edge, stays; up: leaves
     np.testing.assert_array_equal(terminated, [False, False])
-    _, reward, terminated = maze.step(np.array([1, 2]))  # the second walks back in
+    _, reward, terminated, _ = maze.step(np.array([1, 2]))  # the second walks back in
     np.testing.assert_array_equal(terminated, [False, True])
     np.testing.assert_array_equal(reward, [0, 1])

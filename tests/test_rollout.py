@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch
 
+from startcurriculum.envs.base import StepResult
 from startcurriculum.envs import DiscreteMaze, parse_layout
 from startcurriculum.envs.discrete_maze import ACTION_MOVES
 from startcurriculum.rl import (
@@ -149,7 +151,7 @@ def test_collect_rejects_bad_arguments(rng: np.random.Generator) -> None:
         collect(env, policy, sample, 0, rng)
     with pytest.raises(ValueError, match="n_slots"):
         collect(env, policy, sample, 10, rng, n_slots=0)
-    with pytest.raises(ValueError, match="sample_starts"):
+    with pytest.raises(ValueError, match="must return an array of 10 starts"):
         collect(env, policy, lambda n: sample(max(n - 1, 0)), 10, rng)
 
 
@@ -242,9 +244,10 @@ def test_distinct_rows_exact(rng: np.random.Generator) -> None:
 class PointEnv:
     """A tiny continuous task with the maze interface: a point in [0, 5]², goal near (4, 4)."""
 
-    observation_dim = 3
-    action_dim = 2
-    discrete_actions = False
+    horizon_is_terminal = True
+    walk_resets_state = False
+    observation_space = gym.spaces.Box(-np.inf, np.inf, (3,), np.float32)
+    action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
 
     def __init__(self, horizon: int = 12):
         self.horizon = horizon
@@ -266,10 +269,10 @@ class PointEnv:
         self.pos[index] = starts
         return self._obs(self.pos[index])
 
-    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def step(self, actions: np.ndarray) -> StepResult:
         self.pos = np.clip(self.pos + 0.5 * np.clip(actions, -1, 1), -0.5, 4.5)
         done = np.all(np.abs(self.pos - 4.0) <= 0.5, axis=1)
-        return self._obs(self.pos), done.astype(np.float32), done
+        return StepResult(self._obs(self.pos), done.astype(np.float32), done, done)
 
 
 def test_gaussian_policy_collect_and_run(rng: np.random.Generator) -> None:

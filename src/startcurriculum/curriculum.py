@@ -8,7 +8,7 @@ import numpy as np
 
 from startcurriculum.performance.base import PerformanceModel
 from startcurriculum.selection.base import SelectionContext, Selector
-from startcurriculum.spaces import GridStartSpace
+from startcurriculum.spaces import StartSpace
 from startcurriculum.types import TrajectoryBatch
 
 
@@ -20,19 +20,21 @@ class StartCurriculum:
     iterations the PM model is refit on the data of those iterations and the distribution is
     recomputed from the new map and the previous one (lines 5–7).
 
-    Before the first update the starts are the goal cell (uniform inside it on a continuous
-    space), except for models that fit before training (the ground-truth map), whose first
+    Before the first update the starts are the space's initial starts (the task supplies
+    them: the goal cell of a maze, the cells around a goal, states near the goal of a finite
+    set), except for models that fit before training (the ground-truth map), whose first
     map sets the distribution from the start (reference §9).
 
     Map models (``performance.tabular``) are selected over the cells of the grid. Network
     models are selected over ``proposals`` states drawn uniformly over the feasible starts at
     each update (paper §4.4), from the curriculum's own generator ``rng``; ``probabilities``
-    then lies over ``candidates``.
+    then lies over ``candidates``. Any :class:`~startcurriculum.spaces.StartSpace` works with
+    a network model; a map model needs one with cells.
     """
 
     def __init__(
         self,
-        space: GridStartSpace,
+        space: StartSpace,
         performance: PerformanceModel,
         selector: Selector,
         update_every: int = 5,
@@ -57,10 +59,13 @@ class StartCurriculum:
         self.updates = 0
         #: proposal states the distribution lies over (None: the grid's cells)
         self.candidates: np.ndarray | None = None
-        self.values = np.zeros(space.shape)
-        self.previous = np.zeros(space.shape)
-        self.probabilities = np.zeros(space.shape)
-        self.probabilities[space.goal] = 1.0
+        #: the grid map models select over (None: a space without cells, network models only)
+        self.grid = space.cells if performance.tabular or space.cells is not None else None
+        shape = (0,) if self.grid is None else self.grid.shape
+        self.values = np.zeros(shape)
+        self.previous = np.zeros(shape)
+        #: before the first update on a grid: uniform over the initial cells
+        self.probabilities = np.zeros(0) if self.grid is None else self.grid.initial_probabilities()
         self._begun = False
         #: network models: a frozen copy of the model at the last update (TPG's J_{i-l})
         self._previous_model: Any = None
@@ -82,11 +87,13 @@ class StartCurriculum:
     def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """n start states s̄₀ drawn from the current distribution."""
         self.begin()
+        if self.grid is None and self.candidates is None:
+            return self.space.sample_initial(n, rng)
         flat = self.probabilities.ravel()
         picks = rng.choice(flat.size, size=n, p=flat)
         if self.candidates is not None:
             return self.candidates[picks].copy()
-        return self.space.sample_in_cells(picks, rng)
+        return self.grid.sample_in_cells(picks, rng)
 
     def observe(self, batch: TrajectoryBatch) -> bool:
         """Record one iteration's episodes; returns True when this iteration updated the PM."""
@@ -101,9 +108,7 @@ class StartCurriculum:
     def _update(self) -> None:
         if self.performance.tabular:
             # J_{i-l}: the map in force until now (all zeros before the first update).
-            previous = (
-                self.performance.values.copy() if self.updates else np.zeros(self.space.shape)
-            )
+            previous = self.performance.values.copy() if self.updates else np.zeros(self.grid.shape)
             self.performance.refit()
             self.values = self.performance.values
             self.previous = previous
@@ -128,7 +133,7 @@ class StartCurriculum:
             return SelectionContext(
                 values=self.values,
                 previous=self.previous,
-                free=self.space.free,
+                free=self.grid.free,
                 iteration=self.iteration,
                 total_iterations=self.total_iterations,
             )
@@ -150,9 +155,11 @@ class StartCurriculum:
         ``pm_mean`` and ``pm_coverage`` (fraction of candidates with J > 0) are over the free
         cells for maps, over the current proposals (J clipped to [0, 1], coverage J > 0.01)
         for network models."""
+        if self.candidates is None and self.grid is None:  # initial starts, no map yet
+            return {"start_support": 0, "start_entropy": 0.0, "pm_mean": 0.0, "pm_coverage": 0.0}
         if self.candidates is None:
-            p = self.probabilities[self.space.free]
-            values = self.values[self.space.free]
+            p = self.probabilities[self.grid.free]
+            values = self.values[self.grid.free]
         else:
             p = self.probabilities
             values = np.clip(self.values, 0.0, 1.0)

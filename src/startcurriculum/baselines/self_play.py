@@ -394,15 +394,15 @@ class AsymmetricSelfPlay:
             bob_obs = obs[alive]
             actions = np.asarray(bob_policy.act(bob_obs, rng)).astype(bob_buf.dtype)
             bob_buf[alive] = actions
-            obs, _, terminated = env.step(bob_buf)
+            obs, _, terminated, reached_goal = env.step(bob_buf)
             bob_log["ep"].append(alive)
             bob_log["t"].append(np.full(alive.shape[0], t))
             bob_log["obs"].append(np.asarray(bob_obs, dtype=np.float32))
             bob_log["act"].append(actions)
             bob_log["state"].append(positions)
             bob_steps[alive] += 1
+            success[alive] |= np.asarray(reached_goal, dtype=bool)[alive]
             reached = np.asarray(terminated, dtype=bool)[alive]
-            success[alive[reached]] = True
             alive = alive[~(reached | (bob_steps[alive] >= budgets[alive]))]
             if alive.shape[0] == 0:
                 break

@@ -52,8 +52,10 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
+from startcurriculum.envs.base import StepResult
 from startcurriculum.envs.discrete_maze import neighbour_bits
 from startcurriculum.envs.layout import MazeLayout, resolve_layout
 from startcurriculum.errors import UserError
@@ -98,6 +100,10 @@ class ContinuousMaze:
     observation_dim = 12
     action_dim = 2
     discrete_actions = False
+    #: the paper's finite-horizon setting: no bootstrap at T (reference §9)
+    horizon_is_terminal = True
+    #: RC's walks reset the velocity to 0 before every walk step (reference §9)
+    walk_resets_state = True
 
     def __init__(
         self,
@@ -130,6 +136,15 @@ class ContinuousMaze:
         self._bits_pad = bits.reshape(-1, 8)
         self._goal = np.asarray(self.layout.goal, dtype=np.float64)
         self._allocate(0)
+        low_pos, high_pos = self.start_space.low, self.start_space.high
+        low = np.concatenate([[-MAX_SPEED, -MAX_SPEED], low_pos, np.zeros(8)])
+        high = np.concatenate([[MAX_SPEED, MAX_SPEED], high_pos, np.ones(8)])
+        self.observation_space = gym.spaces.Box(
+            low=low.astype(np.float32), high=high.astype(np.float32), dtype=np.float32
+        )
+        # Values outside the box are accepted and clipped after the ×100 scaling, as a
+        # Gaussian policy's raw output would be.
+        self.action_space = gym.spaces.Box(low=-1.0, high=1.0, shape=(2,), dtype=np.float32)
 
     # -- state --------------------------------------------------------------------------
     def _allocate(self, n: int) -> None:
@@ -210,8 +225,8 @@ class ContinuousMaze:
         return self._observation(np.zeros_like(states), states, self._cells_of(states))
 
     # -- dynamics -----------------------------------------------------------------------
-    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Advance every episode one step: (observations, rewards, terminated).
+    def step(self, actions: np.ndarray) -> StepResult:
+        """Advance every episode one step; reaching the goal cell is a success and terminal.
 
         ``actions`` (N, 2) are the policy's raw outputs; see the module docstring for the
         dynamics and the collision rule.
@@ -290,4 +305,5 @@ class ContinuousMaze:
         np.abs(tmp, out=tmp)
         inside = tmp <= 0.5
         terminated = inside[:, 0] & inside[:, 1]
-        return self._observation(vel, pos, cell), terminated.astype(np.float32), terminated
+        obs = self._observation(vel, pos, cell)
+        return StepResult(obs, terminated.astype(np.float32), terminated, terminated)

@@ -12,8 +12,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
+from startcurriculum.envs.base import StepResult
 from startcurriculum.envs.layout import MazeLayout, resolve_layout
 from startcurriculum.errors import UserError
 from startcurriculum.spaces import GridStartSpace
@@ -37,11 +39,17 @@ def neighbour_bits(free: np.ndarray, coords: np.ndarray) -> np.ndarray:
 
 
 class DiscreteMaze:
-    """A batch of discrete-maze episodes. ``reset(starts)`` begins len(starts) episodes."""
+    """A batch of discrete-maze episodes, a :class:`~startcurriculum.envs.base.VectorTask`.
+
+    ``reset(starts)`` begins len(starts) episodes. Every termination is a success (the goal),
+    and the horizon is part of the task (``horizon_is_terminal``, reference §9).
+    """
 
     observation_dim = 10
     n_actions = 4
     discrete_actions = True
+    horizon_is_terminal = True
+    walk_resets_state = True
 
     def __init__(self, layout: str | Path | MazeLayout | None = None, horizon: int = 100):
         if horizon <= 0:
@@ -65,6 +73,12 @@ class DiscreteMaze:
         self._next = np.where(allowed, target_index, np.arange(free.size)[:, None])
         self._goal = self.start_space.goal_index
         self.cells = np.zeros(0, dtype=np.int64)
+        # max(·, 1): a one-row or one-column maze still gets a non-degenerate bound.
+        high = np.concatenate([[max(nx - 1, 1), max(ny - 1, 1)], np.ones(8)]).astype(np.float32)
+        self.observation_space = gym.spaces.Box(
+            low=np.zeros(10, dtype=np.float32), high=high, dtype=np.float32
+        )
+        self.action_space = gym.spaces.Discrete(4)
 
     @property
     def num_envs(self) -> int:
@@ -93,14 +107,16 @@ class DiscreteMaze:
         self.cells[index] = self._cells_of(starts)
         return self._obs_table[self.cells[index]]
 
-    def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Advance every episode one step: (observations, rewards, terminated)."""
+    def step(self, actions: np.ndarray) -> StepResult:
+        """Advance every episode one step; reaching the goal is a success and terminal."""
         before = self.cells
         self.cells = self._next[before, np.asarray(actions, dtype=np.int64)]
         # Success means moving into the goal cell (reference §9): an agent that starts in the
         # goal and bumps into a wall stays put and has not reached it.
         terminated = (self.cells == self._goal) & (before != self._goal)
-        return self._obs_table[self.cells], terminated.astype(np.float32), terminated
+        return StepResult(
+            self._obs_table[self.cells], terminated.astype(np.float32), terminated, terminated
+        )
 
     def observe(self, states: np.ndarray) -> np.ndarray:
         """Observations of arbitrary (x, y) states, for probing value functions."""

@@ -6,7 +6,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from startcurriculum.spaces import GridStartSpace
+from startcurriculum.spaces import GridStartSpace, StartSpace, require_cells
 from startcurriculum.types import TrajectoryBatch
 
 
@@ -20,7 +20,7 @@ class PerformanceModel(Protocol):
     arbitrary states with :meth:`predict`.
     """
 
-    space: GridStartSpace
+    space: StartSpace
     #: True for models fit before the first iteration (the ground-truth map, §9 of the reference)
     fits_before_training: bool
     #: True for maps over the cells of ``space`` (selection over cells); False for models that
@@ -69,9 +69,10 @@ class MapModel:
     fits_before_training = False
     tabular = True
 
-    def __init__(self, space: GridStartSpace):
-        self.space = space
-        self._values = np.zeros(space.shape)
+    def __init__(self, space: StartSpace):
+        #: the grid the map lies over (a space without cells, or too many, is refused)
+        self.space: GridStartSpace = require_cells(space, type(self).__name__)
+        self._values = np.zeros(self.space.shape)
 
     @property
     def values(self) -> np.ndarray:

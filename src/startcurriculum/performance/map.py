@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from startcurriculum.performance.base import MapModel, count_visits, ratio_map
-from startcurriculum.spaces import GridStartSpace
+from startcurriculum.spaces import StartSpace
 from startcurriculum.types import TrajectoryBatch
 
 
@@ -24,13 +24,13 @@ class PerformanceMap(MapModel):
     released code's behaviour.
     """
 
-    def __init__(self, space: GridStartSpace, goal_value: float | None = None):
+    def __init__(self, space: StartSpace, goal_value: float | None = None):
         if goal_value is not None and not 0.0 <= goal_value <= 1.0:
             raise ValueError(f"goal_value must lie in [0, 1] or be None, got {goal_value}")
         super().__init__(space)
         self.goal_value = goal_value
-        self._wins = np.zeros(space.n_cells)
-        self._visits = np.zeros(space.n_cells)
+        self._wins = np.zeros(self.space.n_cells)
+        self._visits = np.zeros(self.space.n_cells)
 
     def observe(self, batch: TrajectoryBatch) -> None:
         wins, visits = count_visits(self.space, batch)

@@ -21,7 +21,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from startcurriculum.spaces import GridStartSpace
+from startcurriculum.spaces import StartSpace, input_bounds
 from startcurriculum.types import TrajectoryBatch
 
 
@@ -40,7 +40,7 @@ class StartValueNetwork:
     Each :meth:`observe` fits the network (at most ``fit_iters`` L-BFGS iterations) on the
     mean squared error between J_φ(s̄_t) and the episode's 0/1 outcome, over every state of
     the batch — a Monte-Carlo estimate of the goal-reaching probability from s̄_t. Inputs are
-    scaled to [-1, 1] over the space's bounds. :meth:`refit` has nothing left to do: the
+    scaled to [-1, 1] over the space's bounds (a finite set's own extent where it is unbounded). :meth:`refit` has nothing left to do: the
     reference fits the PMN every iteration, not every l.
     """
 
@@ -49,7 +49,7 @@ class StartValueNetwork:
 
     def __init__(
         self,
-        space: GridStartSpace,
+        space: StartSpace,
         hidden: Sequence[int] = (64, 64, 64),
         fit_iters: int = 25,
     ):
@@ -58,8 +58,9 @@ class StartValueNetwork:
         self.space = space
         self.fit_iters = int(fit_iters)
         self.net = _mlp(space.dim, hidden)
-        self._centre = torch.as_tensor((space.low + space.high) / 2, dtype=torch.float32)
-        self._scale = torch.as_tensor((space.high - space.low) / 2, dtype=torch.float32)
+        low, high = input_bounds(space)
+        self._centre = torch.as_tensor((low + high) / 2, dtype=torch.float32)
+        self._scale = torch.as_tensor((high - low) / 2, dtype=torch.float32)
 
     def _inputs(self, states: np.ndarray) -> torch.Tensor:
         x = torch.as_tensor(np.asarray(states, dtype=np.float32))
@@ -113,7 +114,7 @@ class CriticPerformance:
 
     def __init__(
         self,
-        space: GridStartSpace,
+        space: StartSpace,
         value_fn: nn.Module,
         observe_states: Callable[[np.ndarray], np.ndarray],
     ):

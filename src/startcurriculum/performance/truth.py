@@ -9,7 +9,7 @@ import numpy as np
 
 from startcurriculum.performance.base import MapModel, count_visits, ratio_map
 from startcurriculum.performance.map import PerformanceMap
-from startcurriculum.spaces import GridStartSpace
+from startcurriculum.spaces import StartSpace
 from startcurriculum.types import TrajectoryBatch
 
 #: Runs the current policy once from each given start and returns the episodes.
@@ -29,7 +29,7 @@ class GroundTruthMap(MapModel):
 
     def __init__(
         self,
-        space: GridStartSpace,
+        space: StartSpace,
         rollout: RolloutFn | None = None,
         rollouts_per_cell: int = 10,
         rng: np.random.Generator | None = None,

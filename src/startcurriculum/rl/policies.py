@@ -23,6 +23,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from startcurriculum.envs.base import discrete_actions, observation_dim
+
 #: Distribution parameters: categorical (log_probs,), Gaussian (mean, log_std).
 DistParams = tuple[torch.Tensor, ...]
 
@@ -505,7 +507,8 @@ class ValueFunction(nn.Module):
 
 
 def make_policy(env: Any, hidden: Sequence[int] = (64, 64, 64)) -> Policy:
-    """Categorical policy for ``env.discrete_actions``, Gaussian otherwise."""
-    if getattr(env, "discrete_actions", False):
-        return CategoricalPolicy(env.observation_dim, env.n_actions, hidden)
-    return GaussianPolicy(env.observation_dim, env.action_dim, hidden)
+    """Categorical policy for a task with a Discrete action space, Gaussian for a Box."""
+    obs_dim = observation_dim(env)
+    if discrete_actions(env):
+        return CategoricalPolicy(obs_dim, int(env.action_space.n), hidden)
+    return GaussianPolicy(obs_dim, int(np.prod(env.action_space.shape)), hidden)

@@ -12,6 +12,10 @@ steps, as in the sequential code.
 
 ``run_episodes`` runs exactly one episode per given start, all in parallel (ground-truth maps
 and evaluation).
+
+Outcomes follow the task protocol (:mod:`startcurriculum.envs.base`): an episode ends when the
+task terminates it or at the horizon (truncated); it succeeded when any of its steps reached
+the goal. Starts come from a :class:`~startcurriculum.episodes.StartQueue`.
 """
 
 from __future__ import annotations
@@ -22,6 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from startcurriculum.envs.base import action_shape, discrete_actions, observation_dim
+from startcurriculum.episodes import StartQueue
 from startcurriculum.rl.policies import Policy
 from startcurriculum.types import TrajectoryBatch
 
@@ -43,6 +49,21 @@ class Rollout:
     success: np.ndarray  # (E,) bool: reached the goal within the horizon
     lengths: np.ndarray  # (E,) int64
     starts: np.ndarray  # (E, d) float64: s̄ of each episode's first state
+    #: (E,) bool: the task ended the episode (a success or a failure)
+    terminated: np.ndarray | None = None
+    #: (E,) bool: the episode reached the horizon without terminating
+    truncated: np.ndarray | None = None
+    #: (E, obs_dim) float32: the observation after each episode's last step (bootstrapping)
+    final_obs: np.ndarray | None = None
+    #: the task counts the horizon as terminal (no bootstrap on truncation)
+    horizon_is_terminal: bool = True
+
+    @property
+    def bootstrap(self) -> np.ndarray:
+        """(E,) bool: episodes whose value after the last step is V(final_obs), not 0."""
+        if self.truncated is None or self.horizon_is_terminal:
+            return np.zeros(self.num_episodes, dtype=bool)
+        return self.truncated
 
     @property
     def num_steps(self) -> int:
@@ -111,6 +132,9 @@ class _StepLog:
         action_shape: tuple[int, ...],
         action_dtype: Any,
         state_dim: int,
+        terminated: np.ndarray,
+        final_obs: np.ndarray,
+        horizon_is_terminal: bool,
     ) -> Rollout:
         """Rows of episodes 0 .. len(lengths)-1 in episode-then-time order; later ones dropped."""
         n_episodes = lengths.shape[0]
@@ -143,6 +167,10 @@ class _StepLog:
             success=success,
             lengths=lengths,
             starts=states[offsets].copy() if total else np.empty((0, state_dim)),
+            terminated=terminated,
+            truncated=~terminated,
+            final_obs=final_obs,
+            horizon_is_terminal=horizon_is_terminal,
         )
 
 
@@ -151,15 +179,17 @@ _DEDUPLICATE_MIN_ROWS = 512
 
 
 def _action_layout(env: Any, policy: Policy) -> tuple[tuple[int, ...], Any]:
-    if policy.discrete:
-        return (), np.int64
-    return (int(env.action_dim),), np.float32
+    if policy.discrete != discrete_actions(env):
+        raise ValueError(
+            "the policy's action kind (discrete or continuous) differs from the task's"
+        )
+    return action_shape(env), (np.int64 if policy.discrete else np.float32)
 
 
 def collect(
     env: Any,
     policy: Policy,
-    sample_starts: Callable[[int], np.ndarray],
+    sample_starts: Callable[[int], np.ndarray] | StartQueue,
     min_steps: int,
     rng: np.random.Generator,
     n_slots: int = 64,
@@ -167,10 +197,11 @@ def collect(
     """One TRPO batch: whole episodes until at least ``min_steps`` steps (paper §9).
 
     ``n_slots`` episodes run in parallel with one batched ``policy.act`` per time step. A slot
-    whose episode ended (goal reached, or ``env.horizon`` steps) starts a new episode only while
+    whose episode ended (terminated, or ``env.horizon`` steps) starts a new episode only while
     the started episodes cannot yet add up to ``min_steps`` steps; otherwise it idles. Starts
-    are requested from ``sample_starts`` in chunks of ``n_slots``. See the module docstring for
-    why the batch is the shortest start-order prefix reaching ``min_steps``.
+    come from a :class:`~startcurriculum.episodes.StartQueue` (or a ``sample_starts(n)``
+    function, queued in chunks of ``n_slots``). See the module docstring for why the batch is
+    the shortest start-order prefix reaching ``min_steps``.
     """
     if min_steps <= 0:
         raise ValueError(f"min_steps must be a positive number of steps, got {min_steps}")
@@ -178,25 +209,25 @@ def collect(
         raise ValueError(f"n_slots must be positive, got {n_slots}")
     horizon = int(env.horizon)
     action_shape, action_dtype = _action_layout(env, policy)
+    obs_dim = observation_dim(env)
     # Launching more episodes than steps still needed is pointless: each takes >= 1 step.
     n_slots = min(int(n_slots), int(min_steps))
+    queue = (
+        sample_starts
+        if isinstance(sample_starts, StartQueue)
+        else StartQueue(sample_starts, chunk=n_slots)
+    )
 
-    def draw(n: int) -> np.ndarray:
-        starts = np.asarray(sample_starts(n))
-        if starts.ndim != 2 or starts.shape[0] != n:
-            raise ValueError(
-                f"sample_starts({n}) must return an array of {n} starts, got shape {starts.shape}"
-            )
-        return starts
-
-    queue = draw(n_slots)
-    queue_pos = n_slots
-    obs = env.reset(queue)
+    obs = env.reset(queue.take(n_slots))
     slot_ep = np.arange(n_slots, dtype=np.int64)  # episode in each slot, -1 when idle
     slot_t = np.zeros(n_slots, dtype=np.int64)  # steps the slot's episode has taken
+    slot_success = np.zeros(n_slots, dtype=bool)  # the slot's episode reached the goal
     started = n_slots
-    ep_lengths = np.full(max(4 * n_slots, 64), -1, dtype=np.int64)  # -1: still running
-    ep_success = np.zeros(ep_lengths.shape[0], dtype=bool)
+    capacity = max(4 * n_slots, 64)
+    ep_lengths = np.full(capacity, -1, dtype=np.int64)  # -1: still running
+    ep_success = np.zeros(capacity, dtype=bool)
+    ep_terminated = np.zeros(capacity, dtype=bool)
+    ep_final = np.zeros((capacity, obs_dim), dtype=np.float32)
     completed_steps = 0
     prefix, prefix_steps = 0, 0  # shortest finished start-order prefix, and its steps
     log = _StepLog(record_obs=True)
@@ -212,9 +243,10 @@ def collect(
         actions = policy.act(act_obs, rng)
         if not all_active:
             action_buf[active] = actions
-        next_obs, rewards, terminated = env.step(actions if all_active else action_buf)
+        next_obs, rewards, terminated, success = env.step(actions if all_active else action_buf)
         log.add(slot_ep[active], slot_t[active], states, rewards[active], act_obs, actions)
         slot_t[active] += 1
+        slot_success[active] |= success[active]
         ended = active[terminated[active] | (slot_t[active] >= horizon)]
         if ended.shape[0] == 0:
             obs = next_obs
@@ -222,7 +254,9 @@ def collect(
 
         done_eps = slot_ep[ended]
         ep_lengths[done_eps] = slot_t[ended]
-        ep_success[done_eps] = terminated[ended]
+        ep_success[done_eps] = slot_success[ended]
+        ep_terminated[done_eps] = terminated[ended]
+        ep_final[done_eps] = next_obs[ended]
         completed_steps += int(slot_t[ended].sum())
         while prefix < started and ep_lengths[prefix] >= 0 and prefix_steps < min_steps:
             prefix_steps += int(ep_lengths[prefix])
@@ -238,17 +272,16 @@ def collect(
         relaunch = ended[:n_new]
         slot_ep[ended[n_new:]] = -1
         if n_new:
-            if queue_pos + n_new > queue.shape[0]:
-                queue = np.concatenate([queue[queue_pos:], draw(n_slots)])
-                queue_pos = 0
-            new_starts = queue[queue_pos : queue_pos + n_new]
-            queue_pos += n_new
+            new_starts = queue.take(n_new)
             if started + n_new > ep_lengths.shape[0]:
                 grow = ep_lengths.shape[0]
                 ep_lengths = np.concatenate([ep_lengths, np.full(grow, -1, np.int64)])
                 ep_success = np.concatenate([ep_success, np.zeros(grow, dtype=bool)])
+                ep_terminated = np.concatenate([ep_terminated, np.zeros(grow, dtype=bool)])
+                ep_final = np.concatenate([ep_final, np.zeros((grow, obs_dim), np.float32)])
             slot_ep[relaunch] = np.arange(started, started + n_new)
             slot_t[relaunch] = 0
+            slot_success[relaunch] = False
             started += n_new
             next_obs = np.array(next_obs)
             next_obs[relaunch] = env.reset_some(relaunch, new_starts)
@@ -260,10 +293,13 @@ def collect(
     return log.assemble(
         lengths=ep_lengths[:prefix].copy(),
         success=ep_success[:prefix].copy(),
-        obs_shape=(int(env.observation_dim),),
+        obs_shape=(obs_dim,),
         action_shape=action_shape,
         action_dtype=action_dtype,
         state_dim=int(states.shape[1]),
+        terminated=ep_terminated[:prefix].copy(),
+        final_obs=ep_final[:prefix].copy(),
+        horizon_is_terminal=bool(env.horizon_is_terminal),
     )
 
 
@@ -278,7 +314,7 @@ def run_episodes(
     """Exactly one episode per row of ``starts``, all stepped together (episode i ↔ start i).
 
     Finished episodes drop out of the policy batch, so late steps cost little when many
-    episodes succeed early. Without ``record_obs`` only states, rewards and outcomes are kept.
+    episodes end early. Without ``record_obs`` only states, rewards and outcomes are kept.
     ``deduplicate`` evaluates the policy once per distinct observation of a step (exact; the
     random draws are unchanged); by default on for large batches in a discrete state space,
     where thousands of episodes share a few hundred observations.
@@ -286,26 +322,34 @@ def run_episodes(
     starts = np.asarray(starts)
     n = int(starts.shape[0])
     action_shape, action_dtype = _action_layout(env, policy)
-    obs_shape = (int(env.observation_dim),)
+    obs_dim = observation_dim(env)
+    obs_shape = (obs_dim,)
+    state_dim = int(env.start_space.dim)
     if n == 0:
-        empty = np.empty((0, int(env.start_space.dim)))
+        empty = np.empty((0, state_dim))
+        none = np.zeros(0, dtype=bool)
         return Rollout(
             obs=np.empty((0, *obs_shape), np.float32),
             actions=np.empty((0, *action_shape), action_dtype),
             rewards=np.empty(0, np.float32),
             episode=np.empty(0, np.int64),
             states=empty,
-            success=np.zeros(0, dtype=bool),
+            success=none,
             lengths=np.zeros(0, dtype=np.int64),
             starts=empty.copy(),
+            terminated=none.copy(),
+            truncated=none.copy(),
+            final_obs=np.empty((0, *obs_shape), np.float32),
+            horizon_is_terminal=bool(env.horizon_is_terminal),
         )
     obs = env.reset(starts)
     lengths = np.zeros(n, dtype=np.int64)
     success = np.zeros(n, dtype=bool)
+    terminated_at = np.zeros(n, dtype=bool)
+    final_obs = np.zeros((n, obs_dim), dtype=np.float32)
     alive = np.arange(n)
     action_buf = np.zeros((n, *action_shape), dtype=action_dtype)
     log = _StepLog(record_obs=record_obs)
-    state_dim = int(env.start_space.dim)
     if deduplicate is None:
         deduplicate = n >= _DEDUPLICATE_MIN_ROWS and not env.start_space.continuous
     for t in range(int(env.horizon)):
@@ -317,13 +361,27 @@ def run_episodes(
         actions = policy.act(act_obs, rng, deduplicate=deduplicate)
         if not all_alive:
             action_buf[alive] = actions
-        obs, rewards, terminated = env.step(actions if all_alive else action_buf)
+        obs, rewards, terminated, reached = env.step(actions if all_alive else action_buf)
         log.add(alive, np.full(alive.shape[0], t), states, rewards[alive], act_obs, actions)
         lengths[alive] += 1
-        reached = terminated[alive]
-        if reached.any():
-            success[alive[reached]] = True
-            alive = alive[~reached]
+        success[alive] |= reached[alive]
+        ends = terminated[alive]
+        if ends.any():
+            gone = alive[ends]
+            terminated_at[gone] = True
+            final_obs[gone] = obs[gone]
+            alive = alive[~ends]
             if alive.shape[0] == 0:
                 break
-    return log.assemble(lengths, success, obs_shape, action_shape, action_dtype, state_dim)
+    final_obs[alive] = obs[alive]
+    return log.assemble(
+        lengths,
+        success,
+        obs_shape,
+        action_shape,
+        action_dtype,
+        state_dim,
+        terminated=terminated_at,
+        final_obs=final_obs,
+        horizon_is_terminal=bool(env.horizon_is_terminal),
+    )

@@ -2,9 +2,9 @@
 
 One :meth:`TRPO.update` per batch, with the paper's settings (Table 1; reference §8–§9):
 
-1. advantages by GAE(γ, λ) from the critic's values *before* it is refitted, every episode end
-   treated as terminal (the time limit is part of this finite-horizon task, as in the
-   reference rllab code), then normalised;
+1. advantages by GAE(γ, λ) from the critic's values *before* it is refitted, then normalised;
+   a terminated episode ends with V = 0, a truncated one is bootstrapped with V(s_T) unless the
+   task counts its horizon as terminal (the paper's mazes, as in the reference rllab code);
 2. the natural gradient direction s ≈ F⁻¹g by ``cg_iters`` conjugate-gradient steps on
    Fisher-vector products (Hessian of the mean KL(old ‖ new), plus damping), by default in
    the Gauss-Newton form Jᵀ H J from cached activations (:meth:`Policy.fisher_product`; the
@@ -138,11 +138,14 @@ def gae(
     lengths: np.ndarray,
     discount: float,
     lam: float,
+    bootstrap: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Generalized advantage estimates and discounted returns of flat, whole episodes.
 
     A_t = Σ_k (γλ)^k δ_{t+k} with δ_t = r_t + γ V(s_{t+1}) - V(s_t), and R_t = Σ_k γ^k r_{t+k},
-    both within the episode; every episode end is terminal (V = 0 after the last step).
+    both within the episode. After an episode's last step V is 0 (terminal), or
+    ``bootstrap[e]`` = V(s_T) for an episode cut by a time limit: then δ_{T-1} and R_t include
+    γ V(s_T), which is the same as adding γ V(s_T) to the last reward.
     Episodes are laid out as rows of a padded (T_max, E) matrix and the recursions run over the
     time index for all episodes at once. Returns float64 arrays aligned with ``rewards``.
     """
@@ -171,6 +174,11 @@ def gae(
     v = np.zeros((t_max + 1, n_episodes))
     r[t, episode] = rewards
     v[t, episode] = values
+    if bootstrap is not None:
+        bootstrap = np.asarray(bootstrap, dtype=np.float64)
+        if bootstrap.shape != (n_episodes,):
+            raise ValueError(f"bootstrap needs one value per episode ({n_episodes})")
+        r[lengths - 1, np.arange(n_episodes)] += discount * bootstrap
     delta = r[:-1] + discount * v[1:] - v[:-1]
     adv = np.empty((t_max, n_episodes))
     ret = np.empty((t_max, n_episodes))
@@ -282,7 +290,13 @@ class TRPO:
             row_values = self.value_fn(obs_t).double().numpy()
         values = row_values if index is None else row_values[index]
         advantages, returns = gae(
-            rollout.rewards, values, rollout.episode, rollout.lengths, cfg.discount, cfg.gae_lambda
+            rollout.rewards,
+            values,
+            rollout.episode,
+            rollout.lengths,
+            cfg.discount,
+            cfg.gae_lambda,
+            bootstrap=self._bootstrap_values(rollout),
         )
         if cfg.normalize_advantages:
             advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
@@ -298,6 +312,19 @@ class TRPO:
             distinct_observations=float(rows.shape[0]),
         )
         return stats
+
+    def _bootstrap_values(self, rollout: Rollout) -> np.ndarray | None:
+        """V(s_T) of every episode cut by a time limit (0 for the rest); None when none is."""
+        cut = rollout.bootstrap
+        if not cut.any():
+            return None
+        if rollout.final_obs is None:
+            raise ValueError("a rollout with truncated episodes to bootstrap needs final_obs")
+        out = np.zeros(rollout.num_episodes)
+        with torch.no_grad():
+            final = torch.from_numpy(np.ascontiguousarray(rollout.final_obs[cut], np.float32))
+            out[cut] = self.value_fn(final).double().numpy().reshape(-1)
+        return out
 
     # -- policy -----------------------------------------------------------------------------
     def _policy_step(

@@ -1,0 +1,172 @@
+"""The task protocol: a batch of episodes stepped at once, with the outcome of each kept honest.
+
+A task steps many episodes together (one numpy call per step, not one Python call per
+episode). Each step says, per episode, whether it **terminated** (the episode ends here) and
+whether it was a **success** (the goal was reached); the third outcome, **truncation** at the
+time limit ``horizon``, is decided by whoever runs the episodes. A termination that is not a
+success is a failure (an ant that falls over, a key that leaves its sphere). Learners bootstrap
+the critic on truncation and not on termination, unless ``horizon_is_terminal`` says that the
+time limit is part of the task itself (the paper's mazes: a finite-horizon problem whose value
+at step T is 0).
+
+The Gymnasium face of any task is :class:`TaskEnv`: one episode at a time, the start set with
+``reset(options={"start": s̄})``, success in ``info["is_success"]`` (and ``info["success"]``).
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple, Protocol, runtime_checkable
+
+import gymnasium as gym
+import numpy as np
+
+from startcurriculum.spaces import StartSpace
+
+
+class StepResult(NamedTuple):
+    """One step of every episode of a task."""
+
+    obs: np.ndarray  # (n, obs_dim) float32
+    reward: np.ndarray  # (n,) float32
+    terminated: np.ndarray  # (n,) bool: the episode ends with this step
+    success: np.ndarray  # (n,) bool: the goal was reached with this step
+
+
+@runtime_checkable
+class VectorTask(Protocol):
+    """What the training loop, the baselines and :class:`TaskEnv` need from a task.
+
+    ``reset(starts)`` begins ``len(starts)`` episodes from start states s̄ (rows of the start
+    space, each checked: an infeasible start is a :class:`~startcurriculum.UserError`) and
+    returns their observations; ``reset_some`` restarts some of them; ``step`` advances all.
+    ``controllable`` is s̄ of the current state of every episode (the map from a task's full
+    state to its start-space coordinates), a fresh array.
+    """
+
+    start_space: StartSpace
+    #: episode length T: the runner truncates there
+    horizon: int
+    #: True when reaching the horizon ends the task (no bootstrap), as in the paper's mazes
+    horizon_is_terminal: bool
+    #: RC's Brownian walks restart from s̄ before every walk step (the mazes: velocity reset)
+    walk_resets_state: bool
+    observation_space: gym.spaces.Box
+    action_space: gym.spaces.Space
+
+    @property
+    def controllable(self) -> np.ndarray: ...
+
+    def reset(self, starts: np.ndarray) -> np.ndarray: ...
+
+    def reset_some(self, index: np.ndarray, starts: np.ndarray) -> np.ndarray: ...
+
+    def step(self, actions: np.ndarray) -> StepResult: ...
+
+
+def observation_dim(task: VectorTask) -> int:
+    return int(task.observation_space.shape[0])
+
+
+def discrete_actions(task: VectorTask) -> bool:
+    return isinstance(task.action_space, gym.spaces.Discrete)
+
+
+def action_shape(task: VectorTask) -> tuple[int, ...]:
+    """() for a discrete task, (action_dim,) for a continuous one."""
+    return () if discrete_actions(task) else tuple(int(n) for n in task.action_space.shape)
+
+
+def check_task(task: Any) -> VectorTask:
+    """``task`` if it implements :class:`VectorTask`, else a TypeError naming what it lacks."""
+    if not isinstance(task, VectorTask):
+        missing = [
+            name
+            for name in (
+                "start_space",
+                "horizon",
+                "horizon_is_terminal",
+                "walk_resets_state",
+                "observation_space",
+                "action_space",
+                "controllable",
+                "reset",
+                "reset_some",
+                "step",
+            )
+            if not hasattr(task, name)
+        ]
+        raise TypeError(f"{type(task).__name__} is not a VectorTask: it lacks {missing}")
+    if (
+        not isinstance(task.observation_space, gym.spaces.Box)
+        or len(task.observation_space.shape) != 1
+    ):
+        raise TypeError(f"{type(task).__name__}.observation_space must be a 1-D Box")
+    if not isinstance(task.action_space, (gym.spaces.Discrete, gym.spaces.Box)):
+        raise TypeError(f"{type(task).__name__}.action_space must be Discrete or Box")
+    return task
+
+
+class TaskEnv(gym.Env):
+    """Any :class:`VectorTask` as a Gymnasium environment, one episode at a time.
+
+    ``reset(options={"start": s̄})`` starts there (an infeasible start is an error); without a
+    start, uniform over the feasible starts. Episodes end on termination (``terminated``) or
+    after ``horizon`` steps (``truncated``); ``info["is_success"]`` (the Gymnasium-Robotics and
+    Stable-Baselines3 convention) and ``info["success"]`` tell whether the goal was reached.
+    Reach the start space through wrappers with :func:`start_space_of`.
+    """
+
+    metadata = {"render_modes": [], "render_fps": 10}
+
+    def __init__(self, task: VectorTask, render_mode: str | None = None):
+        self.task = check_task(task)
+        self.observation_space = task.observation_space
+        self.action_space = task.action_space
+        self.render_mode = render_mode
+        self._steps = 0
+
+    @property
+    def start_space(self) -> StartSpace:
+        return self.task.start_space
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        start = (options or {}).get("start")
+        space = self.task.start_space
+        if start is None:
+            state = space.sample_uniform(1, self.np_random)[0]
+        else:
+            state = space.check_start(start)
+        self._steps = 0
+        obs = self.task.reset(state[None])[0]
+        return obs.copy(), {"success": False, "is_success": False}
+
+    def _check_action(self, action: Any) -> np.ndarray:
+        if discrete_actions(self.task):
+            if not self.action_space.contains(action):
+                raise ValueError(
+                    f"action must be one of 0 .. {self.action_space.n - 1}, got {action}"
+                )
+            return np.array([action])
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != self.action_space.shape or not np.isfinite(action).all():
+            raise ValueError(
+                f"action must be {self.action_space.shape[0]} finite numbers, got {action!r}"
+            )
+        return action[None]
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        result = self.task.step(self._check_action(action))
+        self._steps += 1
+        terminated = bool(result.terminated[0])
+        success = bool(result.success[0])
+        truncated = not terminated and self._steps >= self.task.horizon
+        info = {"success": success, "is_success": success}
+        return result.obs[0].copy(), float(result.reward[0]), terminated, truncated, info
+
+
+def start_space_of(env: gym.Env) -> StartSpace:
+    """The start space of a package env, through any Gymnasium wrappers."""
+    return env.get_wrapper_attr("start_space")

@@ -1,0 +1,210 @@
+"""Episodes in, starts out: the seam between any training loop and a curriculum.
+
+- :class:`StartQueue` hands out starts drawn from a curriculum in chunks, any number at a
+  time; :class:`StartQueues` keeps one queue per sub-environment, so that sub-envs that reset
+  on their own (a Gymnasium vector env with autoreset) each take their next start from the
+  curriculum.
+- :class:`EpisodeRecorder` collects s̄ step by step per sub-env and the outcome of each finished
+  episode, and builds the :class:`~startcurriculum.types.TrajectoryBatch` a curriculum
+  observes, checked by :func:`check_batch`.
+
+The built-in training loop takes its starts from a :class:`StartQueue` and checks its batches
+with :func:`check_batch` too. Numpy only.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from startcurriculum.errors import UserError
+from startcurriculum.spaces import StartSpace
+from startcurriculum.types import TrajectoryBatch
+
+#: draws n starts (n, d) from the current start distribution
+SampleFn = Callable[[int], np.ndarray]
+
+
+class StartQueue:
+    """Starts drawn ``chunk`` at a time from ``sample`` and handed out in order.
+
+    :meth:`take` returns the next n starts, drawing a new chunk whenever fewer than n are
+    left (so the draws, and the random numbers they use, do not depend on how the starts are
+    split between calls). :meth:`clear` drops the pre-drawn starts, e.g. after the curriculum
+    changed its distribution.
+    """
+
+    def __init__(self, sample: SampleFn, chunk: int):
+        if chunk <= 0:
+            raise ValueError(f"chunk must be positive, got {chunk}")
+        self.sample = sample
+        self.chunk = int(chunk)
+        self._queue: np.ndarray | None = None
+        self._pos = 0
+
+    def _draw(self) -> np.ndarray:
+        starts = np.asarray(self.sample(self.chunk))
+        if starts.ndim != 2 or starts.shape[0] != self.chunk:
+            raise ValueError(
+                f"sample({self.chunk}) must return an array of {self.chunk} starts, "
+                f"got shape {starts.shape}"
+            )
+        return starts
+
+    def __len__(self) -> int:
+        return 0 if self._queue is None else self._queue.shape[0] - self._pos
+
+    def take(self, n: int) -> np.ndarray:
+        """The next ``n`` starts (n, d)."""
+        if self._queue is None:
+            self._queue, self._pos = self._draw(), 0
+        while self._pos + n > self._queue.shape[0]:
+            self._queue = np.concatenate([self._queue[self._pos :], self._draw()])
+            self._pos = 0
+        out = self._queue[self._pos : self._pos + n]
+        self._pos += n
+        return out
+
+    def clear(self) -> None:
+        self._queue, self._pos = None, 0
+
+
+class StartQueues:
+    """One :class:`StartQueue` per sub-environment: ``next(i)`` is sub-env i's next start."""
+
+    def __init__(self, sample: SampleFn, num_envs: int, chunk: int = 1):
+        if num_envs <= 0:
+            raise ValueError(f"num_envs must be positive, got {num_envs}")
+        self.queues = [StartQueue(sample, chunk) for _ in range(int(num_envs))]
+
+    def next(self, env_index: int) -> np.ndarray:
+        return self.queues[env_index].take(1)[0]
+
+    def clear(self) -> None:
+        for queue in self.queues:
+            queue.clear()
+
+
+def check_batch(batch: TrajectoryBatch, space: StartSpace | None = None) -> TrajectoryBatch:
+    """``batch`` if its arrays are consistent (and its states inside ``space``), else a
+    :class:`UserError` naming the first problem. Nothing is dropped or repaired."""
+    states, episode = np.asarray(batch.states), np.asarray(batch.episode)
+    success, lengths, starts = (
+        np.asarray(batch.success),
+        np.asarray(batch.lengths),
+        np.asarray(batch.starts),
+    )
+    if states.ndim != 2 or not np.issubdtype(states.dtype, np.floating):
+        raise UserError(f"states must be a float (N, d) array, got {states.dtype} {states.shape}")
+    n, d = states.shape
+    if space is not None and d != space.dim:
+        raise UserError(f"states have {d} coordinates, the start space {space.dim}")
+    if not np.isfinite(states).all():
+        raise UserError("states contain NaN or infinite values")
+    if success.ndim != 1 or success.dtype != np.bool_:
+        raise UserError(f"success must be a bool (E,) array, got {success.dtype} {success.shape}")
+    e = success.shape[0]
+    for name, array in (("episode", episode), ("lengths", lengths)):
+        if not np.issubdtype(array.dtype, np.integer):
+            raise UserError(f"{name} must hold integers, got {array.dtype}")
+    if lengths.shape != (e,):
+        raise UserError(f"lengths must have one entry per episode ({e}), got {lengths.shape}")
+    if e and lengths.min() <= 0:
+        raise UserError("every episode needs at least one step (a length of 0 was given)")
+    if int(lengths.sum()) != n:
+        raise UserError(f"episode lengths add up to {int(lengths.sum())} steps, states hold {n}")
+    if episode.shape != (n,) or not np.array_equal(episode, np.repeat(np.arange(e), lengths)):
+        raise UserError("episode must number the states 0,0,..,1,1,.. in order of lengths")
+    if starts.shape != (e, d):
+        raise UserError(f"starts must be an (E, d) = ({e}, {d}) array, got {starts.shape}")
+    offsets = np.cumsum(lengths) - lengths
+    if e and not np.array_equal(starts, states[offsets]):
+        raise UserError("each episode's start must be its first state")
+    if space is not None and n:
+        inside = space.contains(states)
+        if not inside.all():
+            bad = states[~inside][0]
+            raise UserError(f"state {tuple(bad.tolist())} lies outside the start space's bounds")
+    return batch
+
+
+class EpisodeRecorder:
+    """Builds a :class:`TrajectoryBatch` from per-step s̄ and per-episode outcomes.
+
+    For each sub-env ``i``: :meth:`step` with s̄ of the state each step *starts from* (s_0 …
+    s_{T-1}, never the terminal state), then :meth:`end` with whether the episode succeeded.
+    :meth:`batch` returns the episodes finished since the last call, in the order they ended,
+    and forgets them. Mistakes (a wrong shape, a state outside the space, an episode ended
+    without a step) raise a :class:`UserError` at once.
+    """
+
+    def __init__(self, space: StartSpace, num_envs: int):
+        if num_envs <= 0:
+            raise ValueError(f"num_envs must be positive, got {num_envs}")
+        self.space = space
+        self.num_envs = int(num_envs)
+        self._open: list[list[np.ndarray]] = [[] for _ in range(self.num_envs)]
+        self._done_states: list[np.ndarray] = []
+        self._done_success: list[bool] = []
+
+    def _env(self, env_index: int) -> int:
+        if not 0 <= int(env_index) < self.num_envs:
+            raise UserError(f"sub-env index {env_index} is outside 0 .. {self.num_envs - 1}")
+        return int(env_index)
+
+    def step(self, env_index: int, state: np.ndarray) -> None:
+        """Record s̄ of the state sub-env ``env_index`` steps from."""
+        i = self._env(env_index)
+        state = np.asarray(state, dtype=float).reshape(-1)
+        if state.shape[0] != self.space.dim or not np.isfinite(state).all():
+            raise UserError(
+                f"a state needs {self.space.dim} finite coordinates, got {state.tolist()}"
+            )
+        if not self.space.contains(state[None])[0]:
+            raise UserError(f"state {tuple(state.tolist())} lies outside the start space's bounds")
+        self._open[i].append(state)
+
+    def step_all(self, states: np.ndarray) -> None:
+        """Record one state per sub-env, (num_envs, d)."""
+        states = np.asarray(states, dtype=float)
+        if states.shape != (self.num_envs, self.space.dim):
+            raise UserError(
+                f"step_all needs ({self.num_envs}, {self.space.dim}) states, got {states.shape}"
+            )
+        for i in range(self.num_envs):
+            self.step(i, states[i])
+
+    def end(self, env_index: int, success: bool) -> None:
+        """Close sub-env ``env_index``'s episode with its outcome."""
+        i = self._env(env_index)
+        if not self._open[i]:
+            raise UserError(f"sub-env {i} ended an episode with no recorded step")
+        self._done_states.append(np.stack(self._open[i]))
+        self._done_success.append(bool(success))
+        self._open[i] = []
+
+    def discard(self, env_index: int) -> None:
+        """Drop sub-env ``env_index``'s unfinished episode (e.g. a reset before its end)."""
+        self._open[self._env(env_index)] = []
+
+    @property
+    def finished(self) -> int:
+        return len(self._done_success)
+
+    def batch(self) -> TrajectoryBatch:
+        """The finished episodes as a checked batch; they are then forgotten."""
+        d = self.space.dim
+        parts = self._done_states
+        lengths = np.array([p.shape[0] for p in parts], dtype=np.int64)
+        states = np.concatenate(parts) if parts else np.zeros((0, d))
+        offsets = np.cumsum(lengths) - lengths
+        batch = TrajectoryBatch(
+            states=states,
+            episode=np.repeat(np.arange(lengths.shape[0], dtype=np.int64), lengths),
+            success=np.array(self._done_success, dtype=bool),
+            lengths=lengths,
+            starts=states[offsets] if parts else np.zeros((0, d)),
+        )
+        self._done_states, self._done_success = [], []
+        return check_batch(batch, self.space)
