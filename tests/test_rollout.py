@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 import torch
 
-from startcurriculum.envs.base import StepResult
 from startcurriculum.envs import DiscreteMaze, parse_layout
+from startcurriculum.envs.base import StepResult
 from startcurriculum.envs.discrete_maze import ACTION_MOVES
 from startcurriculum.rl import (
     CategoricalPolicy,

@@ -486,7 +486,7 @@ class FiniteStartSet:
             raise UserError("every state of a finite start set must lie inside its bounds")
         goal = states[initial[0]] if self.goal is None else np.asarray(self.goal, dtype=float)
         object.__setattr__(self, "goal", goal)
-        if not 0 < self.evaluation_size:
+        if not self.evaluation_size > 0:
             raise UserError(f"evaluation_size must be positive, got {self.evaluation_size}")
 
     @property

@@ -5,6 +5,7 @@ start space through Gymnasium's wrappers."""
 from __future__ import annotations
 
 from pathlib import Path
+
 import numpy as np
 
 from startcurriculum.envs.base import TaskEnv

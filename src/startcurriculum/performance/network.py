@@ -40,7 +40,8 @@ class StartValueNetwork:
     Each :meth:`observe` fits the network (at most ``fit_iters`` L-BFGS iterations) on the
     mean squared error between J_φ(s̄_t) and the episode's 0/1 outcome, over every state of
     the batch — a Monte-Carlo estimate of the goal-reaching probability from s̄_t. Inputs are
-    scaled to [-1, 1] over the space's bounds (a finite set's own extent where it is unbounded). :meth:`refit` has nothing left to do: the
+    scaled to [-1, 1] over the space's bounds (a finite set's own extent where it is
+    unbounded). :meth:`refit` has nothing left to do: the
     reference fits the PMN every iteration, not every l.
     """
 
