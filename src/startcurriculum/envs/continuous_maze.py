@@ -50,6 +50,7 @@ rounding of the stopping point would have put it in a blocked cell.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import gymnasium as gym
@@ -58,6 +59,7 @@ import numpy as np
 from startcurriculum.envs.base import StepResult
 from startcurriculum.envs.discrete_maze import neighbour_bits
 from startcurriculum.envs.layout import MazeLayout, resolve_layout
+from startcurriculum.envs.registry import register_task
 from startcurriculum.errors import UserError
 from startcurriculum.spaces import GridStartSpace
 
@@ -307,3 +309,38 @@ class ContinuousMaze:
         terminated = inside[:, 0] & inside[:, 1]
         obs = self._observation(vel, pos, cell)
         return StepResult(obs, terminated.astype(np.float32), terminated, terminated)
+
+
+@dataclass
+class ContinuousMazeSettings:
+    """The continuous maze's options (a run's ``task_options``)."""
+
+    layout: str | None = field(
+        default=None,
+        metadata={"help": "ASCII maze layout file (default: the paper's 30 × 20 maze)"},
+    )
+    horizon: int = field(default=100, metadata={"help": "episode length T"})
+    asymmetric: bool = field(
+        default=False,
+        metadata={"help": "non-positive acceleration components × --asymmetry (Fig. 5b)"},
+    )
+    asymmetry: float = field(
+        default=0.25, metadata={"help": "the asymmetric dynamics' factor, in (0, 1]"}
+    )
+
+    def __post_init__(self) -> None:
+        _check_asymmetry(self.asymmetry)
+
+
+@register_task(
+    "maze-continuous",
+    ContinuousMazeSettings,
+    "the paper's continuous maze (§5.2): 2-D accelerations, goal cell (25, 1), T = 100",
+)
+def make_continuous_maze(settings: ContinuousMazeSettings) -> ContinuousMaze:
+    return ContinuousMaze(
+        layout=settings.layout,
+        horizon=settings.horizon,
+        asymmetric=settings.asymmetric,
+        asymmetry=settings.asymmetry,
+    )

@@ -10,6 +10,7 @@ indices, so a step of any number of episodes is three numpy indexing operations.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import gymnasium as gym
@@ -17,6 +18,7 @@ import numpy as np
 
 from startcurriculum.envs.base import StepResult
 from startcurriculum.envs.layout import MazeLayout, resolve_layout
+from startcurriculum.envs.registry import register_task
 from startcurriculum.errors import UserError
 from startcurriculum.spaces import GridStartSpace
 
@@ -121,3 +123,23 @@ class DiscreteMaze:
     def observe(self, states: np.ndarray) -> np.ndarray:
         """Observations of arbitrary (x, y) states, for probing value functions."""
         return self._obs_table[self._cells_of(states)]
+
+
+@dataclass
+class DiscreteMazeSettings:
+    """The discrete maze's options (a run's ``task_options``)."""
+
+    layout: str | None = field(
+        default=None,
+        metadata={"help": "ASCII maze layout file (default: the paper's 30 × 20 maze)"},
+    )
+    horizon: int = field(default=100, metadata={"help": "episode length T"})
+
+
+@register_task(
+    "maze-discrete",
+    DiscreteMazeSettings,
+    "the paper's discrete maze (§5.1): 4 moves, goal (25, 1), T = 100",
+)
+def make_discrete_maze(settings: DiscreteMazeSettings) -> DiscreteMaze:
+    return DiscreteMaze(layout=settings.layout, horizon=settings.horizon)

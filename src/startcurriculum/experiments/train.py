@@ -23,15 +23,17 @@ from startcurriculum.errors import UserError
 from startcurriculum.experiments.config import TrainConfig, config_differences
 from startcurriculum.experiments.provenance import code_record
 from startcurriculum.experiments.rundir import RunDirectory
-from startcurriculum.experiments.tasks import (
+from startcurriculum.envs.base import observation_dim
+from startcurriculum.episodes import StartQueue, check_batch
+from startcurriculum.experiments.components import (
     BASELINES,
-    learner_trpo_config,
     make_env,
     make_performance,
-    make_selector_for,
+    make_selector,
 )
 from startcurriculum.performance import GroundTruthMap, PerformanceMap, VisitedMap
 from startcurriculum.selection import grid_gradient_norm
+from startcurriculum.spaces import StartSpace
 from startcurriculum.types import TrajectoryBatch
 
 # Streams of the run's randomness, each derived from the seed so that one never perturbs
@@ -48,13 +50,13 @@ class TrainResult:
     wall_time: float
 
 
-def evaluation_starts(config: TrainConfig, space: Any, iteration: int) -> np.ndarray:
-    """The uniform-start evaluation set: every free cell × eval_rollouts (default), or the
-    paper's eval_starts random feasible starts drawn afresh at each evaluation."""
+def evaluation_starts(config: TrainConfig, space: StartSpace, iteration: int) -> np.ndarray:
+    """The uniform-start evaluation set: the space's fixed set (every free cell of a grid)
+    × eval_rollouts (default), or the paper's eval_starts random feasible starts drawn afresh
+    at each evaluation."""
     if config.eval_protocol == "grid":
-        cells = np.repeat(space.free_cells, config.eval_rollouts)
         rng = np.random.default_rng([config.seed, _EVAL_STREAM, 0])
-        return space.sample_in_cells(cells, rng)
+        return space.evaluation_starts(config.eval_rollouts, rng)
     rng = np.random.default_rng([config.seed, _EVAL_STREAM, iteration, 1])
     return space.sample_uniform(config.eval_starts, rng)
 
@@ -75,26 +77,27 @@ class Trainer:
         self.env = make_env(config)
         self.eval_env = make_env(config)
         self.space = self.env.start_space
-        learner = config.learner
-        self.policy = make_policy(self.env, hidden=learner.hidden)
-        self.value_fn = ValueFunction(self.env.observation_dim, hidden=learner.hidden)
-        self.trpo = TRPO(self.policy, self.value_fn, learner_trpo_config(config))
+        hidden = config.trpo.hidden
+        self.policy = make_policy(self.env, hidden=hidden)
+        self.value_fn = ValueFunction(observation_dim(self.env), hidden=hidden)
+        self.trpo = TRPO(self.policy, self.value_fn, config.trpo)
         generator_rng = np.random.default_rng([config.seed, _PROPOSAL_STREAM])
         self.curriculum: StartGenerator
+        self.performance: Any
         if config.curriculum in BASELINES:
-            # A baseline proposes starts itself; a PMM on the side draws its maps.
-            self.performance = PerformanceMap(self.space)
+            # A baseline proposes starts itself; a PMM on the side draws its maps (where the
+            # space has cells).
+            has_map = self.space.cells is not None
+            self.performance = PerformanceMap(self.space) if has_map else None
             self.baseline = True
-            self.curriculum = BASELINES[config.curriculum](
-                config, self.space, make_env(config), generator_rng
-            )
+            self.curriculum = BASELINES[config.curriculum](config, self.space, generator_rng)
         else:
             self.performance = make_performance(config, self.space, self.value_fn, self.eval_env)
             self.baseline = False
             self.curriculum = StartCurriculum(
                 self.space,
                 self.performance,
-                make_selector_for(config),
+                make_selector(config),
                 update_every=config.update_every,
                 total_iterations=config.iterations,
                 proposals=config.proposals,
@@ -156,7 +159,7 @@ class Trainer:
             "policy": self.policy.state_dict(),
             "value_fn": self.value_fn.state_dict(),
             "curriculum": self.curriculum.state_dict(),
-            **({"side_map": self.performance.state_dict()} if self.baseline else {}),
+            **({"side_map": self.performance.state_dict()} if self._side_map else {}),
             "window": list(self._window),
         }
 
@@ -170,12 +173,19 @@ class Trainer:
         self.policy.load_state_dict(state["policy"])
         self.value_fn.load_state_dict(state["value_fn"])
         self.curriculum.load_state_dict(state["curriculum"])
-        if self.baseline:
+        if self._side_map:
             self.performance.load_state_dict(state["side_map"])
         self._window = list(state["window"])
 
+    @property
+    def _side_map(self) -> bool:
+        return self.baseline and self.performance is not None
+
     def save_map(self) -> None:
-        space = self.space
+        space = self.space.cells
+        if space is None:
+            self._save_proposals()
+            return
         if self.baseline:
             # The start distribution of a baseline, estimated from draws of a side stream.
             rng = np.random.default_rng([self.config.seed, _SNAPSHOT_STREAM, self.iteration])
@@ -207,6 +217,25 @@ class Trainer:
             goal=np.asarray(space.goal),
         )
 
+    def _save_proposals(self) -> None:
+        """A space without cells: the curriculum's proposals, their J and probabilities."""
+        curriculum = self.curriculum
+        candidates = getattr(curriculum, "candidates", None)
+        if candidates is None:
+            rng = np.random.default_rng([self.config.seed, _SNAPSHOT_STREAM, self.iteration])
+            candidates = curriculum.sample(1024, rng)
+            probabilities = np.full(candidates.shape[0], 1.0 / candidates.shape[0])
+        else:
+            probabilities = np.asarray(curriculum.probabilities)
+        values = (
+            self.performance.predict(candidates)
+            if self.performance is not None
+            else np.zeros(candidates.shape[0])
+        )
+        self.run.save_map(
+            self.iteration, candidates=candidates, performance=values, probabilities=probabilities
+        )
+
     # -- the loop ---------------------------------------------------------------------------
     def train(self, progress: bool = False) -> TrainResult:
         from startcurriculum.rl import collect
@@ -227,20 +256,21 @@ class Trainer:
             if self_play is not None:
                 rollout = self_play(self.iteration, self.policy, self.rng)
             if rollout is None:
+                n_slots = min(config.parallel_episodes, config.trpo.batch_size)
                 rollout = collect(
                     self.env,
                     self.policy,
-                    self._sample_starts,
-                    config.learner.batch_size,
+                    StartQueue(self._sample_starts, chunk=n_slots),
+                    config.trpo.batch_size,
                     self.rng,
-                    n_slots=config.learner.parallel_episodes,
+                    n_slots=n_slots,
                 )
             t1 = time.perf_counter()
             stats = self.trpo.update(rollout)
             t2 = time.perf_counter()
-            batch = rollout.to_batch()
+            batch = check_batch(rollout.to_batch(), self.space)
             updated = self.curriculum.observe(batch)
-            if self.baseline:
+            if self._side_map:
                 self.performance.observe(batch)
                 if (self.iteration + 1) % config.update_every == 0:
                     self.performance.refit()
@@ -337,7 +367,10 @@ def train(
     """Train one run into ``out``; ``resume`` continues a run found there from its checkpoint.
 
     Without ``resume`` or ``overwrite``, an existing run in ``out`` is an error, so that nothing
-    already written is lost by a mistyped command.
+    already written is lost by a mistyped command. Resuming needs the run's own settings, except
+    that a larger ``iterations`` extends it (not SPCRL, whose temperature schedule is tied to
+    the planned length). Everything is built before the directory is touched, so a bad setting
+    (a missing layout, a map model on a space without cells) writes nothing.
     """
     config.validate()
     run = RunDirectory(out)
@@ -346,22 +379,21 @@ def train(
             f"{run.path} already holds a run; pass --resume to continue it "
             "or --overwrite to replace it"
         )
+    extend = False
+    if resume and run.config_path.exists():
+        saved = TrainConfig.load(run.config_path)
+        extend = _check_resumable(run, saved, config)
+    trainer = Trainer(config, run)
     run.create()
     if overwrite and not resume:
         run.clear()
-    if resume and run.config_path.exists():
-        saved = TrainConfig.load(run.config_path)
-        differences = config_differences(saved.to_dict(), config.to_dict())
-        if differences:
-            raise UserError(
-                f"cannot resume {run.path}: its config differs in {', '.join(differences)}; "
-                "resume with the same settings, or use a new --out"
-            )
-    trainer = Trainer(config, run)
     checkpoint = run.load_checkpoint() if resume else None
     if checkpoint is not None:
         trainer.load_state_dict(checkpoint)
         run.truncate_metrics(trainer.rows)
+        if extend:
+            config.save(run.config_path)
+            run.done_path.unlink(missing_ok=True)
     else:
         # A run killed before its first checkpoint starts over.
         run.clear()
@@ -369,3 +401,23 @@ def train(
     if trainer.iteration < config.iterations:  # a finished run resumed trains nothing
         run.record_code(code_record(trainer.iteration))
     return trainer.train(progress=progress)
+
+
+def _check_resumable(run: RunDirectory, saved: TrainConfig, config: TrainConfig) -> bool:
+    """Whether resuming ``run`` (saved config) with ``config`` extends it; else a one-line
+    error unless the two agree."""
+    differences = config_differences(saved.to_dict(), config.to_dict())
+    if not differences:
+        return False
+    only_length = all(d.startswith("iterations ") for d in differences)
+    if only_length and config.iterations > saved.iterations:
+        if config.curriculum == "spcrl":
+            raise UserError(
+                f"cannot extend {run.path}: SPCRL's temperature schedule is tied to the planned "
+                f"{saved.iterations} iterations; train a new run of {config.iterations}"
+            )
+        return True
+    raise UserError(
+        f"cannot resume {run.path}: its config differs in {', '.join(differences)}; "
+        "resume with the same settings (a larger --iterations extends it), or use a new --out"
+    )
