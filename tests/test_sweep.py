@@ -8,13 +8,14 @@ import signal
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
 from startcurriculum.errors import UserError
 from startcurriculum.experiments.config import LearnerConfig
 from startcurriculum.experiments.presets import PRESETS, get_preset
-from startcurriculum.experiments.sweep import plan, run_sweep
+from startcurriculum.experiments.sweep import LOG, SweepError, plan, run_sweep
 
 LAYOUT = "......\n.##...\n....#G\n"
 
@@ -92,3 +93,74 @@ def test_resuming_a_sweep_with_other_settings_is_refused(tmp_path):
     with pytest.raises(UserError, match="finished run .* differs in iterations"):
         run_sweep(preset, out, seeds=1, iterations=10, workers=1, resume=True, **small)
     assert json.loads((out / "sweep.json").read_text())["iterations"] == 5
+
+
+class CountingExecutor(ThreadPoolExecutor):
+    """A thread pool that counts what the sweep submits to it."""
+
+    def __init__(self) -> None:
+        super().__init__(max_workers=2)
+        self.submitted: list[str] = []
+
+    def submit(self, fn, /, *args, **kwargs):
+        self.submitted.append(str(args[0].path))
+        return super().submit(fn, *args, **kwargs)
+
+
+def test_a_failing_run_is_logged_and_the_others_finish(tmp_path, monkeypatch):
+    import startcurriculum.experiments.train as train_module
+
+    layout = tmp_path / "maze.txt"
+    layout.write_text(LAYOUT)
+    out = tmp_path / "sweep"
+    real_train = train_module.train
+
+    def train(config, path, resume=False):
+        if path.parent.name == "sg-pmm":
+            raise ZeroDivisionError("injected failure")
+        return real_train(config, path, resume=resume)
+
+    monkeypatch.setattr(train_module, "train", train)
+    small = {"layout": str(layout), "learner": LearnerConfig(batch_size=200)}
+    with CountingExecutor() as executor:
+        with pytest.raises(SweepError, match="2 of 4 run\\(s\\) failed") as info:
+            run_sweep(get_preset("long"), out, seeds=2, iterations=5, executor=executor, **small)
+        assert sorted(executor.submitted) == sorted(
+            str(out / method / f"seed_{seed}") for method in ("ust", "sg-pmm") for seed in (0, 1)
+        )
+    assert str(out / LOG) in str(info.value)
+    assert "injected failure" in str(info.value.__cause__)  # the worker's traceback, chained
+    # the other runs finished, including the failing method's other seed
+    assert sorted(p.parent.name for p in out.glob("*/seed_*/done.json")) == ["seed_0", "seed_1"]
+    assert not list((out / "sg-pmm").glob("seed_*/done.json"))
+    log = (out / LOG).read_text()
+    for seed in (0, 1):
+        assert f"FAILED {out / 'sg-pmm' / f'seed_{seed}'} (ZeroDivisionError" in log
+        assert f"finished {out / 'ust' / f'seed_{seed}'}" in log
+    assert log.count("Traceback (most recent call last)") == 2
+    assert 'raise ZeroDivisionError("injected failure")' in log  # the worker's own frame
+
+
+def test_failure_in_a_worker_process_keeps_its_traceback(tmp_path):
+    # The default executor is a process pool: a run whose directory holds a broken config
+    # fails in its worker (a user error), and its traceback crosses back as text.
+    layout = tmp_path / "maze.txt"
+    layout.write_text(LAYOUT)
+    out = tmp_path / "sweep"
+    broken = out / "ust" / "seed_0"
+    broken.mkdir(parents=True)
+    (broken / "config.json").write_text("{not json")
+    small = {"layout": str(layout), "learner": LearnerConfig(batch_size=200)}
+    with pytest.raises(UserError, match=f"1 of 2 run\\(s\\) failed, first {broken}: UserError"):
+        run_sweep(get_preset("long"), out, seeds=1, iterations=5, workers=2, resume=True, **small)
+    assert (out / "sg-pmm" / "seed_0" / "done.json").exists()
+    log = (out / LOG).read_text()
+    assert f"FAILED {broken} (UserError" in log
+    # frames from inside the worker: the trainer's resume check and the config loader
+    assert "experiments/train.py" in log and "in load" in log
+    assert "is not a valid run configuration" in log
+    # the log is appended to: a second attempt adds entries below the first
+    with pytest.raises(UserError):
+        run_sweep(get_preset("long"), out, seeds=1, iterations=5, workers=1, resume=True, **small)
+    again = (out / LOG).read_text()
+    assert again.startswith(log) and again.count(f"FAILED {broken}") == 2

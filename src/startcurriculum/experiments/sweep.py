@@ -1,8 +1,15 @@
-"""Sweeps: a preset × seeds, run in a local process pool, resumable after any interruption.
+"""Sweeps: a preset × seeds, run on an executor (a local process pool by default), resumable
+after any interruption.
 
 Each run lives in ``OUT/<method>/seed_<k>``. A run with ``done.json`` is finished and skipped;
 any other run continues from its checkpoint (or starts over if it never wrote one), so a sweep
 stopped at any point — a kill, a stopped session — continues with ``resume=True``.
+
+The executor is anything with ``submit(fn, *args) -> future`` (``concurrent.futures`` pools, or
+a cluster backend such as Ray behind the same interface), so that where runs execute is the
+caller's choice. A run that fails does not stop the others: its traceback, captured as text
+inside the worker so that it survives any process or machine boundary, goes to
+``OUT/sweep.log``, and the sweep raises once every other run has ended.
 """
 
 from __future__ import annotations
@@ -10,15 +17,54 @@ from __future__ import annotations
 import dataclasses
 import json
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+import traceback
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 from startcurriculum.errors import UserError
 from startcurriculum.experiments.config import TrainConfig, config_differences
 from startcurriculum.experiments.presets import Preset
 from startcurriculum.experiments.rundir import RunDirectory, atomic_write
+
+#: the sweep's log, in its output directory: one entry per run started, finished or failed
+LOG = "sweep.log"
+
+
+class SweepExecutor(Protocol):
+    """What a sweep needs of an executor: ``concurrent.futures.Executor.submit``."""
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Any: ...
+
+
+class SweepError(RuntimeError):
+    """Runs of a sweep failed for a reason other than a user error (a bug, a crashed worker);
+    the message names how many and where their tracebacks are."""
+
+
+class RemoteTraceback(Exception):
+    """A failed run's traceback, as text from the worker, chained under :class:`SweepError` so
+    that Python shows where the first failure happened even when it was another process."""
+
+    def __str__(self) -> str:
+        return "\n" + str(self.args[0]) if self.args else ""
+
+
+@dataclass(frozen=True)
+class JobResult:
+    """What a worker returns: plain data, so that it pickles across process boundaries."""
+
+    path: str
+    seconds: float
+    #: None for a finished run; else the exception's type, message and formatted traceback
+    error: str | None = None
+    message: str = ""
+    traceback: str = ""
+    #: the failure was a :class:`UserError` (bad input, not a bug)
+    user_error: bool = False
 
 
 @dataclass(frozen=True)
@@ -39,12 +85,25 @@ def plan(preset: Preset, seeds: int, iterations: int, out: Path, **overrides: An
     return jobs
 
 
-def _run_job(job: Job) -> tuple[str, float]:
-    from startcurriculum.experiments.train import train
-
+def _run_job(job: Job) -> JobResult:
+    """Train one job. Exceptions are caught here, in the worker, and returned with their
+    formatted traceback: an exception object may not pickle, and a re-raised one across a
+    process pool keeps only the parent's frames."""
     start = time.perf_counter()
-    train(job.config, job.path, resume=True)
-    return str(job.path), time.perf_counter() - start
+    try:
+        from startcurriculum.experiments.train import train
+
+        train(job.config, job.path, resume=True)
+    except Exception as exc:
+        return JobResult(
+            path=str(job.path),
+            seconds=time.perf_counter() - start,
+            error=type(exc).__name__,
+            message=str(exc),
+            traceback=traceback.format_exc(),
+            user_error=isinstance(exc, UserError),
+        )
+    return JobResult(path=str(job.path), seconds=time.perf_counter() - start)
 
 
 def run_sweep(
@@ -55,9 +114,16 @@ def run_sweep(
     workers: int = 2,
     resume: bool = False,
     progress: bool = False,
+    executor: SweepExecutor | None = None,
     **overrides: Any,
 ) -> list[Job]:
-    """Run every job of the preset not yet finished; returns the jobs."""
+    """Run every job of the preset not yet finished; returns the jobs.
+
+    ``executor`` None runs the jobs in a local process pool of ``workers`` processes (in this
+    process when ``workers`` is 1); any other executor is used as given and left open, since
+    its owner may run more on it. Failed runs are logged to ``OUT/sweep.log`` and the others
+    go on; then a :class:`UserError` (every failure was one) or :class:`SweepError` is raised.
+    """
     seeds = preset.default_seeds if seeds is None else seeds
     iterations = preset.default_iterations if iterations is None else iterations
     if seeds <= 0 or iterations <= 0 or workers <= 0:
@@ -83,28 +149,84 @@ def run_sweep(
     RunDirectory(out).create()
     _write_manifest(out, preset, seeds, iterations, overrides)
     todo = [job for job in jobs if not RunDirectory(job.path).complete]
-    failures: list[str] = []
+    log = out / LOG
+    _log(log, f"sweep {preset.name}: {len(todo)} of {len(jobs)} runs to train")
+    failures: list[JobResult] = []
     bar = _bar(len(jobs), len(jobs) - len(todo), progress)
-    if workers == 1:
-        for job in todo:
-            _run_job(job)
+    try:
+        for job, result in _execute(todo, executor, workers):
+            if result.error is None:
+                _log(log, f"finished {job.path} in {result.seconds:.1f} s")
+            else:
+                failures.append(result)
+                _log(log, f"FAILED {job.path} ({result.error}: {result.message})", result.traceback)
             if bar is not None:
                 bar.update(1)
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(_run_job, job): job for job in todo}
-            for future in as_completed(futures):
-                try:
-                    future.result()
-                except Exception as exc:  # keep the other runs going; report at the end
-                    failures.append(f"{futures[future].path}: {exc}")
-                if bar is not None:
-                    bar.update(1)
-    if bar is not None:
-        bar.close()
+    finally:
+        if bar is not None:
+            bar.close()
     if failures:
-        raise UserError(f"{len(failures)} run(s) failed, first: {failures[0]}")
+        first = failures[0]
+        message = (
+            f"{len(failures)} of {len(todo)} run(s) failed, first {first.path}: "
+            f"{first.error}: {first.message}; tracebacks in {log}"
+        )
+        _log(log, message)
+        if all(failure.user_error for failure in failures):
+            raise UserError(message)
+        raise SweepError(message) from RemoteTraceback(first.traceback)
+    _log(log, f"sweep {preset.name}: all {len(jobs)} runs finished")
     return jobs
+
+
+def _execute(
+    jobs: list[Job], executor: SweepExecutor | None, workers: int
+) -> Iterator[tuple[Job, JobResult]]:
+    """Each job with its result, as the jobs end. A future that raises (the worker died, the
+    executor refused the job) yields a failure with the traceback seen here."""
+    if executor is None and workers == 1:
+        for job in jobs:
+            yield job, _run_job(job)
+        return
+    if executor is None:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            yield from _collect(pool, jobs)
+    else:
+        yield from _collect(executor, jobs)
+
+
+def _collect(executor: SweepExecutor, jobs: list[Job]) -> Iterator[tuple[Job, JobResult]]:
+    futures = [(executor.submit(_run_job, job), job) for job in jobs]
+    by_future = {id(future): job for future, job in futures}
+    ordered: Iterable[Any]
+    if all(isinstance(future, Future) for future, _ in futures):
+        ordered = as_completed([future for future, _ in futures])
+    else:  # a future-like object without as_completed support: wait in submission order
+        ordered = [future for future, _ in futures]
+    for future in ordered:
+        job = by_future[id(future)]
+        try:
+            result = future.result()
+        except Exception as exc:
+            result = JobResult(
+                path=str(job.path),
+                seconds=0.0,
+                error=type(exc).__name__,
+                message=str(exc),
+                traceback="".join(traceback.format_exception(exc)),
+                user_error=isinstance(exc, UserError),
+            )
+        yield job, result
+
+
+def _log(path: Path, line: str, detail: str = "") -> None:
+    """Append a timestamped entry to the sweep log (``detail``, e.g. a traceback, below it)."""
+    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC")
+    text = f"[{stamp}] {line}\n"
+    if detail:
+        text += detail.rstrip("\n") + "\n"
+    with path.open("a", encoding="utf-8") as handle:
+        handle.write(text)
 
 
 def _write_manifest(
