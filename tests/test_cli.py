@@ -170,3 +170,36 @@ def test_continuous_maze_with_network_models(tmp_path, tiny_layout, performance)
     assert config["asymmetric"] is True and config["task"] == "maze-continuous"
     assert (out / "maps" / "iter_000005.npz").exists()
     assert cli("maps", str(out)).returncode == 0
+
+
+def _fake_run(path: Path, seed: int, layout: str, success: float) -> None:
+    """A finished run's files as the trainer writes them, without training."""
+    path.mkdir(parents=True)
+    config = {"task": "maze-discrete", "curriculum": "sg", "performance": "pmm", "seed": seed}
+    config["task_options"] = {"layout": layout}
+    (path / "config.json").write_text(json.dumps(config))
+    rows = "".join(f"{t},{100 * t},0,{success}\n" for t in (0, 5, 10))
+    (path / "metrics.csv").write_text("iteration,env_steps,extra_steps,success_rate\n" + rows)
+
+
+def test_report_group_by_and_label(tmp_path):
+    for seed in (0, 1):
+        _fake_run(tmp_path / "runs" / "a" / f"seed_{seed}", seed, "a.txt", 0.25)
+        _fake_run(tmp_path / "runs" / "b" / f"seed_{seed}", seed, "b.txt", 0.75)
+    refused = cli("report", str(tmp_path / "runs"), "--out", str(tmp_path / "out"))
+    assert_one_line_error(
+        refused, "runs of SG PMM on maze-discrete differ", "--group-by task_options.layout"
+    )
+    grouped = cli(
+        "report", str(tmp_path / "runs"), "--out", str(tmp_path / "out"),
+        "--group-by", "seed,task_options.layout",
+    )  # fmt: skip
+    assert_one_line_error(grouped, "cannot --group-by seed")
+    grouped = cli(
+        "report", str(tmp_path / "runs"), "--out", str(tmp_path / "out"),
+        "--group-by", "layout", "--label", "SG on {task_options.layout}",
+    )  # fmt: skip
+    assert grouped.returncode == 0, grouped.stderr
+    table = (tmp_path / "out" / "summary.md").read_text()
+    assert "| maze-discrete | SG on a.txt | 2 | 10 | 0.250 " in table
+    assert "| maze-discrete | SG on b.txt | 2 | 10 | 0.750 " in table

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import startcurriculum.report as report
+from startcurriculum.errors import UserError
 from startcurriculum.report import (
     find_runs,
     group_runs,
@@ -76,9 +77,10 @@ def runs_root(tmp_path: Path) -> Path:
     maze = root / "maze-discrete"
     rows = [(0, 0, 10, 0.0), (10, 100, 20, 0.2), (20, 200, 30, 0.4), (30, 300, 40, 0.6)]
     write_run(maze / "ust" / "seed0", "maze-discrete/ust/pmm", 0, rows)
-    # UST is UST whatever performance measure the config names.
+    # (UST is named UST whatever performance measure the config names, but runs with another
+    # one would be another experiment, which the report refuses to pool: see the end.)
     rows = [(0, 0, 10, 0.0), (10, 110, 30, 0.4), (20, 220, 50, 0.6), (30, 330, 70, 0.8)]
-    write_run(maze / "ust" / "seed1", "maze-discrete/ust/truth", 1, rows)
+    write_run(maze / "ust" / "seed1", "maze-discrete/ust/pmm", 1, rows)
     rows = [(0, 0, 0, 0.1), (10, 100, 0, 0.3), (20, 200, 0, 0.9), (30, 300, 0, 1.0)]
     write_run(maze / "sg-pmm" / "seed0", "maze-discrete/sg/pmm", 0, rows)
     rows = [(0, 0, 0, 0.3), (10, 100, 0, 0.5), (20, 200, 0, 0.7)]
@@ -489,3 +491,107 @@ def test_copied_runs_count_once(tmp_path: Path) -> None:
     write_report([tmp_path / "fig3", tmp_path / "fig5a"], tmp_path / "out")
     (row,) = _table_rows(tmp_path / "out" / "summary.md")
     assert row[1:3] == ["UST", "2"]
+
+
+def _update_config(run: Path, **changes: object) -> None:
+    config = json.loads((run / "config.json").read_text())
+    (run / "config.json").write_text(json.dumps(config | changes))
+
+
+def _two_layouts(root: Path) -> None:
+    """SG PMM, two seeds on each of two maze layouts, the layout nested under task_options;
+    seed 1 on layout b.txt is still training (its last row missing)."""
+    rows = [(0, 0, 0, 0.1), (10, 100, 0, 0.3), (20, 200, 0, 0.5)]
+    for layout, shift in (("a.txt", 0.0), ("b.txt", 0.2)):
+        for seed in (0, 1):
+            cut = rows[:2] if (layout, seed) == ("b.txt", 1) else rows
+            run = write_run(
+                root / layout / f"seed_{seed}",
+                "maze/sg/pmm",
+                seed,
+                [(t, env, extra, rate + shift) for t, env, extra, rate in cut],
+            )
+            options = {"layout": f"layouts/{layout}", "asymmetric": False}
+            _update_config(run, task_options=options, trpo={"batch_size": 3200})
+
+
+def test_runs_of_one_method_that_differ_beyond_the_seed_are_refused(tmp_path: Path) -> None:
+    _two_layouts(tmp_path / "runs")
+    with pytest.raises(UserError) as info:
+        write_report(tmp_path / "runs", tmp_path / "out")
+    message = str(info.value)
+    assert "\n" not in message
+    assert "runs of SG PMM on maze differ in more than the seed: in task_options.layout " in message
+    assert "--group-by task_options.layout" in message and "--label" in message
+    assert not (tmp_path / "out").exists()
+    # a nested setting other than the layout counts just the same
+    run = tmp_path / "runs" / "b.txt" / "seed_0"
+    shutil.rmtree(tmp_path / "runs" / "a.txt")
+    _update_config(run, trpo={"batch_size": 1600})
+    with pytest.raises(ValueError, match="differ in more than the seed: in trpo.batch_size "):
+        group_runs(find_runs(tmp_path / "runs"))
+    # ... and a key that only one run's config has
+    _update_config(run, trpo={"batch_size": 3200}, extra_option=None)
+    with pytest.raises(ValueError, match="differ in more than the seed: in extra_option "):
+        group_runs(find_runs(tmp_path / "runs"))
+    # UST's name ignores the performance model, its runs' configs do not
+    write_run(tmp_path / "ust" / "s0", "maze/ust/pmm", 0, rows_of([0.1]))
+    write_run(tmp_path / "ust" / "s1", "maze/ust/truth", 1, rows_of([0.1]))
+    with pytest.raises(UserError, match="runs of UST on maze differ in more .*: in performance "):
+        group_runs(find_runs(tmp_path / "ust"))
+
+
+def test_group_by_a_nested_config_key(tmp_path: Path) -> None:
+    _two_layouts(tmp_path / "runs")
+    runs = find_runs(tmp_path / "runs")
+    for key in ("task_options.layout", "layout"):  # dotted, or a name found in one place
+        groups = group_runs(runs, group_by=[key])
+        assert {
+            name: [r.config["seed"] for r in members] for (_, name), members in groups.items()
+        } == {
+            "SG PMM (layout=a.txt)": [0, 1],
+            "SG PMM (layout=b.txt)": [0, 1],
+        }
+    write_report(tmp_path / "runs", tmp_path / "out", group_by=["task_options.layout"])
+    table = {row[1]: row for row in _table_rows(tmp_path / "out" / "summary.md")}
+    assert table["SG PMM (layout=a.txt)"][2:5] == ["2", "20", "0.300 [0.300, 0.300]"]
+    # b.txt's seed 1 stopped at iteration 10: its row is cut there, a.txt's is not
+    assert table["SG PMM (layout=b.txt)"][2:5] == ["2", "10", "0.400 [0.400, 0.400]"]
+    # a --group-by key that is the same for every group of a method is not shown
+    groups = group_runs(runs, group_by=["layout", "asymmetric"])
+    assert [name for _, name in groups] == ["SG PMM (layout=a.txt)", "SG PMM (layout=b.txt)"]
+
+
+def test_label_template_names_the_groups(tmp_path: Path) -> None:
+    _two_layouts(tmp_path / "runs")
+    write_report(
+        tmp_path / "runs",
+        tmp_path / "out",
+        group_by=["layout"],
+        label="{method} on {task_options.layout}, batch {trpo.batch_size}",
+    )
+    names = [row[1] for row in _table_rows(tmp_path / "out" / "summary.md")]
+    assert names == ["SG PMM on a.txt, batch 3200", "SG PMM on b.txt, batch 3200"]
+    runs = find_runs(tmp_path / "runs")
+    # a template that gives two groups one name would pool them again: refused
+    with pytest.raises(ValueError, match="would both be named 'SG PMM' .*layout = a.txt and b.txt"):
+        group_runs(runs, group_by=["layout"], label="{method}")
+    with pytest.raises(ValueError, match="--label names \\{nope\\}"):
+        group_runs(runs, group_by=["layout"], label="{nope}")
+    with pytest.raises(ValueError, match="no run's config has key 'nope'; valid keys are: "):
+        group_runs(runs, group_by=["nope"])
+    with pytest.raises(ValueError, match="cannot --group-by seed"):
+        group_runs(runs, group_by=["seed"])
+
+
+def test_asymmetric_variant_found_in_a_nested_config(tmp_path: Path) -> None:
+    # the method's name does not depend on where the config keeps the setting
+    nested = {"curriculum": "sg", "performance": "pmm", "task_options": {"asymmetric": True}}
+    assert method_label(nested) == "SG PMM (asym)"
+    assert method_label({**nested, "task_options": {"asymmetric": False}}) == "SG PMM"
+    rows = [(0, 0, 0, 0.1), (10, 100, 0, 0.3)]
+    for name, asymmetric in (("sym", False), ("asym", True)):
+        run = write_run(tmp_path / name / "s0", "maze/sg/pmm", 0, rows)
+        _update_config(run, task_options={"asymmetric": asymmetric})
+    groups = group_runs(find_runs(tmp_path))
+    assert [name for _, name in groups] == ["SG PMM", "SG PMM (asym)"]

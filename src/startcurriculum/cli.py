@@ -141,6 +141,23 @@ def build_parser() -> argparse.ArgumentParser:
         help="leave out runs still training (no done.json), which would cut their method's "
         "curves to the shortest run",
     )
+    report.add_argument(
+        "--group-by",
+        metavar="KEY[,KEY...]",
+        action="append",
+        default=None,
+        help="also group runs by these config keys (dotted, e.g. task_options.layout, or a "
+        "unique name such as layout; repeatable); default: by task and method only. The runs "
+        "of a group must agree in every other setting but the seed",
+    )
+    report.add_argument(
+        "--label",
+        metavar="TEMPLATE",
+        default=None,
+        help="name of each group in tables and legends, with {method}, {task} and {KEY} for "
+        "config keys, e.g. '{method} on {layout}'; default: the method, plus (key=value) for "
+        "--group-by keys that vary",
+    )
 
     maps = sub.add_parser(
         "maps",
@@ -233,7 +250,14 @@ def _cmd_report(args: argparse.Namespace) -> int:
         if not directory.is_dir():
             raise UserError(f"{directory} is not a directory")
     try:
-        paths = write_report(args.dir, args.out, finished_only=args.finished_only)
+        group_by = [key for keys in args.group_by or [] for key in keys.split(",") if key.strip()]
+        paths = write_report(
+            args.dir,
+            args.out,
+            finished_only=args.finished_only,
+            group_by=group_by,
+            label=args.label,
+        )
     except ValueError as exc:
         raise UserError(str(exc)) from None
     for path in paths:

@@ -108,6 +108,8 @@ def write_report(
     root: Path | str | Sequence[Path | str],
     out: Path | str | None = None,
     finished_only: bool = False,
+    group_by: Sequence[str] = (),
+    label: str | None = None,
 ) -> list[Path]:
     """Draw learning curves per task and write ``summary.csv``/``summary.md`` for all runs
     under ``root`` — one directory, or several drawn together (e.g. a sweep next to its
@@ -115,7 +117,10 @@ def write_report(
 
     ``out`` defaults to ``root/"report"``. ``finished_only`` leaves out runs without
     ``done.json`` (still training), which would otherwise cut their method's curve to the
-    shortest run. Returns the written paths.
+    shortest run. Runs are grouped into rows by task, method and the ``group_by`` config keys,
+    and named by the ``label`` template (see :func:`~startcurriculum.report.runs.group_runs`);
+    runs of one row that differ in anything but the seed are refused. Returns the written
+    paths.
     """
     roots = [Path(root)] if isinstance(root, (str, Path)) else [Path(r) for r in root]
     roots = list(dict.fromkeys(roots))
@@ -139,12 +144,12 @@ def write_report(
         finished = "finished " if finished_only else ""
         raise UserError(f"no {finished}runs with metrics found under {where}")
     aligned = []
-    for (task, label), members in group_runs(runs).items():
-        group = align_group(task, label, members)
+    for (task, name), members in group_runs(runs, group_by, label).items():
+        group = align_group(task, name, members)
         if group is None:
             paths = ", ".join(str(run.path) for run in members)
             warnings.warn(
-                f"left out {label} on {task}: its runs share no evaluation iteration ({paths})",
+                f"left out {name} on {task}: its runs share no evaluation iteration ({paths})",
                 stacklevel=2,
             )
         else:
@@ -398,9 +403,9 @@ def new_figure(width: float, height: float) -> Figure:
 
 
 #: Label suffixes that mark a variant of a method — asymmetric dynamics, TPG over all gains, a
-#: pinned goal cell — drawn in the base method's colour with a dashed line and compared with
-#: it in ``variants.md``.
-VARIANT_SUFFIX = re.compile(r" \((?:asym|all gains|goal=[^)]*)\)$")
+#: pinned goal cell, any ``(key=value, …)`` of ``report --group-by`` — drawn in the base
+#: method's colour with a dashed line and compared with it in ``variants.md``.
+VARIANT_SUFFIX = re.compile(r" \((?:asym|all gains|[^()]*=[^()]*)\)$")
 
 
 def _base_method(label: str) -> str:

@@ -1,4 +1,13 @@
-"""Reading training run directories (``config.json`` + ``metrics.csv``) and naming methods."""
+"""Reading training run directories (``config.json`` + ``metrics.csv``), naming methods, and
+grouping runs into the rows of a report.
+
+A report row pools the seeds of one experiment, so runs are grouped by their whole
+configuration: runs that share a method's name must agree in every setting but the seed, or
+the report refuses rather than average different experiments into one row. Configs are
+compared as nested dicts, key by key, with no list of known settings, so that the comparison
+keeps working as the configuration's layout changes (keys moving into sub-dicts, renamed
+sections).
+"""
 
 from __future__ import annotations
 
@@ -6,9 +15,11 @@ import csv
 import io
 import json
 import os
-from collections.abc import Iterable
+import re
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -22,6 +33,18 @@ REQUIRED_COLUMNS = ("iteration", "env_steps", "extra_steps", "success_rate")
 BASELINES = frozenset({"rc", "asp", "asp-rc", "sagg-riac"})
 _PERFORMANCE_SUFFIX = {"truth": "", "pmm": " PMM", "visited": " VISITED", "pmn": " PMN"}
 _PERFORMANCE_SUFFIX["critic"] = " PMN"  # the paper's PMN is the TRPO critic
+#: the one setting that is expected to differ between the runs of one report row
+SEED_KEY = "seed"
+
+
+class _Missing:
+    """A config key that a run's config does not have (distinct from a null value)."""
+
+    def __repr__(self) -> str:
+        return "<missing>"
+
+
+MISSING: Any = _Missing()
 
 
 @dataclass
@@ -51,28 +74,39 @@ def method_label(config: dict) -> str:
     """The paper's name for a run's method, e.g. ``"UST"``, ``"SG"``, ``"SG PMM"``, ``"RC"``;
     runs under the asymmetric dynamics of Fig. 5b get `` (asym)``."""
     label = _base_label(config)
-    return label + " (asym)" if config.get("asymmetric") else label
+    return label + " (asym)" if _setting(config, "asymmetric") is True else label
+
+
+def _setting(config: dict, name: str) -> Any:
+    """A setting the method's name depends on, wherever the config keeps it (top level or a
+    sub-dict such as ``task_options``); None if absent or ambiguous."""
+    try:
+        value = config_value(config, name)
+    except UserError:
+        return None
+    return None if value is MISSING else value
 
 
 def _base_label(config: dict) -> str:
     """The method's name from its curriculum and performance model."""
-    try:
-        curriculum = str(config["curriculum"]).strip().lower()
-    except KeyError:
-        raise UserError("run config has no 'curriculum' key") from None
+    curriculum = _setting(config, "curriculum")
+    if curriculum is None:
+        raise UserError("run config has no 'curriculum' key")
+    curriculum = str(curriculum).strip().lower()
     if curriculum == "ust":
         return "UST"
     name = curriculum.upper()
     if curriculum in BASELINES:
         return name
-    performance = config.get("performance")
+    performance = _setting(config, "performance")
     if performance is None:
         return name
     performance = str(performance).strip().lower()
     suffix = _PERFORMANCE_SUFFIX.get(performance, " " + performance.upper())
-    if performance == "pmm" and config.get("pmm_goal_value") is not None:
-        suffix += f" (goal={config['pmm_goal_value']:g})"
-    if curriculum == "tpg" and config.get("tpg_positive_only") is False:
+    goal = _setting(config, "pmm_goal_value")
+    if performance == "pmm" and goal is not None:
+        suffix += f" (goal={goal:g})"
+    if curriculum == "tpg" and _setting(config, "tpg_positive_only") is False:
         suffix += " (all gains)"
     return name + suffix
 
@@ -176,10 +210,180 @@ def find_runs(root: Path | str) -> list[Run]:
     return sorted(runs, key=lambda run: run.path)
 
 
-def group_runs(runs: Iterable[Run]) -> dict[tuple[str, str], list[Run]]:
-    """Runs keyed by ``(task, method label)``: per task, UST first, then by label."""
-    groups: dict[tuple[str, str], list[Run]] = {}
+def leaf_keys(config: dict, prefix: str = "") -> list[str]:
+    """Every setting of a nested config as a dotted key, e.g. ``learner.batch_size``."""
+    keys: list[str] = []
+    for key, value in config.items():
+        if isinstance(value, dict) and value:
+            keys += leaf_keys(value, f"{prefix}{key}.")
+        else:
+            keys.append(f"{prefix}{key}")
+    return keys
+
+
+def config_value(config: dict, key: str) -> Any:
+    """The value of a dotted key (``task_options.layout``), or :data:`MISSING`.
+
+    A key without a dot that is not at the top level names the one setting of that name in a
+    sub-dict, so ``layout`` finds ``task_options.layout`` too; a name found in several
+    sub-dicts is ambiguous and refused.
+    """
+    value: Any = config
+    for part in key.split("."):
+        if not isinstance(value, dict) or part not in value:
+            value = MISSING
+            break
+        value = value[part]
+    if value is not MISSING or "." in key:
+        return value
+    matches = [path for path in leaf_keys(config) if path.rsplit(".", 1)[-1] == key]
+    if len(matches) > 1:
+        raise UserError(f"config key {key!r} is ambiguous; name one of: {', '.join(matches)}")
+    return config_value(config, matches[0]) if matches else MISSING
+
+
+def differing_keys(a: dict, b: dict, prefix: str = "") -> list[str]:
+    """The dotted keys whose values differ between two nested config dicts (a key present in
+    one only counts as differing)."""
+    out: list[str] = []
+    for key in sorted(set(a) | set(b), key=str):
+        va, vb = a.get(key, MISSING), b.get(key, MISSING)
+        if isinstance(va, dict) and isinstance(vb, dict):
+            out += differing_keys(va, vb, prefix=f"{prefix}{key}.")
+        elif va is not vb and va != vb:
+            out.append(f"{prefix}{key}")
+    return out
+
+
+def format_value(value: Any) -> str:
+    """A config value as it reads in a label: ``0.25``, ``true``, ``paper_maze.txt``."""
+    if value is MISSING:
+        return "–"
+    if isinstance(value, bool) or value is None:
+        return json.dumps(value)
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, str) and ("/" in value or os.sep in value):
+        return Path(value).name or value  # a layout file reads by its name
+    return str(value)
+
+
+_PLACEHOLDER = re.compile(r"\{([^{}]*)\}")
+
+
+def render_label(template: str, method: str, task: str, config: dict) -> str:
+    """A group's name from ``template``: ``{method}``, ``{task}`` and ``{KEY}`` for any config
+    key (dotted or a unique name, as for :func:`config_value`) are replaced by their values."""
+
+    def value(match: re.Match[str]) -> str:
+        key = match.group(1).strip()
+        if key == "method":
+            return method
+        if key == "task":
+            return task
+        if key == SEED_KEY:
+            raise UserError("--label cannot use {seed}: the seeds of a group are pooled")
+        found = config_value(config, key)
+        if found is MISSING:
+            raise UserError(
+                f"--label names {{{key}}}, which the runs' config does not have; use "
+                "{method}, {task} or a config key such as {" + leaf_keys(config)[0] + "}"
+            )
+        return format_value(found)
+
+    return _PLACEHOLDER.sub(value, template)
+
+
+def _comparable(config: dict, ignore: Sequence[str]) -> dict:
+    """The config without the seed and the ``ignore`` keys (resolved as config_value does)."""
+    data = json.loads(json.dumps(config))  # a deep copy
+    data.pop(SEED_KEY, None)
+    for key in ignore:
+        path = key if "." in key or key in config else _resolve(config, key)
+        parts = path.split(".")
+        parent: Any = data
+        for part in parts[:-1]:
+            parent = parent.get(part, {}) if isinstance(parent, dict) else {}
+        if isinstance(parent, dict):
+            parent.pop(parts[-1], None)
+    return data
+
+
+def _resolve(config: dict, key: str) -> str:
+    matches = [path for path in leaf_keys(config) if path.rsplit(".", 1)[-1] == key]
+    return matches[0] if len(matches) == 1 else key
+
+
+def group_runs(
+    runs: Iterable[Run], group_by: Sequence[str] = (), label: str | None = None
+) -> dict[tuple[str, str], list[Run]]:
+    """Runs keyed by ``(task, name)``: per task, UST first, then by name.
+
+    A group is a task, a method (:func:`method_label`) and the values of the ``group_by`` keys;
+    its runs must agree in every other setting but the seed, or this raises a
+    :class:`UserError` naming the keys in which they differ. A group is named by ``label``
+    (see :func:`render_label`), by default the method plus ``(key=value, …)`` for each
+    ``group_by`` key whose value differs between the groups of that method.
+    """
+    runs = list(runs)
+    group_by = [key.strip() for key in group_by if key.strip()]
+    for key in group_by:
+        if key == SEED_KEY:
+            raise UserError("cannot --group-by seed: a report row pools the seeds of a method")
+        if all(config_value(run.config, key) is MISSING for run in runs):
+            known = sorted({k for run in runs for k in leaf_keys(run.config)} - {SEED_KEY})
+            raise UserError(f"no run's config has key {key!r}; valid keys are: {', '.join(known)}")
+    groups: dict[tuple[str, str, tuple[str, ...]], list[Run]] = {}
     for run in runs:
-        groups.setdefault((run.task, run.label), []).append(run)
-    order = sorted(groups, key=lambda key: (key[0], key[1] != "UST", key[1]))
-    return {key: groups[key] for key in order}
+        values = tuple(format_value(config_value(run.config, key)) for key in group_by)
+        groups.setdefault((run.task, run.label, values), []).append(run)
+    for (task, method, _), members in groups.items():
+        _check_agreement(task, method, members, group_by)
+    named: dict[tuple[str, str], list[Run]] = {}
+    origin: dict[tuple[str, str], tuple[str, ...]] = {}
+    for (task, method, values), members in groups.items():
+        if label is not None:
+            name = render_label(label, method, task, members[0].config)
+        else:
+            siblings = [v for (t, m, v) in groups if (t, m) == (task, method)]
+            shown = [
+                f"{key.rsplit('.', 1)[-1]}={value}"
+                for k, (key, value) in enumerate(zip(group_by, values, strict=True))
+                if len({sibling[k] for sibling in siblings}) > 1
+            ]
+            name = method + (f" ({', '.join(shown)})" if shown else "")
+        if (task, name) in named:
+            other = origin[task, name]
+            raise UserError(
+                f"two groups of runs on {task} would both be named {name!r} "
+                f"({named[task, name][0].path} and {members[0].path}"
+                + (
+                    f", {', '.join(group_by)} = {', '.join(other)} and {', '.join(values)}"
+                    if group_by
+                    else ""
+                )
+                + "); put a key they differ in into --label"
+            )
+        named[task, name] = members
+        origin[task, name] = values
+    order = sorted(named, key=lambda key: (key[0], key[1] != "UST", key[1]))
+    return {key: named[key] for key in order}
+
+
+def _check_agreement(task: str, method: str, members: list[Run], group_by: Sequence[str]) -> None:
+    """Refuse to pool runs of one method that differ in more than the seed."""
+    reference = _comparable(members[0].config, group_by)
+    differing: dict[str, Run] = {}
+    for run in members[1:]:
+        for key in differing_keys(reference, _comparable(run.config, group_by)):
+            differing.setdefault(key, run)
+    if not differing:
+        return
+    keys = list(differing)
+    shown = ", ".join(keys[:5]) + (f" and {len(keys) - 5} more" if len(keys) > 5 else "")
+    raise UserError(
+        f"runs of {method} on {task} differ in more than the seed: in {shown} "
+        f"(e.g. {members[0].path} and {differing[keys[0]].path}); report them as separate "
+        f"groups with --group-by {keys[0]} (and name them with --label), or report fewer "
+        "directories"
+    )
