@@ -203,3 +203,41 @@ def test_report_group_by_and_label(tmp_path):
     table = (tmp_path / "out" / "summary.md").read_text()
     assert "| maze-discrete | SG on a.txt | 2 | 10 | 0.250 " in table
     assert "| maze-discrete | SG on b.txt | 2 | 10 | 0.750 " in table
+
+
+@pytest.mark.parametrize(
+    ("command", "shown"),
+    [
+        ("train", ["(default: sg)", "default: maze-discrete", "--seed SEED           default: 0"]),
+        ("report", ["default: DIR/report", "default: by task and method only"]),
+        ("maps", ["default: the latest"]),
+        ("reproduce", ["parallel runs (default: 2)", "default: the paper's 3200"]),
+        ("bench", ["--repeats REPEATS  default: 10"]),
+    ],
+)
+def test_help_shows_defaults(command, shown):
+    result = cli(command, "--help")
+    assert result.returncode == 0, result.stderr
+    for fragment in shown:
+        assert fragment in result.stdout
+    assert "(default: None)" not in result.stdout and "(default: False)" not in result.stdout
+
+
+def test_report_help_prints_one_percent_sign():
+    text = cli("report", "--help").stdout
+    assert "with 95% bootstrap CIs" in " ".join(text.split()) and "%%" not in text
+
+
+def test_reproduce_help_lists_every_preset_with_its_budget():
+    from startcurriculum.experiments.presets import PRESETS, format_duration
+
+    text = " ".join(cli("reproduce", "--help").stdout.split())
+    for name, preset in PRESETS.items():
+        assert f" {name}: {' '.join(preset.description.split())}" in text
+        assert f"methods: {', '.join(preset.methods)} " in text
+        seconds = preset.estimated_seconds(workers=2)
+        assert seconds is not None
+        budget = f"{preset.default_seeds} seeds × {preset.default_iterations} iterations"
+        assert budget in text and f"about {format_duration(seconds)} with 2 workers" in text
+    # fig5a: 8 methods × 5 seeds × 2000 iterations × 0.23 s on 2 workers ≈ 2.6 h
+    assert "about 2.6 h with 2 workers" in text

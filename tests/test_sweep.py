@@ -164,3 +164,35 @@ def test_failure_in_a_worker_process_keeps_its_traceback(tmp_path):
         run_sweep(get_preset("long"), out, seeds=1, iterations=5, workers=1, resume=True, **small)
     again = (out / LOG).read_text()
     assert again.startswith(log) and again.count(f"FAILED {broken}") == 2
+
+
+def test_time_estimates_match_the_committed_runs():
+    # SECONDS_PER_ITERATION is the mean over results/ of each run's wall time per iteration;
+    # recompute it so that the figure cannot drift from the runs it claims to come from.
+    from pathlib import Path
+
+    import numpy as np
+
+    from startcurriculum.experiments.presets import SECONDS_PER_ITERATION
+    from startcurriculum.report import find_runs
+
+    results = Path(__file__).resolve().parents[1] / "results"
+    sweeps = [path.parent for path in sorted(results.glob("*/sweep.json"))]
+    if not sweeps:
+        pytest.skip("no committed sweeps under results/")
+    per_task: dict[str, list[float]] = {}
+    for sweep in sweeps:
+        for run in find_runs(sweep):
+            seconds = float(run.metrics["wall_time"][-1]) / float(run.metrics["iteration"][-1])
+            per_task.setdefault(run.task, []).append(seconds)
+    assert set(per_task) == set(SECONDS_PER_ITERATION)
+    for task, values in per_task.items():
+        assert np.mean(values) == pytest.approx(SECONDS_PER_ITERATION[task], abs=0.01), task
+    # the estimate of a sweep is runs × iterations × that figure over the workers
+    fig3 = get_preset("fig3")
+    assert fig3.estimated_seconds(seeds=2, iterations=100, workers=3) == pytest.approx(
+        3 * 2 * 100 * SECONDS_PER_ITERATION["maze-continuous"] / 3
+    )
+    assert fig3.estimated_seconds(seeds=1, iterations=100, workers=8) == pytest.approx(
+        3 * 100 * SECONDS_PER_ITERATION["maze-continuous"] / 3  # 3 runs keep 3 workers busy
+    )

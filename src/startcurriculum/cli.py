@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import sys
+import textwrap
 from pathlib import Path
 from typing import NoReturn
 
@@ -13,8 +15,68 @@ from startcurriculum.errors import UserError
 PROG = "startcurriculum"
 
 
+class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Help that shows each option's default, and descriptions whose line breaks are kept
+    (each line wrapped on its own; an indented line wraps under its own indentation), so that
+    ``reproduce --help`` can list the presets one per entry.
+
+    A default is left out where the help already states it, and where it says nothing (see
+    :meth:`_shows_default`). Descriptions are printed as written — argparse expands
+    ``%`` only in option help — so they spell a percent sign ``%``, not ``%%``.
+    """
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "default" in text.lower() or not self._shows_default(action):
+            return text
+        return super()._get_help_string(action) or ""
+
+    def _format_action(self, action: argparse.Action) -> str:
+        if action.help is None and self._shows_default(action):
+            # argparse prints nothing after an option without help, not even its default
+            action = copy.copy(action)
+            action.help = "default: %(default)s"
+        return super()._format_action(action)
+
+    @staticmethod
+    def _shows_default(action: argparse.Action) -> bool:
+        """Whether an option's default says something: not for --help, flags (off unless
+        given), required options, or None (the help says what happens then)."""
+        return not (
+            action.default is None
+            or action.default is argparse.SUPPRESS
+            or action.required
+            or (action.nargs == 0 and isinstance(action.default, bool))
+            or not action.option_strings
+        )
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        lines = []
+        for line in text.splitlines():
+            body = line.lstrip()
+            own = line[: len(line) - len(body)]
+            hanging = own + "  " if own else ""
+            lines.append(
+                textwrap.fill(
+                    body,
+                    width,
+                    initial_indent=indent + own,
+                    subsequent_indent=indent + hanging,
+                    break_on_hyphens=False,
+                )
+                if body
+                else ""
+            )
+        return "\n".join(lines)
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse, but a usage mistake is one line on stderr (no usage dump) and exit 2."""
+    """argparse, but a usage mistake is one line on stderr (no usage dump) and exit 2; help
+    shows defaults (:class:`_HelpFormatter`)."""
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)  # type: ignore[arg-type]
 
     def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
@@ -128,7 +190,7 @@ def build_parser() -> argparse.ArgumentParser:
         "report",
         help="learning curves and tables over all runs under a directory",
         description="Learning curves (mean ± s.e. over seeds) and a table of final and "
-        "area-under-curve success with 95%% bootstrap CIs, over all runs under DIR (several "
+        "area-under-curve success with 95% bootstrap CIs, over all runs under DIR (several "
         "DIRs are drawn together, e.g. fig5a next to fig5b).",
     )
     report.add_argument("dir", type=Path, nargs="+")
@@ -168,13 +230,17 @@ def build_parser() -> argparse.ArgumentParser:
     maps.add_argument("--iteration", type=_int, default=None, help="default: the latest")
     maps.add_argument("--out", type=Path, default=None, help="PNG path")
 
-    from startcurriculum.experiments.presets import PRESETS
+    from startcurriculum.experiments.presets import PRESETS, describe_presets
 
     reproduce = sub.add_parser(
         "reproduce",
         help="run one of the paper's experiments (a preset sweep) and write its report",
         description="Run a preset (the paper's grid of methods × seeds) in a local process "
-        "pool, resumable with --resume, then write the report into OUT/report.",
+        "pool, resumable with --resume, then write the report into OUT/report. Each run's "
+        "progress and any failure's traceback go to OUT/sweep.log.\n\n"
+        "presets (times: measured seconds per iteration of the committed runs, see "
+        "experiments/presets.py; more workers than cores will not be faster):\n"
+        + describe_presets(),
     )
     reproduce.add_argument("preset", choices=list(PRESETS))
     reproduce.add_argument("--seeds", type=_positive_int, default=None, help="default: preset's")
@@ -185,7 +251,10 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--out", type=Path, required=True, help="sweep directory")
     reproduce.add_argument("--resume", action="store_true", help="continue a stopped sweep")
     reproduce.add_argument(
-        "--layout", type=Path, default=None, help="run the grid on this ASCII maze instead"
+        "--layout",
+        type=Path,
+        default=None,
+        help="run the grid on this ASCII maze (default: the paper's maze)",
     )
     reproduce.add_argument(
         "--batch-size", type=_positive_int, default=None, help="default: the paper's 3200"
@@ -280,7 +349,7 @@ def _cmd_maps(args: argparse.Namespace) -> int:
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from startcurriculum.experiments.presets import get_preset
-    from startcurriculum.experiments.sweep import run_sweep
+    from startcurriculum.experiments.sweep import SweepError, run_sweep
     from startcurriculum.report import write_report
 
     preset = get_preset(args.preset)
@@ -294,16 +363,20 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         from startcurriculum.experiments.config import LearnerConfig
 
         overrides["learner"] = LearnerConfig(batch_size=args.batch_size)
-    jobs = run_sweep(
-        preset,
-        args.out,
-        seeds=args.seeds,
-        iterations=args.iterations,
-        workers=args.workers,
-        resume=args.resume,
-        progress=not args.no_progress and sys.stderr.isatty(),
-        **overrides,
-    )
+    try:
+        jobs = run_sweep(
+            preset,
+            args.out,
+            seeds=args.seeds,
+            iterations=args.iterations,
+            workers=args.workers,
+            resume=args.resume,
+            progress=not args.no_progress and sys.stderr.isatty(),
+            **overrides,
+        )
+    except SweepError as exc:  # the tracebacks are in the sweep's log, which exc names
+        print(f"{PROG} reproduce: error: {exc}", file=sys.stderr)
+        return 1
     print(f"{len(jobs)} runs of {preset.name} finished in {args.out}")
     for path in write_report(args.out):
         print(path)

@@ -11,6 +11,16 @@ from typing import Any
 
 from startcurriculum.errors import UserError
 
+#: Wall-clock seconds per training iteration of one run, by task: the mean over the committed
+#: runs under ``results/`` (fig2a, fig2b, fig3, fig5a, fig5b, goal-cell, long, tpg-gains; 54
+#: maze-discrete and 90 maze-continuous runs) of each run's last ``wall_time`` in metrics.csv
+#: divided by its iterations. ``wall_time`` covers the whole run — training, PM refits,
+#: ground-truth maps and evaluation; the ``iteration_time`` column alone (0.098 and 0.197 s)
+#: leaves evaluation out. Measured with the sweeps' 2 workers sharing a 2-core machine, at the
+#: default batch of 3200 steps; per method it ranges 0.07–0.17 s (discrete: ground-truth maps
+#: cost the most) and 0.18–0.28 s (continuous). tests/test_sweep.py recomputes the figures.
+SECONDS_PER_ITERATION = {"maze-discrete": 0.12, "maze-continuous": 0.23}
+
 
 @dataclass(frozen=True)
 class Preset:
@@ -24,6 +34,61 @@ class Preset:
     paper_iterations: int = 5000
     default_seeds: int = 5
     default_iterations: int = 2000
+
+    @property
+    def tasks(self) -> list[str]:
+        """The tasks the preset's runs train on, in method order."""
+        tasks = (
+            settings.get("task", self.common.get("task")) for settings in self.methods.values()
+        )
+        return list(dict.fromkeys(str(task) for task in tasks))
+
+    def estimated_seconds(
+        self, seeds: int | None = None, iterations: int | None = None, workers: int = 2
+    ) -> float | None:
+        """Rough wall-clock time of the whole sweep on ``workers`` parallel runs, from
+        :data:`SECONDS_PER_ITERATION`; None if a task has no measured figure. Runs are assumed
+        to share the workers evenly, which the measurement (2 workers) already reflects."""
+        seeds = self.default_seeds if seeds is None else seeds
+        iterations = self.default_iterations if iterations is None else iterations
+        total = 0.0
+        for settings in self.methods.values():
+            task = settings.get("task", self.common.get("task"))
+            if task not in SECONDS_PER_ITERATION:
+                return None
+            total += seeds * iterations * SECONDS_PER_ITERATION[task]
+        return total / max(1, min(workers, seeds * len(self.methods)))
+
+
+def format_duration(seconds: float) -> str:
+    """``"50 min"``, ``"2.6 h"``: the precision a rough estimate deserves."""
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 90 * 60:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
+def describe_presets(workers: int = 2) -> str:
+    """One entry per preset for ``reproduce --help``: what it reproduces, its methods, its
+    default budget next to the paper's, and how long it takes by :data:`SECONDS_PER_ITERATION`.
+    """
+    entries = []
+    for preset in PRESETS.values():
+        paper = (
+            f"the paper: {preset.paper_seeds} × {preset.paper_iterations}"
+            if preset.paper_seeds
+            else "not in the paper"
+        )
+        estimate = preset.estimated_seconds(workers=workers)
+        duration = "unknown" if estimate is None else f"about {format_duration(estimate)}"
+        entries.append(
+            f"  {preset.name}: {preset.description}\n"
+            f"    methods: {', '.join(preset.methods)}\n"
+            f"    default: {preset.default_seeds} seeds × {preset.default_iterations} iterations "
+            f"({paper}) on {', '.join(preset.tasks)}; {duration} with {workers} workers"
+        )
+    return "\n".join(entries)
 
 
 PRESETS: dict[str, Preset] = {
