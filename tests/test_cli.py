@@ -114,7 +114,16 @@ def test_existing_run_is_not_overwritten(tmp_path, tiny_layout):
         (["train", "--iterations", "-3", "--out", "x"], ["positive integer"]),
         (["train", "--seed", "-1", "--out", "x"], ["--seed", "non-negative integer"]),
         (["train", "--sg-delta", "-1", "--out", "x"], ["sg_delta (Δ) must be positive"]),
-        (["train", "--asymmetry", "1.5", "--out", "x"], ["asymmetry must lie in (0, 1]"]),
+        (
+            ["train", "--task", "maze-continuous", "--asymmetry", "1.5", "--out", "x"],
+            ["asymmetry must be in (0, 1]"],
+        ),
+        (["train", "--asymmetric", "--out", "x"], ["--asymmetric is an option of maze-continuous"]),
+        (
+            ["train", "--curriculum", "ust", "--performance", "truth", "--out", "x"],
+            ["ust ignores J"],
+        ),
+        (["train", "--curriculum", "rc", "--performance", "pmn", "--out", "x"], ["rc proposes"]),
         (["train", "--tpg-temperature", "0", "--out", "x"], ["tpg_temperature (η)"]),
         (["train", "--proposals", "0", "--out", "x"], ["--proposals", "positive integer"]),
         (["train", "--sg-delta", "abc", "--out", "x"], ["--sg-delta", "must be a number"]),
@@ -167,7 +176,7 @@ def test_continuous_maze_with_network_models(tmp_path, tiny_layout, performance)
     )  # fmt: skip
     assert result.returncode == 0, result.stderr
     config = json.loads((out / "config.json").read_text())
-    assert config["asymmetric"] is True and config["task"] == "maze-continuous"
+    assert config["task_options"]["asymmetric"] is True and config["task"] == "maze-continuous"
     assert (out / "maps" / "iter_000005.npz").exists()
     assert cli("maps", str(out)).returncode == 0
 
@@ -208,7 +217,7 @@ def test_report_group_by_and_label(tmp_path):
 @pytest.mark.parametrize(
     ("command", "shown"),
     [
-        ("train", ["(default: sg)", "default: maze-discrete", "--seed SEED           default: 0"]),
+        ("train", ["(default: sg)", "default: maze-discrete", "random seed (default: 0)"]),
         ("report", ["default: DIR/report", "default: by task and method only"]),
         ("maps", ["default: the latest"]),
         ("reproduce", ["parallel runs (default: 2)", "default: the paper's 3200"]),

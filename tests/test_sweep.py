@@ -13,7 +13,6 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 
 from startcurriculum.errors import UserError
-from startcurriculum.experiments.config import LearnerConfig
 from startcurriculum.experiments.presets import PRESETS, get_preset
 from startcurriculum.experiments.sweep import LOG, SweepError, plan, run_sweep
 
@@ -79,14 +78,16 @@ def test_killed_sweep_resumes_and_keeps_finished_runs(tmp_path):
     assert (
         "last swept with 2 seeds × 30 iterations per method (the paper: 10 seeds × 5000" in summary
     )
-    assert json.loads((out / "sweep.json").read_text())["overrides"]["layout"] == str(layout)
+    assert json.loads((out / "sweep.json").read_text())["overrides"]["task_options"][
+        "layout"
+    ] == str(layout)
 
 
 def test_resuming_a_sweep_with_other_settings_is_refused(tmp_path):
     layout = tmp_path / "maze.txt"
     layout.write_text(LAYOUT)
     out = tmp_path / "sweep"
-    small = {"layout": str(layout), "learner": LearnerConfig(batch_size=200)}
+    small = {"task_options": {"layout": str(layout)}, "trpo": {"batch_size": 200}}
     preset = get_preset("long")
     run_sweep(preset, out, seeds=1, iterations=5, workers=1, **small)
     assert len(list(out.glob("*/seed_0/done.json"))) == 2
@@ -121,7 +122,7 @@ def test_a_failing_run_is_logged_and_the_others_finish(tmp_path, monkeypatch):
         return real_train(config, path, resume=resume)
 
     monkeypatch.setattr(train_module, "train", train)
-    small = {"layout": str(layout), "learner": LearnerConfig(batch_size=200)}
+    small = {"task_options": {"layout": str(layout)}, "trpo": {"batch_size": 200}}
     with CountingExecutor() as executor:
         with pytest.raises(SweepError, match="2 of 4 run\\(s\\) failed") as info:
             run_sweep(get_preset("long"), out, seeds=2, iterations=5, executor=executor, **small)
@@ -150,7 +151,7 @@ def test_failure_in_a_worker_process_keeps_its_traceback(tmp_path):
     broken = out / "ust" / "seed_0"
     broken.mkdir(parents=True)
     (broken / "config.json").write_text("{not json")
-    small = {"layout": str(layout), "learner": LearnerConfig(batch_size=200)}
+    small = {"task_options": {"layout": str(layout)}, "trpo": {"batch_size": 200}}
     with pytest.raises(UserError, match=f"1 of 2 run\\(s\\) failed, first {broken}: UserError"):
         run_sweep(get_preset("long"), out, seeds=1, iterations=5, workers=2, resume=True, **small)
     assert (out / "sg-pmm" / "seed_0" / "done.json").exists()

@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 
 from startcurriculum.baselines import StartGenerator
-from startcurriculum.experiments.config import LearnerConfig, TrainConfig
-from startcurriculum.experiments.tasks import BASELINES
+from startcurriculum.experiments.components import BASELINES, make_env
+from startcurriculum.experiments.config import TrainConfig
 from startcurriculum.experiments.train import train
+from startcurriculum.rl.config import TRPOConfig
 
 OBSERVED: list[int] = []
 
@@ -18,10 +19,10 @@ OBSERVED: list[int] = []
 class CornerStarts:
     """A toy baseline: starts in the bottom-left cell, pretends to walk 7 steps per update."""
 
-    def __init__(self, config, space, walk_env, rng):
+    def __init__(self, config, space, rng):
         self.space, self.updates, self.extra_steps = space, 0, 0
         self.update_every, self.seen = config.update_every, 0
-        self.walk_env = walk_env
+        self.walk_env = make_env(config)
 
     def begin(self):
         pass
@@ -60,8 +61,8 @@ def test_a_baseline_trains_through_the_seam(tmp_path, toy_baseline):
     layout = tmp_path / "maze.txt"
     layout.write_text("....\n...G\n")
     config = TrainConfig(
-        curriculum="toy", iterations=10, layout=str(layout),
-        learner=LearnerConfig(batch_size=100),
+        curriculum="toy", iterations=10, task_options={"layout": str(layout)},
+        trpo=TRPOConfig(batch_size=100),
     )  # fmt: skip
     train(config, tmp_path / "run")
     with (tmp_path / "run" / "metrics.csv").open() as handle:
@@ -73,7 +74,7 @@ def test_a_baseline_trains_through_the_seam(tmp_path, toy_baseline):
     assert extra == [7, 14]
     snapshot = np.load(tmp_path / "run" / "maps" / "iter_000010.npz")
     assert snapshot["probabilities"][0, 1] == 1.0  # every start in cell (0, 1)
-    assert isinstance(CornerStarts(config, None, None, None), StartGenerator)
+    assert isinstance(CornerStarts(config, None, None), StartGenerator)
 
 
 class SelfPlayToy(CornerStarts):
@@ -96,8 +97,8 @@ def test_a_self_play_hook_can_supply_the_learners_batch(tmp_path):
         layout = tmp_path / "maze.txt"
         layout.write_text("....\n...G\n")
         config = TrainConfig(
-            curriculum="toy-self-play", iterations=4, update_every=2, layout=str(layout),
-            horizon=5, learner=LearnerConfig(batch_size=100),
+            curriculum="toy-self-play", iterations=4, update_every=2,
+            task_options={"layout": str(layout), "horizon": 5}, trpo=TRPOConfig(batch_size=100),
         )  # fmt: skip
         train(config, tmp_path / "run")
         with (tmp_path / "run" / "metrics.csv").open() as handle:

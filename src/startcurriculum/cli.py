@@ -114,74 +114,40 @@ def _seed(text: str) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from startcurriculum.experiments.config import CURRICULA, EVAL_PROTOCOLS, PERFORMANCE_MODELS
-    from startcurriculum.experiments.tasks import BASELINES, TASKS
+    from startcurriculum.experiments.options import add_train_options
 
     parser = _Parser(
         prog=PROG,
         description="Performance-based start-state curricula for reinforcement learning.",
+    )
+    parser.add_argument(
+        "--import",
+        dest="imports",
+        action="append",
+        default=[],
+        metavar="MODULE",
+        help="import a module that registers tasks (startcurriculum.envs.register_task) "
+        "before anything else; repeatable, recorded in the run's config",
     )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     train = sub.add_parser(
         "train",
         help="train one run (TRPO with a start-state curriculum)",
-        description="Train TRPO with a start-state curriculum; writes a run directory.",
+        description="Train TRPO with a start-state curriculum; writes a run directory. Every "
+        "setting is an option below; the task's own options apply to the tasks named in "
+        "brackets. --from reruns a saved config.json (options given as well override it).",
     )
-    train.add_argument("--task", choices=list(TASKS), default="maze-discrete")
-    train.add_argument(
-        "--curriculum",
-        choices=[*CURRICULA, *BASELINES],
-        default="sg",
-        help="start selector, or a baseline that proposes starts itself",
-    )
-    train.add_argument(
-        "--performance", choices=PERFORMANCE_MODELS, default="pmm", help="performance model"
-    )
-    train.add_argument("--iterations", type=_positive_int, default=1000, help="TRPO iterations")
-    train.add_argument("--seed", type=_seed, default=0)
     train.add_argument("--out", type=Path, required=True, help="run directory to write")
-    train.add_argument("--layout", type=Path, default=None, help="ASCII maze layout file")
-    train.add_argument("--update-every", type=_positive_int, default=5, help="l: PM update period")
     train.add_argument(
-        "--asymmetric",
-        action="store_true",
-        help="maze-continuous: non-positive accelerations × 0.25 (the paper's Fig. 5b)",
+        "--from",
+        dest="from_config",
+        type=Path,
+        default=None,
+        metavar="CONFIG",
+        help="start from this config.json (e.g. RUN/config.json) instead of the defaults",
     )
-    train.add_argument(
-        "--eval-protocol",
-        choices=EVAL_PROTOCOLS,
-        default="grid",
-        help="grid: every free cell × --eval-rollouts; paper: 10 random starts, one rollout",
-    )
-    train.add_argument("--eval-rollouts", type=_positive_int, default=5)
-    train.add_argument(
-        "--batch-size", type=_positive_int, default=3200, help="steps per TRPO iteration"
-    )
-    train.add_argument(
-        "--proposals",
-        type=_positive_int,
-        default=100,
-        help="network PM models: proposal starts per update",
-    )
-    train.add_argument(
-        "--sg-delta", type=_float, default=1.0, help="SG with a network PM: probe step Δ"
-    )
-    train.add_argument(
-        "--sg-full-one-sided",
-        action="store_true",
-        help="SG: drop the ½ on one-sided differences at walls (the released code keeps it)",
-    )
-    train.add_argument("--tpg-temperature", type=_float, default=0.2, help="TPG's η")
-    train.add_argument(
-        "--tpg-all-gains",
-        action="store_true",
-        help="TPG: Boltzmann over every free cell's gain (default: positive gains only, as in "
-        "the paper's footnote 2)",
-    )
-    train.add_argument(
-        "--asymmetry", type=_float, default=0.25, help="--asymmetric's factor, in (0, 1]"
-    )
+    add_train_options(train)
     train.add_argument("--resume", action="store_true", help="continue the run found in --out")
     train.add_argument("--overwrite", action="store_true", help="replace a run already in --out")
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -272,32 +238,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
-    from startcurriculum.experiments.config import LearnerConfig, TrainConfig
+    from startcurriculum.experiments.config import TrainConfig
+    from startcurriculum.experiments.options import config_from_args
     from startcurriculum.experiments.train import train
 
-    config = TrainConfig(
-        task=args.task,
-        curriculum=args.curriculum,
-        performance=args.performance,
-        iterations=args.iterations,
-        seed=args.seed,
-        update_every=args.update_every,
-        asymmetric=args.asymmetric,
-        asymmetry=args.asymmetry,
-        proposals=args.proposals,
-        sg_delta=args.sg_delta,
-        sg_half_one_sided=not args.sg_full_one_sided,
-        tpg_temperature=args.tpg_temperature,
-        tpg_positive_only=not args.tpg_all_gains,
-        layout=str(args.layout) if args.layout is not None else None,
-        eval_protocol=args.eval_protocol,
-        eval_rollouts=args.eval_rollouts,
-        learner=LearnerConfig(batch_size=args.batch_size),
-    )
-    if args.layout is not None:
-        from startcurriculum.envs.layout import load_layout
-
-        load_layout(args.layout)  # fail early, before the run directory is touched
+    base = TrainConfig.load(args.from_config) if args.from_config is not None else None
+    config = config_from_args(args, base)
+    for module in args.imports:
+        if module not in config.imports:
+            config.imports.append(module)
     result = train(
         config,
         args.out,
@@ -358,11 +307,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         from startcurriculum.envs.layout import load_layout
 
         load_layout(args.layout)  # fail early, before anything is written
-        overrides["layout"] = str(args.layout)
+        overrides["task_options"] = {"layout": str(args.layout)}
     if args.batch_size is not None:
-        from startcurriculum.experiments.config import LearnerConfig
-
-        overrides["learner"] = LearnerConfig(batch_size=args.batch_size)
+        overrides["trpo"] = {"batch_size": args.batch_size}
     try:
         jobs = run_sweep(
             preset,
@@ -400,7 +347,23 @@ COMMANDS = {
 }
 
 
+def _preimport(argv: list[str]) -> None:
+    """Import --import modules before the parser is built: their tasks add options."""
+    from startcurriculum.envs.registry import import_task_modules
+
+    modules = [argv[i + 1] for i, arg in enumerate(argv[:-1]) if arg == "--import"] + [
+        arg.split("=", 1)[1] for arg in argv if arg.startswith("--import=")
+    ]
+    try:
+        import_task_modules(modules)
+    except UserError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
+
+
 def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    _preimport(argv)
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

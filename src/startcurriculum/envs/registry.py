@@ -111,9 +111,7 @@ def make_task(name: str, options: dict[str, Any] | None = None) -> VectorTask:
 def task_options(name: str, options: dict[str, Any]) -> dict[str, Any]:
     """Every option of task ``name``, defaults filled in, as JSON-ready values."""
     settings = get_task(name).build_settings(options)
-    return {
-        f.name: _jsonable(getattr(settings, f.name)) for f in dataclasses.fields(settings)
-    }
+    return {f.name: _jsonable(getattr(settings, f.name)) for f in dataclasses.fields(settings)}
 
 
 def _jsonable(value: Any) -> Any:
@@ -187,6 +185,8 @@ def parse_text(name: str, annotation: Any, text: str) -> Any:
         else:
             value = text
     except ValueError:
-        expected = getattr(kind, "__name__", str(kind))
+        expected = {bool: "true or false", int: "an integer", float: "a number"}.get(
+            kind, "comma-separated integers" if origin is tuple else str(kind)
+        )
         raise UserError(f"{name} must be {expected}, got {text!r}") from None
     return coerce(name, annotation, value)

@@ -1,6 +1,6 @@
 """Runs: configuration, run directories, the training loop, resume."""
 
-from startcurriculum.experiments.config import LearnerConfig, TrainConfig
+from startcurriculum.experiments.config import TrainConfig
 from startcurriculum.experiments.rundir import RunDirectory
 
-__all__ = ["LearnerConfig", "RunDirectory", "TrainConfig"]
+__all__ = ["RunDirectory", "TrainConfig"]

@@ -86,7 +86,10 @@ class TrainConfig:
         import_task_modules(self.imports)
         get_task(self.task)
         self.task_options = task_options(self.task, self.task_options)
-        curricula = (*CURRICULA, *BASELINE_NAMES)
+        from startcurriculum.experiments.components import BASELINES
+
+        baselines = tuple(BASELINES)
+        curricula = (*CURRICULA, *baselines)
         if self.curriculum not in curricula:
             raise UserError(
                 f"unknown curriculum {self.curriculum!r}; valid are: {', '.join(curricula)}"
@@ -96,7 +99,7 @@ class TrainConfig:
                 f"unknown performance model {self.performance!r}; "
                 f"valid are: {', '.join(PERFORMANCE_MODELS)}"
             )
-        if self.curriculum in BASELINE_NAMES and self.performance != "pmm":
+        if self.curriculum in baselines and self.performance != "pmm":
             raise UserError(
                 f"{self.curriculum} proposes starts itself and uses no PM model; "
                 f"--performance {self.performance} does not apply (leave it at pmm)"
@@ -130,7 +133,9 @@ class TrainConfig:
         if not self.sg_delta > 0:
             raise UserError(f"sg_delta (Δ) must be positive, got {self.sg_delta!r}")
         if not 0 <= self.gs_low < self.gs_high <= 1:
-            raise UserError(f"GS needs 0 <= gs_low < gs_high <= 1, got {self.gs_low}, {self.gs_high}")
+            raise UserError(
+                f"GS needs 0 <= gs_low < gs_high <= 1, got {self.gs_low}, {self.gs_high}"
+            )
         if self.pmm_goal_value is not None and not 0 <= self.pmm_goal_value <= 1:
             raise UserError(f"pmm_goal_value must lie in [0, 1], got {self.pmm_goal_value!r}")
         if self.seed < 0:

@@ -28,7 +28,8 @@ class Preset:
     description: str
     #: method slug → TrainConfig fields that define the method
     methods: dict[str, dict[str, Any]]
-    #: TrainConfig fields shared by every run of the preset
+    #: TrainConfig fields shared by every run of the preset (nested blocks such as
+    #: ``task_options`` and ``trpo`` are merged key by key with a method's and the overrides)
     common: dict[str, Any] = field(default_factory=dict)
     paper_seeds: int = 10
     paper_iterations: int = 5000
@@ -157,7 +158,7 @@ PRESETS: dict[str, Preset] = {
             "spcrl-pmm": {"curriculum": "spcrl", "performance": "pmm"},
             "rc": {"curriculum": "rc", "performance": "pmm"},
         },
-        common={"task": "maze-continuous", "asymmetric": True},
+        common={"task": "maze-continuous", "task_options": {"asymmetric": True}},
     ),
     "goal-cell": Preset(
         name="goal-cell",

@@ -75,12 +75,29 @@ class Job:
     path: Path
 
 
+def merge_settings(*layers: dict[str, Any]) -> dict[str, Any]:
+    """Config dicts merged left to right; nested blocks (``task_options``, ``trpo``) key by
+    key, so an override of one TRPO setting keeps the others."""
+    out: dict[str, Any] = {}
+    for layer in layers:
+        for key, value in layer.items():
+            if isinstance(value, dict) and isinstance(out.get(key), dict):
+                out[key] = merge_settings(out[key], value)
+            else:
+                out[key] = value
+    return out
+
+
 def plan(preset: Preset, seeds: int, iterations: int, out: Path, **overrides: Any) -> list[Job]:
+    """The preset's runs; ``overrides`` are config fields (``task_options={"layout": ...}``,
+    ``trpo={"batch_size": ...}``) laid over every run."""
     jobs = []
     for method, settings in preset.methods.items():
         for seed in range(seeds):
-            fields = {**preset.common, **settings, **overrides, "seed": seed}
-            config = TrainConfig(iterations=iterations, **fields).validate()
+            fields = merge_settings(
+                preset.common, settings, overrides, {"seed": seed, "iterations": iterations}
+            )
+            config = TrainConfig.from_dict(fields).validate()
             jobs.append(Job(method, seed, config, out / method / f"seed_{seed}"))
     return jobs
 

@@ -19,18 +19,18 @@ import numpy as np
 
 from startcurriculum.baselines.base import StartGenerator
 from startcurriculum.curriculum import StartCurriculum
-from startcurriculum.errors import UserError
-from startcurriculum.experiments.config import TrainConfig, config_differences
-from startcurriculum.experiments.provenance import code_record
-from startcurriculum.experiments.rundir import RunDirectory
 from startcurriculum.envs.base import observation_dim
 from startcurriculum.episodes import StartQueue, check_batch
+from startcurriculum.errors import UserError
 from startcurriculum.experiments.components import (
     BASELINES,
     make_env,
     make_performance,
     make_selector,
 )
+from startcurriculum.experiments.config import TrainConfig, config_differences
+from startcurriculum.experiments.provenance import code_record
+from startcurriculum.experiments.rundir import RunDirectory
 from startcurriculum.performance import GroundTruthMap, PerformanceMap, VisitedMap
 from startcurriculum.selection import grid_gradient_norm
 from startcurriculum.spaces import StartSpace

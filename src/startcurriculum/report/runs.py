@@ -123,8 +123,21 @@ def load_run(path: Path | str) -> Run:
         raise UserError(f"{config_path} is not valid JSON: {error}") from None
     if not isinstance(config, dict):
         raise UserError(f"{config_path} must hold a JSON object")
+    config = _normalized(config)
     metrics = read_metrics(path / METRICS_FILE)
     return Run(path=path, config=config, metrics=metrics)
+
+
+def _normalized(config: dict[str, Any]) -> dict[str, Any]:
+    """The config in today's layout with every default filled in, so that runs written by
+    earlier versions (maze options at the top level, a ``learner`` block) compare equal to
+    new ones; a config that does not parse (e.g. a task from a module not imported) as is."""
+    from startcurriculum.experiments.config import TrainConfig
+
+    try:
+        return TrainConfig.from_dict(config).validate().to_dict()
+    except (UserError, TypeError):
+        return config
 
 
 def read_metrics(path: Path) -> dict[str, np.ndarray]:

@@ -1,0 +1,226 @@
+"""``train``'s options, generated from the dataclasses they set.
+
+Each option names one setting: a :class:`TrainConfig` field, a
+:class:`~startcurriculum.rl.config.TRPOConfig` field, or a field of a registered task's
+settings dataclass (so a new task brings its options with its registration). Options default
+to "not given": what is not on the command line comes from ``--from CONFIG`` or the
+dataclasses' defaults, which the help shows.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import typing
+from dataclasses import dataclass
+from typing import Any
+
+from startcurriculum.envs.registry import TASKS, parse_text
+from startcurriculum.errors import UserError
+from startcurriculum.experiments.config import (
+    BASELINE_NAMES,
+    CURRICULA,
+    EVAL_PROTOCOLS,
+    PERFORMANCE_MODELS,
+    TrainConfig,
+)
+from startcurriculum.rl.config import TRPOConfig
+
+
+@dataclass(frozen=True)
+class Option:
+    flag: str
+    #: "run" (TrainConfig), "trpo" (TRPOConfig) or "task"
+    scope: str
+    key: str
+    help: str
+    choices: tuple[str, ...] | None = None
+    #: a flag that stores this value (bools), None for an option with an argument
+    constant: Any = None
+
+
+_RUN_HELP = {
+    "task": "the task to train on",
+    "curriculum": "start selector, or a baseline that proposes starts itself",
+    "performance": "performance measure model J (pmn: a network on s̄; critic: TRPO's value "
+    "function probed at zero velocity)",
+    "iterations": "TRPO iterations (with --resume: a larger value extends a finished run)",
+    "seed": "random seed",
+    "update_every": "l: iterations between PM updates, evaluations and metrics rows",
+    "truth_rollouts": "ground-truth map: rollouts from every free cell per update",
+    "pmm_goal_value": "pin the PMM's goal cell to this value (default: not pinned, 0)",
+    "gs_low": "GS: keep cells with J above this",
+    "gs_high": "GS: keep cells with J below this",
+    "tpg_temperature": "TPG's η",
+    "proposals": "network PM models: proposal starts per update",
+    "sg_delta": "SG with a network PM: probe step Δ per axis",
+    "pmn_fit_iters": "PMN: L-BFGS iterations per batch",
+    "eval_protocol": "grid: the space's fixed evaluation set × --eval-rollouts; paper: "
+    "--eval-starts random starts, one rollout each",
+    "eval_rollouts": "rollouts per evaluation start (grid protocol)",
+    "eval_starts": "random evaluation starts (paper protocol)",
+    "map_every": "a map snapshot every this many iterations",
+    "parallel_episodes": "episodes stepped side by side while collecting a batch",
+}
+_CHOICES = {
+    "curriculum": (*CURRICULA, *BASELINE_NAMES),
+    "performance": PERFORMANCE_MODELS,
+    "eval_protocol": EVAL_PROTOCOLS,
+}
+_TRPO_HELP = {
+    "batch_size": "environment steps per TRPO iteration (whole episodes)",
+    "max_kl": "TRPO's trust region: max mean KL per update",
+    "damping": "Fisher damping",
+    "discount": "γ",
+    "gae_lambda": "GAE's λ",
+    "hidden": "hidden layer sizes of policy and critic, comma separated",
+    "cg_iters": "conjugate-gradient steps",
+    "critic_iters": "critic L-BFGS iterations",
+}
+
+
+def _flag(key: str) -> str:
+    return "--" + key.replace("_", "-")
+
+
+def train_options() -> list[Option]:
+    """Every config-backed option of ``train``, tasks registered so far included."""
+    options = [
+        Option(_flag(key), "run", key, _RUN_HELP[key], _CHOICES.get(key))
+        for key in _RUN_HELP
+        if key != "task"
+    ]
+    options.append(Option("--task", "run", "task", _RUN_HELP["task"], tuple(TASKS)))
+    # Two switches of the defaults' opposite, named after what they do.
+    options.append(
+        Option(
+            "--sg-full-one-sided",
+            "run",
+            "sg_half_one_sided",
+            "SG: drop the ½ on one-sided differences at walls (the released code keeps it)",
+            constant=False,
+        )
+    )
+    options.append(
+        Option(
+            "--tpg-all-gains",
+            "run",
+            "tpg_positive_only",
+            "TPG: Boltzmann over every cell's gain (default: positive gains only, the paper's "
+            "footnote 2)",
+            constant=False,
+        )
+    )
+    options += [Option(_flag(key), "trpo", key, text) for key, text in _TRPO_HELP.items()]
+    seen: dict[str, Option] = {}
+    for spec in TASKS.values():
+        for f in spec.fields():
+            if f.name in seen:
+                continue
+            default = f.default
+            text = f.metadata.get("help", "") if f.metadata else ""
+            if isinstance(default, bool):
+                flag = _flag(f.name) if not default else "--no-" + f.name.replace("_", "-")
+                seen[f.name] = Option(flag, "task", f.name, text, constant=not default)
+            else:
+                seen[f.name] = Option(_flag(f.name), "task", f.name, text)
+    return options + list(seen.values())
+
+
+def _defaults() -> dict[tuple[str, str], Any]:
+    run = TrainConfig()
+    trpo = TRPOConfig()
+    out: dict[tuple[str, str], Any] = {}
+    for f in dataclasses.fields(run):
+        out["run", f.name] = getattr(run, f.name)
+    for f in dataclasses.fields(trpo):
+        out["trpo", f.name] = getattr(trpo, f.name)
+    return out
+
+
+def _task_owners(key: str) -> list[str]:
+    return [name for name, spec in TASKS.items() if key in {f.name for f in spec.fields()}]
+
+
+def add_train_options(parser: argparse.ArgumentParser) -> None:
+    """Add every config-backed option to ``parser``; each stores into ``dest`` "scope:key"."""
+    defaults = _defaults()
+    for option in train_options():
+        dest = f"{option.scope}:{option.key}"
+        if option.scope == "task":
+            owners = ", ".join(_task_owners(option.key))
+            text = f"{option.help} [{owners}]" if option.help else f"[{owners}]"
+        else:
+            default = defaults[option.scope, option.key]
+            shown = ",".join(map(str, default)) if isinstance(default, tuple) else default
+            if option.constant is not None or default is None:
+                text = option.help  # a switch, or a setting that is off unless given
+            else:
+                text = f"{option.help} (default: {shown})"
+        if option.constant is not None:
+            parser.add_argument(
+                option.flag,
+                dest=dest,
+                action="store_const",
+                const=option.constant,
+                default=argparse.SUPPRESS,
+                help=text,
+            )
+        else:
+            parser.add_argument(
+                option.flag,
+                dest=dest,
+                default=argparse.SUPPRESS,
+                choices=option.choices,
+                metavar=None if option.choices else option.key.upper(),
+                help=text,
+            )
+
+
+def config_from_args(args: argparse.Namespace, base: TrainConfig | None = None) -> TrainConfig:
+    """A validated config: ``base`` (or the defaults) with the options that were given."""
+    config = base if base is not None else TrainConfig()
+    data = config.to_dict()
+    given = {key: value for key, value in vars(args).items() if ":" in key}
+    run_hints = typing.get_type_hints(TrainConfig)
+    trpo_hints = typing.get_type_hints(TRPOConfig)
+    task_values: dict[str, str] = {}
+    for dest, value in given.items():
+        scope, key = dest.split(":", 1)
+        if scope == "task":
+            task_values[key] = value
+            continue
+        hints = run_hints if scope == "run" else trpo_hints
+        # a switch stores its constant; an option with an argument a string to parse
+        parsed = value if not isinstance(value, str) else parse_text(_flag(key), hints[key], value)
+        if scope == "run":
+            data[key] = parsed
+        else:
+            data["trpo"][key] = list(parsed) if isinstance(parsed, tuple) else parsed
+    task = data["task"]
+    if "run:task" in given and base is not None and given["run:task"] != base.task:
+        data["task_options"] = {}  # another task: the base's options do not apply
+    if task_values:
+        spec = TASKS[task]
+        fields = {f.name: f for f in spec.fields()}
+        hints = typing.get_type_hints(spec.settings)
+        for key, value in task_values.items():
+            if key not in fields:
+                owners = ", ".join(_task_owners(key))
+                raise UserError(
+                    f"{_flag(key)} is an option of {owners}, not of {task}; "
+                    f"{task}'s options are: {', '.join(_flag(k) for k in fields) or 'none'}"
+                )
+            data["task_options"][key] = (
+                value if not isinstance(value, str) else parse_text(_flag(key), hints[key], value)
+            )
+    try:
+        return TrainConfig.from_dict(data).validate()
+    except UserError as exc:
+        # Name the flag of the setting the message is about ("seed must be ..." → --seed).
+        message = str(exc)
+        for dest in given:
+            key = dest.split(":", 1)[1]
+            if message.startswith(key + " ") or message.startswith(f"TRPOConfig.{key} "):
+                raise UserError(f"{_flag(key)}: {message}") from None
+        raise
