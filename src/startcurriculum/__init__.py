@@ -7,6 +7,7 @@ Gymnasium ids ``startcurriculum/DiscreteMaze-v0``.
 
 from startcurriculum.curriculum import StartCurriculum
 from startcurriculum.envs.registration import register_envs
+from startcurriculum.episodes import EpisodeRecorder, StartQueue, StartQueues, check_batch
 from startcurriculum.errors import UserError
 from startcurriculum.performance import GroundTruthMap, PerformanceMap, VisitedMap
 from startcurriculum.selection import (
@@ -17,7 +18,7 @@ from startcurriculum.selection import (
     Uniform,
     make_selector,
 )
-from startcurriculum.spaces import GridStartSpace
+from startcurriculum.spaces import BoxStartSpace, FiniteStartSet, GridStartSpace, StartSpace
 from startcurriculum.types import TrajectoryBatch
 
 __version__ = "0.1.0"
@@ -25,6 +26,9 @@ __version__ = "0.1.0"
 register_envs()
 
 __all__ = [
+    "BoxStartSpace",
+    "EpisodeRecorder",
+    "FiniteStartSet",
     "GoodStarts",
     "GridStartSpace",
     "GroundTruthMap",
@@ -32,10 +36,14 @@ __all__ = [
     "SelfPaced",
     "SpatialGradient",
     "StartCurriculum",
+    "StartQueue",
+    "StartQueues",
+    "StartSpace",
     "TemporalGain",
     "TrajectoryBatch",
     "Uniform",
     "UserError",
     "VisitedMap",
+    "check_batch",
     "make_selector",
 ]

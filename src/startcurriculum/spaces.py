@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -150,7 +151,6 @@ class GridStartSpace:
     origin: tuple[float, ...] | None = None
     continuous: bool = False
     initial_cells: np.ndarray | None = None
-    _free_flat: np.ndarray = field(init=False, repr=False)
     _size: np.ndarray = field(init=False, repr=False)
     _initial_flat: np.ndarray = field(init=False, repr=False)
 
@@ -174,7 +174,6 @@ class GridStartSpace:
         if not inside or not free[goal]:
             raise UserError(f"goal cell {goal} is not a free cell of the grid {free.shape}")
         object.__setattr__(self, "goal", goal)
-        object.__setattr__(self, "_free_flat", np.flatnonzero(free))
         cells = np.asarray([goal] if self.initial_cells is None else self.initial_cells)
         cells = cells.astype(np.int64).reshape(-1, free.ndim)
         flat = self.cell_index(self.cell_center_of_coords(cells))
@@ -228,10 +227,10 @@ class GridStartSpace:
     def n_cells(self) -> int:
         return self.free.size
 
-    @property
+    @cached_property
     def free_cells(self) -> np.ndarray:
-        """Flat indices of the free cells, ascending."""
-        return self._free_flat
+        """Flat indices of the free cells, ascending (computed on first use)."""
+        return np.flatnonzero(self.free)
 
     @property
     def sizes(self) -> np.ndarray:
@@ -326,7 +325,7 @@ class GridStartSpace:
     # -- starts -----------------------------------------------------------------------------
     def sample_uniform(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """n states uniform over the free space (every free cell has the same area)."""
-        return self.sample_in_cells(rng.choice(self._free_flat, size=n), rng)
+        return self.sample_in_cells(rng.choice(self.free_cells, size=n), rng)
 
     def sample_initial(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """n initial starts: in the goal cell, or uniform over the initial cells."""
@@ -336,7 +335,7 @@ class GridStartSpace:
 
     def evaluation_starts(self, per_start: int, rng: np.random.Generator) -> np.ndarray:
         """Every free cell ``per_start`` times (uniform inside the cell if continuous)."""
-        return self.sample_in_cells(np.repeat(self._free_flat, per_start), rng)
+        return self.sample_in_cells(np.repeat(self.free_cells, per_start), rng)
 
 
 class BoxStartSpace(GridStartSpace):
@@ -363,6 +362,13 @@ class BoxStartSpace(GridStartSpace):
         shape = np.round((high_a - low_a) / size).astype(np.int64)
         if not np.allclose(shape * size, high_a - low_a) or np.any(shape <= 0):
             raise UserError(f"cell size {cell_size} does not divide the box {low} .. {high}")
+        cells = float(np.prod(shape.astype(float)))
+        if cells > MAP_CELL_LIMIT:
+            raise UserError(
+                f"binning the box into cells of {cell_size} gives {cells:.3g} cells, over the "
+                f"limit of {MAP_CELL_LIMIT:.0e}: use a coarser cell size, or a FiniteStartSet "
+                "with a network PM model"
+            )
         origin = low_a + 0.5 * size
         centres = np.stack(
             np.meshgrid(

@@ -1,14 +1,25 @@
-"""Vectorized tasks and their Gymnasium faces."""
+"""Vectorized tasks, the task protocol and registry, and Gymnasium faces."""
 
+from startcurriculum.envs.base import StepResult, TaskEnv, VectorTask, check_task, start_space_of
 from startcurriculum.envs.continuous_maze import ContinuousMaze
 from startcurriculum.envs.discrete_maze import DiscreteMaze
 from startcurriculum.envs.layout import MazeLayout, load_layout, paper_layout, parse_layout
+from startcurriculum.envs.registry import TASKS, get_task, make_task, register_task
 
 __all__ = [
+    "TASKS",
     "ContinuousMaze",
     "DiscreteMaze",
     "MazeLayout",
+    "StepResult",
+    "TaskEnv",
+    "VectorTask",
+    "check_task",
+    "get_task",
     "load_layout",
+    "make_task",
     "paper_layout",
     "parse_layout",
+    "register_task",
+    "start_space_of",
 ]

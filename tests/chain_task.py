@@ -1,0 +1,79 @@
+"""A task that is not a maze, in one file: a 1-D chain with a pit, registered as "chain".
+
+Cells 0 .. length-1; the agent moves left or right (action 0 / 1). Reaching the last cell is a
+success; stepping into cell 0, the pit, ends the episode as a failure; otherwise the episode is
+truncated at the horizon, and the learner bootstraps there (``horizon_is_terminal`` False).
+Starts: any cell but the pit; the first starts are the cell next to the goal.
+
+Imported by the tests (and by ``startcurriculum --import chain_task`` with this directory on
+``PYTHONPATH``); nothing else in the package knows about it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import gymnasium as gym
+import numpy as np
+
+from startcurriculum.envs import StepResult, register_task
+from startcurriculum.spaces import GridStartSpace
+
+
+class Chain:
+    horizon_is_terminal = False
+    walk_resets_state = False
+    action_space = gym.spaces.Discrete(2)
+
+    def __init__(self, length: int = 10, horizon: int = 30):
+        self.length, self.horizon = int(length), int(horizon)
+        free = np.ones(self.length, dtype=bool)
+        free[0] = False  # the pit is no start
+        self.start_space = GridStartSpace(
+            free=free, goal=(self.length - 1,), initial_cells=[[self.length - 2]]
+        )
+        self.observation_space = gym.spaces.Box(0.0, 1.0, (2,), np.float32)
+        self.x = np.zeros(0, dtype=np.int64)
+
+    def _obs(self, x: np.ndarray) -> np.ndarray:
+        return np.stack([x / (self.length - 1), np.ones_like(x)], axis=1).astype(np.float32)
+
+    @property
+    def controllable(self) -> np.ndarray:
+        return self.x[:, None].astype(np.float64)
+
+    def _cells(self, starts: np.ndarray) -> np.ndarray:
+        starts = np.asarray(starts, dtype=float).reshape(-1, 1)
+        for row in starts[~self.start_space.is_feasible(starts)][:1]:
+            self.start_space.check_start(row)
+        return starts[:, 0].astype(np.int64)
+
+    def reset(self, starts: np.ndarray) -> np.ndarray:
+        self.x = self._cells(starts)
+        return self._obs(self.x)
+
+    def reset_some(self, index: np.ndarray, starts: np.ndarray) -> np.ndarray:
+        self.x[index] = self._cells(starts)
+        return self._obs(self.x[index])
+
+    def step(self, actions: np.ndarray) -> StepResult:
+        before = self.x
+        self.x = np.clip(before + 2 * np.asarray(actions, dtype=np.int64) - 1, 0, self.length - 1)
+        success = (self.x == self.length - 1) & (before != self.length - 1)
+        terminated = success | (self.x == 0)
+        return StepResult(self._obs(self.x), success.astype(np.float32), terminated, success)
+
+
+@dataclass
+class ChainSettings:
+    length: int = field(default=10, metadata={"help": "cells of the chain, the pit included"})
+    horizon: int = field(default=30, metadata={"help": "episode length T"})
+
+    def __post_init__(self) -> None:
+        if self.length < 3:
+            raise ValueError(f"a chain needs at least 3 cells, got {self.length}")
+
+
+@register_task("chain", ChainSettings, "a 1-D chain: goal at the right end, a pit at the left")
+def make_chain(settings: ChainSettings) -> Chain:
+    return Chain(settings.length, settings.horizon)
