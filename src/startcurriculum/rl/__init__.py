@@ -3,6 +3,13 @@
 This is the only subpackage that imports torch; ``import startcurriculum`` never does.
 """
 
+from startcurriculum.rl.batches import (
+    concat_rollouts,
+    episode_major,
+    last_step_rewards,
+    rollout_from_log,
+    rollout_head,
+)
 from startcurriculum.rl.policies import (
     CategoricalPolicy,
     DistParams,
@@ -26,10 +33,15 @@ __all__ = [
     "TRPOConfig",
     "ValueFunction",
     "collect",
+    "concat_rollouts",
     "conjugate_gradient",
     "distinct_rows",
+    "episode_major",
     "gae",
+    "last_step_rewards",
     "make_policy",
     "mlp",
+    "rollout_from_log",
+    "rollout_head",
     "run_episodes",
 ]
