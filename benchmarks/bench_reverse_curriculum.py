@@ -2,8 +2,9 @@
 
 ``run(repeats)`` returns the median seconds of :meth:`ReverseCurriculum.expand` collecting
 M = 1000 states with walks of T_B = 20 steps (so 50 walks stepped together, 1000 walk steps,
-each preceded by the velocity reset of reference §9) from 50 seed starts drawn uniformly inside
-the goal cell (25, 1). Target ≤ 50 ms (issue 4 §5).
+each preceded by the velocity reset of reference §9: the maze's ``walk_resets_state``) from 50
+seed starts drawn from the space's initial starts, uniformly inside the goal cell (25, 1).
+Target ≤ 50 ms (issue 4 §5).
 
 Run it directly with ``PYTHONPATH=src python benchmarks/bench_reverse_curriculum.py``.
 """
@@ -36,7 +37,7 @@ def run(repeats: int = 10) -> dict[str, Any]:
         walk_states=WALK_STATES,
         rng=np.random.default_rng(0),
     )
-    seeds = space.sample_in_cells(np.full(N_SEEDS, space.goal_index), np.random.default_rng(1))
+    seeds = space.sample_initial(N_SEEDS, np.random.default_rng(1))
     rc.expand(seeds)  # warm-up: the walk env's buffers
     times = []
     for _ in range(repeats):

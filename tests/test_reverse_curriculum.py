@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -16,6 +17,8 @@ from startcurriculum.baselines.reverse_curriculum import (
     balanced_choice,
 )
 from startcurriculum.envs import ContinuousMaze, DiscreteMaze, parse_layout
+from startcurriculum.envs.base import StepResult, check_task
+from startcurriculum.spaces import GridStartSpace
 from startcurriculum.types import TrajectoryBatch
 
 # A small room with one wall cell; goal at (5, 0).
@@ -352,3 +355,190 @@ def test_bad_walk_env_and_seeds_raise():
         rc.expand(np.empty((0, 2)))
     with pytest.raises(ValueError, match="not feasible"):
         rc.set_starts([[7.0, 0.0]])
+
+
+# -- a task of our own: walks that keep their velocity ----------------------------------------
+class Glider:
+    """A 1-D VectorTask on [0, 10] whose velocity carries over between steps.
+
+    ``v ← v + a``, ``x ← x + 0.1·v``; leaving [1, 9] terminates the episode (beyond 9: a
+    success, below 1: a failure), the position clipped onto [0, 10]. Actions are one real
+    number each (a Box in the task's own units). Records every action it is given.
+    """
+
+    horizon = 20
+    horizon_is_terminal = False
+
+    def __init__(self, walk_resets_state=False, space=None):
+        self.walk_resets_state = walk_resets_state
+        self.start_space = space or GridStartSpace.from_bounds([0.0], [10.0], [10])
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(2,), dtype=np.float32)
+        self.action_space = gym.spaces.Box(-np.inf, np.inf, shape=(1,), dtype=np.float32)
+        self.x = np.zeros(0)
+        self.v = np.zeros(0)
+        self.actions: list[np.ndarray] = []
+        self.resets = 0
+
+    @property
+    def controllable(self):
+        return self.x[:, None].copy()
+
+    def _obs(self):
+        return np.stack([self.x, self.v], axis=1).astype(np.float32)
+
+    def reset(self, starts):
+        self.resets += 1
+        self.x = np.asarray(starts, dtype=float)[:, 0].copy()
+        self.v = np.zeros_like(self.x)
+        return self._obs()
+
+    def reset_some(self, index, starts):
+        self.x[index] = np.asarray(starts, dtype=float)[:, 0]
+        self.v[index] = 0.0
+        return self._obs()[index]
+
+    def step(self, actions):
+        actions = np.asarray(actions, dtype=float).reshape(-1)
+        self.actions.append(actions.copy())
+        self.v = self.v + actions
+        self.x = np.clip(self.x + 0.1 * self.v, 0.0, 10.0)
+        success = self.x > 9.0
+        terminated = success | (self.x < 1.0)
+        return StepResult(self._obs(), success.astype(np.float32), terminated, success)
+
+
+def glider_path(seed: float, actions: list[float], resets: bool) -> list[float]:
+    """The positions a walk from ``seed`` visits, by hand."""
+    x, v, out = seed, 0.0, []
+    for a in actions:
+        v = (0.0 if resets else v) + a
+        x = min(max(x + 0.1 * v, 0.0), 10.0)
+        out.append(x)
+    return out
+
+
+def test_the_glider_is_a_task():
+    assert check_task(Glider()) is not None
+
+
+@pytest.mark.parametrize("resets", [False, True])
+def test_walks_follow_walk_resets_state(resets):
+    env = Glider(walk_resets_state=resets)
+    rc = ReverseCurriculum(env.start_space, env, rng=np.random.default_rng(3))
+    seeds = np.array([[5.0], [4.0]])
+    traj = rc.walk(seeds, n_walks=40, steps=8)
+    assert traj.shape == (40, 8, 1)
+    # one reset per step, or one for the whole walk
+    assert env.resets == (8 if resets else 1)
+    actions = np.stack(env.actions, axis=1)  # (walks, steps): 𝒩(0, 1) in the task's units
+    assert actions.std() > 0.5
+    for w in range(40):
+        # the seed of walk w: where its first step came from, one of the two
+        first = traj[w, 0, 0] - 0.1 * actions[w, 0]
+        seed = min(seeds[:, 0], key=lambda s: abs(s - first))
+        expected = glider_path(seed, actions[w].tolist(), resets)
+        if resets:
+            np.testing.assert_allclose(traj[w, :, 0], expected)
+            continue
+        ended = [x > 9.0 or x < 1.0 for x in expected]
+        stop = ended.index(True) if any(ended) else len(expected) - 1
+        # up to the terminating step the dynamics ran on; after it, no states
+        np.testing.assert_allclose(traj[w, : stop + 1, 0], expected[: stop + 1])
+        assert np.isnan(traj[w, stop + 1 :]).all()
+    if resets:
+        assert rc.extra_steps == 40 * 8
+    else:
+        assert rc.extra_steps == int(np.isfinite(traj[:, :, 0]).sum())
+
+
+def test_velocity_carries_over_without_resets():
+    # Constant actions make the difference plain: from rest, a walk that keeps its velocity
+    # moves 0.1·(1 + 2 + …) instead of 0.1 per step.
+    class Constant(Glider):
+        def step(self, actions):
+            return super().step(np.full(np.shape(actions), 0.5))
+
+    for resets, expected in ((True, [5.05, 5.1, 5.15]), (False, [5.05, 5.15, 5.3])):
+        env = Constant(walk_resets_state=resets)
+        rc = ReverseCurriculum(env.start_space, env)
+        np.testing.assert_allclose(rc.walk([[5.0]], 1, 3)[0, :, 0], expected)
+
+
+def test_expansion_drops_the_states_after_a_termination():
+    env = Glider(walk_resets_state=False)
+    rc = ReverseCurriculum(env.start_space, env, walk_states=300, walk_steps=20)
+    # seeds near the failure edge: many walks end early, and only their states count
+    out = rc.expand([[1.2], [8.8]])
+    assert out.shape == (300, 1) and np.isfinite(out).all()
+    assert rc.space.is_feasible(out).all()
+    assert rc.extra_steps < -(-300 // 20) * 20 * 2  # walks cut short cost fewer steps
+
+
+# -- initial starts -----------------------------------------------------------------------------
+def test_begin_seeds_from_every_initial_cell():
+    space = GridStartSpace.from_bounds(
+        [0.0], [10.0], [10], initial_cells=np.array([[1], [8]])
+    )  # cells [1, 2) and [8, 9)
+    env = Glider(walk_resets_state=True, space=space)
+    rc = ReverseCurriculum(space, env, walk_states=200, walk_steps=1, rng=np.random.default_rng(0))
+    seeds = rc._initial_seeds()
+    assert seeds.shape == (200, 1)
+    np.testing.assert_array_equal(np.unique(space.cell_index(seeds)), [1, 8])
+    rc.begin()
+    near = np.minimum(np.abs(rc.starts[:, 0] - 1.5), np.abs(rc.starts[:, 0] - 8.5))
+    assert near.max() < 2.0  # two one-step expansions stay near the seeds
+
+
+def test_initial_seeds_replay_the_goal_seeding_of_the_mazes():
+    # One initial cell (the goal): the draws of the old goal-cell seeding, number for number.
+    rc = continuous_rc(walk_states=100, walk_steps=5, rng=np.random.default_rng(4))
+    space = rc.space
+    old = space.sample_in_cells(np.full(20, space.goal_index), np.random.default_rng(4))
+    np.testing.assert_array_equal(rc._initial_seeds(), old)
+
+
+# -- the labelling and composition API (used by ASP-RC) -----------------------------------------
+def test_label_admit_good_and_compose_make_a_round_by_hand():
+    rc = discrete_rc(layout=ROOM, update_every=100, n_new=4, n_old=2, walk_states=40)
+    rc.set_starts([[0.0, 0.0], [3.0, 1.0], [4.0, 2.0]])
+    rc.label(episodes([[0, 0], [0, 0], [3, 1], [3, 1], [4, 2]], [1, 0, 1, 1, 0]))
+    assert rc.iteration == 0 and rc.updates == 0  # labelling alone is no round
+    np.testing.assert_array_equal(rc.good_starts(), [[0, 0]])
+    good = rc.admit_good()
+    np.testing.assert_array_equal(good, [[0, 0]])
+    np.testing.assert_array_equal(rc.buffer, [[0, 0]])
+    assert (rc.stats()["rc_labelled"], rc.stats()["rc_good"]) == (2, 1)
+    # compose: N_new of the new states (each once: 4 of 4), then N_old from the buffer
+    new = np.array([[1.0, 0.0], [2.0, 0.0], [1.0, 2.0], [5.0, 2.0]])
+    state = copy.deepcopy(rc.rng.bit_generator.state)
+    composed = rc.compose(new)
+    np.testing.assert_array_equal(np.sort(composed[:4], axis=0), np.sort(new, axis=0))
+    np.testing.assert_array_equal(composed[4:], [[0, 0], [0, 0]])
+    # the draws: balanced_choice over the new states, then over the buffer, from RC's rng
+    replay = np.random.default_rng()
+    replay.bit_generator.state = state
+    first = balanced_choice(4, 4, replay)
+    np.testing.assert_array_equal(composed[:4], new[first])
+    # next_start_set installs a composed set with fresh counts
+    installed = rc.next_start_set(new)
+    assert installed.shape == (6, 2) and rc.labels()[0].shape == (0, 2)
+    np.testing.assert_array_equal(rc.starts, installed)
+    with pytest.raises(ValueError, match="not feasible"):
+        rc.next_start_set([[2.0, 1.0]])  # the wall
+
+
+def test_observe_is_label_plus_a_round_every_l():
+    a = continuous_rc(update_every=2, walk_states=60, walk_steps=5, rng=np.random.default_rng(1))
+    b = continuous_rc(update_every=2, walk_states=60, walk_steps=5, rng=np.random.default_rng(1))
+    loop_a, loop_b = np.random.default_rng(2), np.random.default_rng(2)
+    for i in range(4):
+        sa, sb = a.sample(20, loop_a), b.sample(20, loop_b)
+        np.testing.assert_array_equal(sa, sb)
+        won = sa[:, 0] + loop_a.random(20) * 4 > 5
+        loop_b.random(20)
+        a.observe(episodes(sa, won))
+        b.label(episodes(sb, won))
+        if i % 2:
+            b._update()  # the round observe() makes every l = 2 iterations
+        np.testing.assert_array_equal(a.starts, b.starts)
+    np.testing.assert_array_equal(a.buffer, b.buffer)

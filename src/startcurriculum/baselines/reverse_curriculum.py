@@ -1,6 +1,7 @@
 """Reverse Curriculum Generation (RC; Florensa et al. 2017) behind the start-generator seam.
 
-RC grows the start distribution outwards from the goal without a performance model: starts
+RC grows the start distribution outwards from the initial starts (the goal) without a
+performance model: starts
 whose empirical success probability is intermediate ("good starts") seed random-action walks
 ("Brownian motion"), and the states those walks visit are the next starts. The paper compares
 against it in §5.2 (settings: reference ``paper-settings.md`` §7 and §9 "RC in the continuous
@@ -21,6 +22,14 @@ otherwise ``n_new + n_old`` states of a walk 10 × ``walk_steps`` long from the 
 
 Walks cost environment steps that training does not see; they are counted in
 :attr:`ReverseCurriculum.extra_steps`, which the loop reports separately.
+
+The pieces of a round are public so that other generators can reuse them (ASP-RC labels the
+task episodes with RC and composes its start sets with RC, from Alice's end states instead of
+an expansion): :meth:`~ReverseCurriculum.label` counts a batch's episodes per start,
+:meth:`~ReverseCurriculum.labels` / :meth:`~ReverseCurriculum.good_starts` read the labels,
+:meth:`~ReverseCurriculum.admit_good` closes a labelling window (good starts into the replay
+buffer), :meth:`~ReverseCurriculum.compose` builds N_new + N_old start sets and
+:meth:`~ReverseCurriculum.next_start_set` installs one.
 """
 
 from __future__ import annotations
@@ -32,7 +41,8 @@ from typing import Any
 import numpy as np
 
 from startcurriculum.baselines.base import check_integer
-from startcurriculum.spaces import GridStartSpace
+from startcurriculum.envs.base import VectorTask, action_shape, check_task, discrete_actions
+from startcurriculum.spaces import StartSpace
 from startcurriculum.types import TrajectoryBatch
 
 #: mean training success below which the no-good-start fallback replays old starts
@@ -90,13 +100,13 @@ class ReverseCurriculum:
     Parameters
     ----------
     space:
-        The start space S̄ (feasibility, goal cell).
+        The start space S̄ (feasibility, initial starts); any
+        :class:`~startcurriculum.spaces.StartSpace`.
     walk_env:
-        A vectorized environment used only for the Brownian walks (not the training env; its
-        episodes are reset before every walk step). Anything with ``reset(starts)``,
-        ``step(actions)``, ``controllable`` and ``discrete_actions`` plus ``n_actions`` or
-        ``action_dim`` — :class:`~startcurriculum.envs.ContinuousMaze` or
-        :class:`~startcurriculum.envs.DiscreteMaze`.
+        A task (:class:`~startcurriculum.envs.base.VectorTask`) used only for the Brownian
+        walks, not the training env: a second instance of the training task, with the same
+        start space. Its ``action_space`` decides the walk actions and its
+        ``walk_resets_state`` how the walk steps (see :meth:`walk`).
     update_every:
         l: training iterations per start set.
     n_new, n_old:
@@ -114,7 +124,7 @@ class ReverseCurriculum:
         A good start enters the replay buffer only if it is farther than this (Euclidean) from
         every start already there (reference §9: 0.1). With 0 only exact duplicates are refused.
     rng:
-        The generator's own random numbers (walks, subsampling, goal seeds); default
+        The generator's own random numbers (walks, subsampling, initial seeds); default
         ``np.random.default_rng(0)``. :meth:`sample` draws from the loop's generator instead,
         as :class:`~startcurriculum.StartCurriculum` does.
 
@@ -135,8 +145,8 @@ class ReverseCurriculum:
 
     def __init__(
         self,
-        space: GridStartSpace,
-        walk_env: Any,
+        space: StartSpace,
+        walk_env: VectorTask,
         update_every: int = 5,
         n_new: int = 50,
         n_old: int = 25,
@@ -187,21 +197,28 @@ class ReverseCurriculum:
 
     def _check_walk_env(self) -> None:
         env = self.walk_env
-        missing = [name for name in ("reset", "step") if not callable(getattr(env, name, None))]
-        if missing or not hasattr(env, "controllable"):
+        try:
+            check_task(env)
+        except TypeError as error:
+            raise ValueError(f"walk_env must be a task (VectorTask): {error}") from None
+        self._discrete = discrete_actions(env)
+        if self._discrete:
+            self._n_actions = int(env.action_space.n)
+        else:
+            self._action_shape = action_shape(env)
+        self._resets_state = bool(env.walk_resets_state)
+        env_space = env.start_space
+        grid, env_grid = self.space.cells, env_space.cells
+        same_cells = (grid is None) == (env_grid is None) and (
+            grid is None or env_grid.shape == grid.shape
+        )
+        if env_space.dim != self.space.dim or not same_cells:
+            shape = "no cells" if env_grid is None else f"grid {env_grid.shape}"
+            mine = "no cells" if grid is None else f"grid {grid.shape}"
             raise ValueError(
-                "walk_env must be a vectorized environment with reset(starts), step(actions) "
-                f"and controllable; {type(env).__name__} lacks {missing or ['controllable']}"
-            )
-        self._discrete = bool(getattr(env, "discrete_actions", False))
-        attribute = "n_actions" if self._discrete else "action_dim"
-        if not isinstance(getattr(env, attribute, None), numbers.Integral):
-            raise ValueError(f"walk_env {type(env).__name__} must define an integer {attribute}")
-        env_space = getattr(env, "start_space", None)
-        if env_space is not None and env_space.shape != self.space.shape:
-            raise ValueError(
-                f"walk_env's start space has grid {env_space.shape}, the curriculum's "
-                f"{self.space.shape}: the walks must run in the same maze"
+                f"walk_env's start space ({env_space.dim}-D, {shape}) differs from the "
+                f"curriculum's ({self.space.dim}-D, {mine}): the walks must run in the same "
+                "maze / start space"
             )
 
     # -- Brownian expansion -----------------------------------------------------------------
@@ -212,16 +229,29 @@ class ReverseCurriculum:
 
         Returns the trajectories (n_walks, steps, d): the state after each step (the seed
         itself is not included). Each walk starts at one of ``seeds``, spread evenly over them
-        (:func:`balanced_choice`). Actions are 𝒩(0, 1) per axis in the env's [-1, 1] units for
-        a continuous env (the maze scales by 100 and clips: 100·𝒩(0, 1)), uniform over
-        ``range(n_actions)`` for a discrete one. The episodes are reset to their current
-        positions before every step: the velocity returns to 0, so a walk step moves at most
-        one cell per axis and the walk is a random walk over positions, not a random
-        acceleration process whose speed builds up (reference §9). Under the asymmetric
-        dynamics each step's non-positive components are a quarter as long, so the walks drift
-        towards +x, +y: the bias the paper's §5.2.7 (Fig. 5b) probes. Goal termination is
-        ignored: the walk goes on through the goal. Every step counts in :attr:`extra_steps`.
-        ``rng`` defaults to the generator's own.
+        (:func:`balanced_choice`). Actions follow the task's ``action_space``: uniform over
+        ``range(n)`` for a ``Discrete(n)`` one; 𝒩(0, 1) per component, in the task's own
+        action units, for a ``Box`` (the continuous maze scales its [-1, 1] actions by 100 and
+        clips: 100·𝒩(0, 1)). One draw of (n_walks, …) actions per step, for every walk.
+
+        How a walk steps is the task's ``walk_resets_state``:
+
+        - True (both mazes): every episode is reset to its current s̄ before every step. In
+          the mazes the velocity returns to 0, so a walk step moves at most one cell per axis
+          and the walk is a random walk over positions, not a random acceleration process
+          whose speed builds up (reference §9). Under the asymmetric dynamics each step's
+          non-positive components are a quarter as long, so the walks drift towards +x, +y:
+          the bias the paper's §5.2.7 (Fig. 5b) probes. Termination is ignored: the walk goes
+          on through the goal (the next reset starts it afresh).
+        - False: each episode is reset once, at its seed, and the task's dynamics then run
+          (velocities, joint speeds carry over). A walk whose episode terminates stops there:
+          the state reached by the terminating step is its last state, and its remaining
+          entries are NaN (no state; :meth:`expand` drops them). Its episode keeps being
+          stepped with the others (the task steps every episode), and those steps are not
+          counted.
+
+        Every step of a live walk counts in :attr:`extra_steps`. ``rng`` defaults to the
+        generator's own.
         """
         seeds = self._states(seeds, "seeds")
         n_walks = check_integer("n_walks", n_walks, 1)
@@ -230,16 +260,28 @@ class ReverseCurriculum:
         env = self.walk_env
         position = seeds[balanced_choice(seeds.shape[0], n_walks, rng)]
         out = np.empty((n_walks, steps, self.space.dim))
-        for t in range(steps):
+        resets = self._resets_state
+        live = np.ones(n_walks, dtype=bool)
+        taken = 0
+        if not resets:
             env.reset(position)
+        for t in range(steps):
+            if resets:
+                env.reset(position)
             if self._discrete:
-                actions = rng.integers(int(env.n_actions), size=n_walks)
+                actions = rng.integers(self._n_actions, size=n_walks)
             else:
-                actions = rng.standard_normal((n_walks, int(env.action_dim)))
-            env.step(actions)
+                actions = rng.standard_normal((n_walks, *self._action_shape))
+            result = env.step(actions)
             position = np.asarray(env.controllable, dtype=np.float64)
-            out[:, t] = position
-        self.extra_steps += n_walks * steps
+            if resets:
+                out[:, t] = position
+                continue
+            taken += int(live.sum())
+            out[:, t] = np.where(live[:, None], position, np.nan)
+            # StepResult field 2: terminated (a NamedTuple or a plain 4-tuple)
+            live &= ~np.asarray(result[2], dtype=bool).reshape(n_walks)
+        self.extra_steps += n_walks * steps if resets else taken
         return out
 
     def expand(
@@ -249,8 +291,9 @@ class ReverseCurriculum:
 
         Runs ⌈M / steps⌉ walks of ``steps`` (default ``walk_steps``) at once from ``seeds``,
         repeated while fewer than M feasible states came back (the mazes keep every state
-        feasible, so one round suffices), and keeps the first M states in walk order — only
-        the tail of the last walk is cut, and the caller subsamples uniformly anyway.
+        feasible, so one round suffices; walks cut short by a termination return fewer), and
+        keeps the first M states in walk order — only the tail of the last walk is cut, and
+        the caller subsamples uniformly anyway.
         ``rng`` defaults to the generator's own; :meth:`begin` and the rounds use their own.
         """
         steps = self.walk_steps if steps is None else check_integer("steps", steps, 1)
@@ -259,9 +302,12 @@ class ReverseCurriculum:
         while total < self.walk_states:
             n_walks = -(-(self.walk_states - total) // steps)
             states = self.walk(seeds, n_walks, steps, rng).reshape(-1, self.space.dim)
+            states = states[np.isfinite(states).all(axis=1)]  # walks that terminated early
             states = states[self.space.is_feasible(states)]
             if states.shape[0] == 0:
-                raise RuntimeError("walk_env's walks left the feasible start space")
+                raise RuntimeError(
+                    "walk_env's walks left the feasible start space (or terminated at once)"
+                )
             collected.append(states)
             total += states.shape[0]
         return np.concatenate(collected)[: self.walk_states]
@@ -274,10 +320,11 @@ class ReverseCurriculum:
             )
         return states
 
-    def _goal_seeds(self) -> np.ndarray:
-        """One goal seed per walk: the goal cell's centre, or uniform inside it if continuous."""
+    def _initial_seeds(self) -> np.ndarray:
+        """One seed per walk from the space's initial starts (``space.sample_initial``; the
+        mazes: the goal cell's centre, or uniform inside it if continuous)."""
         n_walks = -(-self.walk_states // self.walk_steps)
-        return self.space.sample_in_cells(np.full(n_walks, self.space.goal_index), self.rng)
+        return np.asarray(self.space.sample_initial(n_walks, self.rng), dtype=np.float64)
 
     # -- the replay buffer ------------------------------------------------------------------
     def _far_from_buffer(self, candidates: np.ndarray) -> np.ndarray:
@@ -360,6 +407,22 @@ class ReverseCurriculum:
             )
         return index
 
+    def label(self, batch: TrajectoryBatch) -> None:
+        """Count each start's training episodes and successes (the labelling of §7), and the
+        window's episodes and successes (the fallback choice). Every episode start must be a
+        row of the current set (:meth:`sample` returned it). Makes the initial set first if
+        :meth:`begin` has not run."""
+        self.begin()
+        if not batch.num_episodes:
+            return
+        index = self._lookup(batch.starts)
+        success = np.asarray(batch.success, dtype=bool)
+        size = self._keys.size
+        self._attempts += np.bincount(index, minlength=size)
+        self._successes += np.bincount(index, weights=success, minlength=size).astype(np.int64)
+        self._window_episodes += int(success.size)
+        self._window_successes += int(success.sum())
+
     def labels(self) -> tuple[np.ndarray, np.ndarray]:
         """The distinct starts seen at least twice since the set was made, and their success
         fractions p; starts seen once are not labelled (reference §7)."""
@@ -371,18 +434,54 @@ class ReverseCurriculum:
         states, p = self.labels()
         return states[(p > self.low) & (p < self.high)]
 
+    def admit_good(self) -> np.ndarray:
+        """Close a labelling window: the good starts (:meth:`good_starts`) enter the replay
+        buffer (:meth:`admit`); ``last_labelled`` / ``last_good`` (``rc_labelled`` /
+        ``rc_good`` in :meth:`stats`) record the window. Returns the good starts; the counts
+        are kept until the next start set is installed."""
+        states, p = self.labels()
+        good = states[(p > self.low) & (p < self.high)]
+        self.last_labelled = int(states.shape[0])
+        self.last_good = int(good.shape[0])
+        if good.shape[0]:
+            self.admit(good)
+        return good
+
+    def compose(self, new_states: np.ndarray, rng: np.random.Generator | None = None) -> np.ndarray:
+        """A start set from ``new_states``: N_new of them (:func:`balanced_choice`), then N_old
+        starts replayed from the buffer (none while it is empty). ``rng`` defaults to the
+        generator's own; the draws are the N_new choice, then the N_old one."""
+        new_states = self._states(new_states, "new states")
+        rng = self.rng if rng is None else rng
+        parts = [new_states[balanced_choice(new_states.shape[0], self.n_new, rng)]]
+        if self.n_old and self.buffer.shape[0]:
+            parts.append(self.buffer[balanced_choice(self.buffer.shape[0], self.n_old, rng)])
+        return np.concatenate(parts)
+
+    def next_start_set(
+        self, new_states: np.ndarray, rng: np.random.Generator | None = None
+    ) -> np.ndarray:
+        """:meth:`compose` a start set from ``new_states`` and install it (:meth:`set_starts`:
+        checked feasible, fresh counts); returns it. A round of another generator built on RC
+        (ASP-RC: Alice's end states as ``new_states``)."""
+        starts = self.compose(new_states, rng)
+        self.set_starts(starts)
+        return self.starts
+
     # -- StartGenerator ---------------------------------------------------------------------
     def begin(self) -> None:
-        """The initial start set: two expansions from the goal, then N_new of the states.
+        """The initial start set: two expansions from the initial starts, then N_new of the
+        states.
 
-        The first expansion starts at the goal; the second is seeded with its M states, so
-        the first starts reach about two walk lengths from the goal (reference §9).
+        The first expansion is seeded from the space's initial starts (``sample_initial``:
+        the mazes' goal cell); the second with its M states, so the first starts reach about
+        two walk lengths from them (reference §9).
         """
         if self._begun:
             return
         self._begun = True
-        around_goal = self.expand(self._goal_seeds())
-        states = self.expand(around_goal)
+        around_initial = self.expand(self._initial_seeds())
+        states = self.expand(around_initial)
         self._install(states[balanced_choice(states.shape[0], self.n_new, self.rng)])
 
     def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
@@ -391,19 +490,12 @@ class ReverseCurriculum:
         return self.starts[rng.integers(self.starts.shape[0], size=int(n))]
 
     def observe(self, batch: TrajectoryBatch) -> bool:
-        """Count each start's episodes and successes; every l iterations, the next start set.
+        """Count each start's episodes and successes (:meth:`label`); every l iterations, the
+        next start set.
 
         Returns True on the iterations that made a new start set.
         """
-        self.begin()
-        if batch.num_episodes:
-            index = self._lookup(batch.starts)
-            success = np.asarray(batch.success, dtype=bool)
-            size = self._keys.size
-            self._attempts += np.bincount(index, minlength=size)
-            self._successes += np.bincount(index, weights=success, minlength=size).astype(np.int64)
-            self._window_episodes += int(success.size)
-            self._window_successes += int(success.sum())
+        self.label(batch)
         self.iteration += 1
         if self.iteration % self.update_every == 0:
             self._update()
@@ -411,19 +503,11 @@ class ReverseCurriculum:
         return False
 
     def _update(self) -> None:
-        states, p = self.labels()
-        good = states[(p > self.low) & (p < self.high)]
-        self.last_labelled = int(states.shape[0])
-        self.last_good = int(good.shape[0])
+        good = self.admit_good()
         rng = self.rng
         if good.shape[0]:
             self.last_fallback = NO_FALLBACK
-            self.admit(good)
-            expanded = self.expand(good)
-            parts = [expanded[balanced_choice(expanded.shape[0], self.n_new, rng)]]
-            if self.n_old and self.buffer.shape[0]:
-                parts.append(self.buffer[balanced_choice(self.buffer.shape[0], self.n_old, rng)])
-            starts = np.concatenate(parts)
+            starts = self.compose(self.expand(good), rng)
         else:
             k = self.n_new + self.n_old
             # Episode-weighted mean success of the l iterations (0 when none ran).
