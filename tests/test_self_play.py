@@ -8,14 +8,30 @@ import numpy as np
 import pytest
 import torch
 
-from startcurriculum.baselines import StartGenerator
+from startcurriculum.baselines import StartGenerator, self_play
+from startcurriculum.baselines.reverse_curriculum import ReverseCurriculum
+from startcurriculum.baselines.sagg_riac import SaggRiac
 from startcurriculum.baselines.self_play import (
     MIN_BOB_STEPS,
     AsymmetricSelfPlay,
     AsymmetricSelfPlayRC,
 )
 from startcurriculum.envs import ContinuousMaze, DiscreteMaze, parse_layout
-from startcurriculum.rl import TRPO, Rollout, TRPOConfig, ValueFunction, make_policy
+from startcurriculum.envs.base import StepResult
+from startcurriculum.rl import (
+    TRPO,
+    Rollout,
+    TRPOConfig,
+    ValueFunction,
+    concat_rollouts,
+    episode_major,
+    last_step_rewards,
+    make_policy,
+    rollout_from_log,
+    rollout_head,
+    run_episodes,
+)
+from startcurriculum.spaces import GridStartSpace
 from startcurriculum.types import TrajectoryBatch
 
 CORRIDOR = parse_layout("....G\n")  # goal (4, 0)
@@ -443,3 +459,248 @@ def test_bad_environments_and_iterations_raise():
 def test_bad_asp_rc_settings_raise(kwargs, message):
     with pytest.raises(ValueError, match=message):
         make_asp_rc(**kwargs)
+
+
+# -- Bob's outcome: success and termination apart -----------------------------------------------
+class CliffCorridor(DiscreteMaze):
+    """The corridor, where stepping onto x = 0 ends the episode as a failure."""
+
+    def step(self, actions):
+        result = super().step(actions)
+        fell = self.controllable[:, 0] == 0
+        return StepResult(result.obs, result.reward, result.terminated | fell, result.success)
+
+
+def test_bob_success_comes_from_success_and_his_end_from_terminated():
+    env = CliffCorridor(CORRIDOR, horizon=HORIZON)
+    asp = AsymmetricSelfPlay(
+        env.start_space,
+        CliffCorridor(CORRIDOR, horizon=HORIZON),
+        policy_hidden=(8,),
+        trpo_config=TINY,
+    )
+    asp.alice_policy = ScriptedAlice(2, LEFT_D, discrete=True)  # ends at (2, 0)
+    sp = asp.play(ConstantBob(LEFT_D), 2, np.random.default_rng(0))
+    # Bob walks off the cliff at his second step: a termination, not a success
+    np.testing.assert_array_equal(sp.bob_steps, [2, 2])
+    np.testing.assert_array_equal(sp.bob.lengths, [2, 2])
+    np.testing.assert_array_equal(sp.bob.success, [False, False])
+    np.testing.assert_array_equal(sp.bob.terminated, [True, True])
+    np.testing.assert_array_equal(sp.bob.truncated, [False, False])
+    # scored as a failure: t_B is his whole budget 2T − t_A = 8
+    np.testing.assert_array_equal(sp.bob_time, [8, 8])
+    np.testing.assert_array_equal(sp.alice_rewards, [6, 6])
+    np.testing.assert_array_equal(sp.bob.rewards, [0, -8, 0, -8])
+    assert sp.bob.horizon_is_terminal and not sp.bob.bootstrap.any()
+
+
+@pytest.mark.parametrize("maze", MAZES)
+def test_bob_rollouts_record_terminated_and_truncated(maze):
+    asp = make_asp(maze, ROOM)
+    sp = asp.play(bob_for(maze, ROOM), 32, np.random.default_rng(5))
+    # in the mazes termination is success; the budget truncates the rest
+    np.testing.assert_array_equal(sp.bob.terminated, sp.bob.success)
+    np.testing.assert_array_equal(sp.bob.truncated, ~sp.bob.success)
+    np.testing.assert_array_equal(sp.bob_time, sp.bob_steps)
+    assert sp.alice.horizon_is_terminal and sp.bob.horizon_is_terminal
+
+
+# -- several initial cells ----------------------------------------------------------------------
+def two_initial_cells() -> tuple[GridStartSpace, np.ndarray]:
+    layout_space = DiscreteMaze(ROOM).start_space
+    cells = np.array([[5, 0], [0, 2]])
+    space = GridStartSpace(
+        free=layout_space.free, goal=layout_space.goal, initial_cells=cells, continuous=False
+    )
+    return space, space.cell_index(space.cell_center_of_coords(cells))
+
+
+def test_alice_starts_from_every_initial_cell():
+    space, flat = two_initial_cells()
+    asp = AsymmetricSelfPlay(
+        space, DiscreteMaze(ROOM, horizon=HORIZON), policy_hidden=(8,), trpo_config=TINY
+    )
+    asp.alice_policy = ScriptedAlice(0, LEFT_D, discrete=True)  # STOP at once
+    sp = asp.play(ConstantBob(UP_D), 40, np.random.default_rng(0))
+    np.testing.assert_array_equal(np.unique(space.cell_index(sp.alice.starts)), np.sort(flat))
+    np.testing.assert_array_equal(sp.end_states, sp.alice.starts)
+
+
+def test_asp_rc_and_sagg_riac_begin_from_every_initial_cell():
+    space, flat = two_initial_cells()
+    gen = AsymmetricSelfPlayRC(
+        space,
+        DiscreteMaze(ROOM, horizon=HORIZON),
+        DiscreteMaze(ROOM, horizon=HORIZON),
+        policy_hidden=(8,),
+        trpo_config=TINY,
+        n_new=40,
+    )
+    gen.begin()
+    np.testing.assert_array_equal(np.unique(space.cell_index(gen.rc.starts)), np.sort(flat))
+    sagg = SaggRiac(space, new_starts=40)
+    sagg.begin()
+    np.testing.assert_array_equal(np.unique(space.cell_index(sagg.starts)), np.sort(flat))
+
+
+# -- ASP-RC on RC's labelling and composition ---------------------------------------------------
+def test_asp_rc_labels_and_composes_with_rc_and_never_runs_rc_rounds(monkeypatch):
+    assert not hasattr(self_play, "_NEVER")
+    gen = make_asp_rc(DiscreteMaze)
+    rounds = capture_rounds(gen)
+    calls: list[str] = []
+
+    def forbidden(batch):
+        raise AssertionError("ASP-RC must not run RC's rounds")
+
+    monkeypatch.setattr(gen.rc, "observe", forbidden)
+    for name in ("label", "admit_good", "next_start_set"):
+        method = getattr(gen.rc, name)
+
+        def spy(*args, _method=method, _name=name, **kwargs):
+            calls.append(_name)
+            return _method(*args, **kwargs)
+
+        monkeypatch.setattr(gen.rc, name, spy)
+    bob = bob_for(DiscreteMaze, ROOM)
+    rng = np.random.default_rng(4)
+    gen.self_play(0, bob, rng)
+    for _ in range(2):
+        starts = np.unique(gen.rc.starts, axis=0)
+        gen.observe(
+            TrajectoryBatch(
+                states=np.repeat(starts, 2, axis=0),
+                episode=np.arange(2 * len(starts)),
+                success=np.tile([True, False], len(starts)),
+                lengths=np.ones(2 * len(starts), int),
+                starts=np.repeat(starts, 2, axis=0),
+            )
+        )
+    assert calls == ["next_start_set", "label", "label", "admit_good"]
+    assert gen.rc.updates == 0 and gen.rc.iteration == 0
+    assert gen.stats()["rc_good"] == gen.rc.last_good == len(starts)
+    # The next round's set is RC's composition of Alice's end states, draw for draw.
+    replay = ReverseCurriculum(gen.space, DiscreteMaze(ROOM), n_new=6, n_old=3)
+    replay.buffer = gen.rc.buffer.copy()
+    replay.rng.bit_generator.state = copy.deepcopy(gen.rc.rng.bit_generator.state)
+    gen.self_play(2, bob, rng)
+    expected = replay.compose(rounds[1].end_states)
+    np.testing.assert_array_equal(gen.rc.starts, expected)
+
+
+# -- rollout plumbing (rl.batches) --------------------------------------------------------------
+def logged_rollout():
+    """Three episodes of lengths 2, 1, 3 logged time step by time step."""
+    lengths = np.array([2, 1, 3])
+    episode = np.array([0, 1, 2, 0, 2, 2])
+    t = np.array([0, 0, 0, 1, 1, 2])
+    states = np.stack([episode * 10.0 + t, -t], axis=1)
+    return episode, t, lengths, states
+
+
+def test_episode_major_reorders_a_time_major_log():
+    episode, t, lengths, states = logged_rollout()
+    out = episode_major(episode, t, lengths, states)
+    np.testing.assert_array_equal(out[:, 0], [0, 1, 10, 20, 21, 22])
+    assert out.dtype == states.dtype
+    ints = episode_major(episode, t, lengths, np.arange(6))
+    np.testing.assert_array_equal(ints, [0, 3, 1, 2, 4, 5])
+    with pytest.raises(ValueError, match="add up"):
+        episode_major(episode, t, np.array([2, 1, 2]), states)
+
+
+def test_last_step_rewards_and_rollout_from_log():
+    episode, t, lengths, states = logged_rollout()
+    np.testing.assert_array_equal(last_step_rewards(lengths, [1, 2, 3]), [0, 1, 2, 0, 0, 3])
+    obs = np.repeat(states, 2, axis=1)
+    actions = np.arange(6, dtype=np.int64)
+    r = rollout_from_log(
+        episode,
+        t,
+        lengths,
+        states=states,
+        obs=obs,
+        actions=actions,
+        success=[True, False, True],
+        final_rewards=np.array([-1, -2, -3]),
+        terminated=[True, False, True],
+        truncated=[False, True, False],
+    )
+    assert r.num_episodes == 3 and r.num_steps == 6 and r.has_obs
+    np.testing.assert_array_equal(r.episode, [0, 0, 1, 2, 2, 2])
+    np.testing.assert_array_equal(r.states[:, 0], [0, 1, 10, 20, 21, 22])
+    np.testing.assert_array_equal(r.starts, [[0, 0], [10, 0], [20, 0]])
+    np.testing.assert_array_equal(r.actions, [0, 3, 1, 2, 4, 5])
+    np.testing.assert_array_equal(r.rewards, [0, -1, -2, 0, 0, -3])
+    assert r.obs.dtype == np.float32 and r.rewards.dtype == np.float32
+    assert r.actions.dtype == np.int64 and r.states.dtype == np.float64
+    # per-row rewards are reordered like any column
+    per_row = rollout_from_log(
+        episode,
+        t,
+        lengths,
+        states=states,
+        obs=obs,
+        actions=actions,
+        success=[True, False, True],
+        rewards=np.arange(6, dtype=np.float32),
+    )
+    np.testing.assert_array_equal(per_row.rewards, [0, 3, 1, 2, 4, 5])
+    with pytest.raises(ValueError, match="exactly one"):
+        rollout_from_log(
+            episode, t, lengths, states=states, obs=obs, actions=actions, success=[1, 0, 1]
+        )
+
+
+def test_rollout_head_and_concat_keep_every_field():
+    env = DiscreteMaze(ROOM, horizon=HORIZON)
+    policy = make_policy(env, hidden=(8,))
+    starts = env.start_space.sample_uniform(7, np.random.default_rng(0))
+    full = run_episodes(env, policy, starts, np.random.default_rng(1), record_obs=True)
+    head = rollout_head(full, 3)
+    assert head.num_episodes == 3 and head.num_steps == int(full.lengths[:3].sum())
+    np.testing.assert_array_equal(head.final_obs, full.final_obs[:3])
+    np.testing.assert_array_equal(head.truncated, full.truncated[:3])
+    assert head.horizon_is_terminal == full.horizon_is_terminal
+    rest = full.num_steps - head.num_steps
+    tail = Rollout(
+        obs=full.obs[head.num_steps :],
+        actions=full.actions[head.num_steps :],
+        rewards=full.rewards[head.num_steps :],
+        episode=full.episode[head.num_steps :] - 3,
+        states=full.states[head.num_steps :],
+        success=full.success[3:],
+        lengths=full.lengths[3:],
+        starts=full.starts[3:],
+        terminated=full.terminated[3:],
+        truncated=full.truncated[3:],
+        final_obs=full.final_obs[3:],
+        horizon_is_terminal=full.horizon_is_terminal,
+    )
+    assert tail.num_steps == rest
+    again = concat_rollouts([head, tail])
+    for name in (
+        "obs",
+        "actions",
+        "rewards",
+        "episode",
+        "states",
+        "success",
+        "lengths",
+        "starts",
+        "terminated",
+        "truncated",
+        "final_obs",
+    ):
+        np.testing.assert_array_equal(getattr(again, name), getattr(full, name))
+    # an empty head is allowed; mixed optional fields or horizon kinds are not
+    assert rollout_head(full, 0).num_steps == 0
+    with pytest.raises(ValueError, match="cannot keep"):
+        rollout_head(full, 8)
+    bare = rollout_head(full, 2)
+    bare.final_obs = None
+    with pytest.raises(ValueError, match="only some record final_obs"):
+        concat_rollouts([bare, tail])
+    tail.horizon_is_terminal = not tail.horizon_is_terminal
+    with pytest.raises(ValueError, match="horizon_is_terminal"):
+        concat_rollouts([head, tail])

@@ -8,7 +8,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from startcurriculum.spaces import GridStartSpace
+from startcurriculum.spaces import StartSpace
 from startcurriculum.types import TrajectoryBatch
 
 
@@ -24,7 +24,7 @@ class StartGenerator(Protocol):
     loop reports separately from training steps.
     """
 
-    space: GridStartSpace
+    space: StartSpace
     #: updates of the start distribution so far
     updates: int
     #: environment steps spent outside training (0 for the PM-based curricula)

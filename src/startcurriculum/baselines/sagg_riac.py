@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from startcurriculum.spaces import GridStartSpace
+from startcurriculum.spaces import StartSpace
 from startcurriculum.types import TrajectoryBatch
 
 #: Labels of :attr:`SaggRiac.start_modes`: where each current start came from.
@@ -53,7 +53,8 @@ def episode_competences(batch: TrajectoryBatch, goal: np.ndarray) -> np.ndarray:
     """Competence of every episode (E,), in [-1, 0] (reference §9).
 
     0 on success; -1 if the episode ended farther from the goal than it started; otherwise
-    -d_final / d_initial, with Euclidean distances in s̄ to the goal cell's centre ``goal`` and
+    -d_final / d_initial, with Euclidean distances in s̄ to the goal ``goal`` (the space's
+    ``goal_state``: in the mazes the goal cell's centre) and
     d_final taken at the last recorded state (:func:`final_states`). d_initial = 0 only for a
     start exactly at the goal centre: that episode's competence is 0 if it stayed there
     (nothing left to improve) and -1 if it moved away, so the ratio is never 0/0.
@@ -237,8 +238,15 @@ class SaggRiac:
       -1 is common and the latest reflects the current policy).
 
     Per-mode counts are exact (largest remainders). Before the first update the starts are
-    ``new_starts`` states in the goal cell (uniform inside it on a continuous space, its centre
-    on a discrete one).
+    ``new_starts`` of the space's initial starts (``space.sample_initial``; the mazes: the
+    goal cell, uniform inside it on a continuous space, its centre on a discrete one).
+    Competence is measured to ``space.goal_state``.
+
+    **Spaces.** Any :class:`~startcurriculum.spaces.StartSpace` with finite bounds
+    (``low``/``high`` make the root box). A *discrete* space (``continuous`` False) needs
+    cells (``space.cells``): its states are the free cells' centres, which box samples draw
+    among and Gaussian samples snap to; a continuous space needs only ``is_feasible`` and
+    ``sample_uniform``.
 
     **Only feasible starts.** The released code sampled boxes and Gaussians without looking
     at the walls, so starts could fall inside walls. Here every proposal is feasible: box
@@ -257,7 +265,7 @@ class SaggRiac:
 
     def __init__(
         self,
-        space: GridStartSpace,
+        space: StartSpace,
         update_every: int = 5,
         new_starts: int = 50,
         max_goals: int = 100,
@@ -300,9 +308,20 @@ class SaggRiac:
         self.counts = mode_counts(self.new_starts, self.mode_weights)
         self._low = np.asarray(space.low, dtype=float)
         self._high = np.asarray(space.high, dtype=float)
-        self._goal = space.cell_center(np.array([space.goal_index]))[0].astype(float)
+        if not (np.isfinite(self._low).all() and np.isfinite(self._high).all()):
+            raise ValueError("SAGG-RIAC needs a start space with finite bounds (its root box)")
+        self._goal = np.asarray(space.goal_state, dtype=float).reshape(space.dim)
         # Discrete spaces: the states are the free cells' centres, sampled among directly.
-        self._centres = space.cell_center(space.free_cells).astype(float)
+        self._cells = space.cells
+        if not space.continuous and self._cells is None:
+            raise ValueError(
+                f"SAGG-RIAC on a discrete start space needs cells; {type(space).__name__} has none"
+            )
+        self._centres = (
+            np.zeros((0, space.dim))
+            if self._cells is None or space.continuous
+            else self._cells.cell_center(self._cells.free_cells).astype(float)
+        )
         self.extra_steps = 0
         self.iteration = 0
         self.updates = 0
@@ -317,12 +336,12 @@ class SaggRiac:
 
     # -- the seam ---------------------------------------------------------------------------
     def begin(self) -> None:
-        """The first start set: ``new_starts`` states in the goal cell."""
+        """The first start set: ``new_starts`` of the space's initial starts."""
         if self._begun:
             return
         self._begun = True
-        goal = np.full(self.new_starts, self.space.goal_index, dtype=np.int64)
-        self.starts = self.space.sample_in_cells(goal, self.rng).astype(float)
+        initial = self.space.sample_initial(self.new_starts, self.rng)
+        self.starts = np.asarray(initial, dtype=float).reshape(-1, self.space.dim)
         self.start_modes = np.full(self.new_starts, MODE_GOAL, dtype=np.int64)
 
     def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
@@ -480,9 +499,8 @@ class SaggRiac:
                 draws = draws[self.space.is_feasible(draws)]
                 if not self.space.continuous:
                     # is_feasible judged the nearest cell; the state is that cell's centre.
-                    draws = np.asarray(self.space.origin) + (
-                        self.space.cell_coords(draws) * self.space.cell_size
-                    )
+                    cells = self._cells
+                    draws = cells.cell_center_of_coords(cells.cell_coords(draws))
                 found = np.concatenate([found, draws[:missing]])
             parts.append(np.concatenate([found, self._fallback(int(k) - found.shape[0])]))
         return np.concatenate(parts)

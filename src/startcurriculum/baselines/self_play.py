@@ -1,12 +1,12 @@
 """Asymmetric self-play (ASP; Sukhbaatar et al. 2018) and its RC hybrid (ASP-RC).
 
 Two agents share the task's environment. *Alice*, a policy of her own with an extra STOP
-output, starts at the goal and acts until she chooses STOP (or 2T steps, T = the task's
-horizon); *Bob*, the learner, then starts from where she stopped and has to reach the goal.
-Alice is rewarded for end states that take Bob long to solve, so her stopping points grow
-outwards from the goal as Bob improves: an implicit start-state curriculum. The paper compares
-against two variants (§5.2.3, Fig. 5a; settings: reference ``paper-settings.md`` §7 and §9
-"ASP"):
+output, starts at the space's initial starts (the mazes: the goal) and acts until she chooses
+STOP (or 2T steps, T = the task's horizon); *Bob*, the learner, then starts from where she
+stopped and has to reach the goal. Alice is rewarded for end states that take Bob long to
+solve, so her stopping points grow outwards from the goal as Bob improves: an implicit
+start-state curriculum. The paper compares against two variants (§5.2.3, Fig. 5a; settings:
+reference ``paper-settings.md`` §7 and §9 "ASP"):
 
 - :class:`AsymmetricSelfPlay` — the original algorithm. Per l = ``update_every`` training
   iterations, the first is a self-play iteration (one TRPO step of Alice and one of Bob on the
@@ -17,32 +17,40 @@ against two variants (§5.2.3, Fig. 5a; settings: reference ``paper-settings.md`
 
 One self-play episode (reference §7, §9):
 
-1. Alice starts at the goal: the goal cell's centre (discrete maze), uniform inside the goal
-   cell (continuous maze). At each of at most 2T decisions she either moves or chooses STOP.
-   STOP ends her episode *without moving*; t_A is the number of moves she made (0 … 2T).
-   Reaching the goal does not end her episode (she starts there).
+1. Alice starts at the space's initial starts (``space.sample_initial``; the mazes: the goal
+   cell's centre in the discrete maze, uniform inside the goal cell in the continuous one). At
+   each of at most 2T decisions she either moves or chooses STOP. STOP ends her episode
+   *without moving*; t_A is the number of moves she made (0 … 2T). The task's termination
+   does not end her episode (in the mazes she starts in the goal, which terminates).
 2. Bob starts from Alice's end state with velocity 0 (``env.reset`` on her end positions) and
-   has a budget of max(2T − t_A, 5) steps; he succeeds when the environment's ``terminated``
-   fires (the task's success test). t_B = the steps he used: his success step, else his budget.
+   has a budget of max(2T − t_A, 5) steps. His episode ends when the task's step says
+   ``terminated`` or at his budget; he succeeds when a step says ``success``
+   (:class:`~startcurriculum.envs.base.StepResult`; in the mazes both fire together). His
+   steps (the rows of his rollout) are the steps he used; t_B, which the rewards use, is that
+   on success and his budget otherwise (Sukhbaatar et al.: a Bob who fails, by the time limit
+   or by a failure termination, is scored as if he used all his time).
 3. Rewards, each at the owner's last step, 0 elsewhere: Alice max(0, t_B − t_A); Bob −t_B
-   (used only where Bob is trained on self-play, i.e. in :class:`AsymmetricSelfPlay`).
+   (used only where Bob is trained on self-play, i.e. in :class:`AsymmetricSelfPlay`). The
+   budget is part of the self-play game, so both self-play rollouts count their end as
+   terminal (``horizon_is_terminal``: no bootstrap).
 
-Alice's STOP output. Discrete actions: a categorical policy over ``n_actions + 1`` actions, the
-last one is STOP. Continuous actions: a Gaussian policy with ``action_dim + 1`` outputs, the
-first ``action_dim`` are the acceleration passed to the environment, and she stops when
-tanh(last output) > 0.99 (reference §7); the STOP dimension is recorded with the action, so
-TRPO learns it like any other. Her STOP decision is a row of her rollout (TRPO must see the
-choice to learn it) but not an environment step.
+Alice's STOP output. A ``Discrete(n)`` task: a categorical policy over ``n + 1`` actions, the
+last one is STOP. A 1-D ``Box`` task with ``k`` components: a Gaussian policy with ``k + 1``
+outputs, the first ``k`` are the action passed to the task, and she stops when tanh(last
+output) > 0.99 (reference §7); the STOP dimension is recorded with the action, so TRPO learns
+it like any other. Her STOP decision is a row of her rollout (TRPO must see the choice to
+learn it) but not an environment step.
 
 Alice observes the environment's observation and nothing else. Sukhbaatar et al. also give
-Alice her start state; here it is always the goal (up to the in-cell offset), so it adds no
-information. She sees no clock either, as in the reference: keep it simple.
+Alice her start state; in the mazes it is always the goal (up to the in-cell offset), so it
+adds no information. She sees no clock either, as in the reference: keep it simple.
 
 Vectorization: self-play episodes run in waves of many episodes at once, one batched policy
 call per time step for Alice's phase and one for Bob's; episodes whose phase ended are masked
 out (per-episode budgets differ). A round collects waves until Bob's episodes reach the
 learner's batch size and keeps the shortest prefix, in start order, that does — the same rule
-as :func:`~startcurriculum.rl.rollout.collect`, so late, short episodes are not favoured.
+as :func:`~startcurriculum.rl.rollout.collect`, so late, short episodes are not favoured. The
+rollouts are assembled with :mod:`startcurriculum.rl.batches`.
 """
 
 from __future__ import annotations
@@ -56,8 +64,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from startcurriculum.baselines.base import check_integer
-from startcurriculum.baselines.reverse_curriculum import ReverseCurriculum, balanced_choice
-from startcurriculum.spaces import GridStartSpace
+from startcurriculum.baselines.reverse_curriculum import ReverseCurriculum
+from startcurriculum.envs.base import (
+    VectorTask,
+    action_shape,
+    check_task,
+    discrete_actions,
+    observation_dim,
+)
+from startcurriculum.spaces import StartSpace
 from startcurriculum.types import TrajectoryBatch
 
 if TYPE_CHECKING:  # torch stays out of ``import startcurriculum.baselines``
@@ -68,8 +83,6 @@ if TYPE_CHECKING:  # torch stays out of ``import startcurriculum.baselines``
 STOP_TANH = 0.99
 #: the fewest steps Bob is ever given: max(2T − t_A, MIN_BOB_STEPS) (reference §7)
 MIN_BOB_STEPS = 5
-#: an RC ``update_every`` that never comes round: ASP-RC makes RC's rounds itself
-_NEVER = 1 << 62
 
 
 def _hidden(value: Any) -> tuple[int, ...]:
@@ -88,55 +101,6 @@ def _hidden(value: Any) -> tuple[int, ...]:
     return tuple(int(h) for h in hidden)
 
 
-# -- Rollout plumbing ---------------------------------------------------------------------------
-def _episode_major(
-    episode: np.ndarray, t: np.ndarray, lengths: np.ndarray, column: np.ndarray
-) -> np.ndarray:
-    """Rows logged time step by time step, reordered episode after episode, each in time order.
-
-    Row k belongs to episode ``episode[k]`` at time ``t[k]``, so its place is
-    ``offset[episode] + t``: one scatter instead of a sort.
-    """
-    dest = (np.cumsum(lengths) - lengths)[episode] + t
-    out = np.empty_like(column)
-    out[dest] = column
-    return out
-
-
-def _rollout_head(rollout: Rollout, m: int) -> Rollout:
-    """The first ``m`` episodes of a rollout (a copy)."""
-    from startcurriculum.rl.rollout import Rollout
-
-    rows = int(rollout.lengths[:m].sum())
-    return Rollout(
-        obs=rollout.obs[:rows].copy(),
-        actions=rollout.actions[:rows].copy(),
-        rewards=rollout.rewards[:rows].copy(),
-        episode=rollout.episode[:rows].copy(),
-        states=rollout.states[:rows].copy(),
-        success=rollout.success[:m].copy(),
-        lengths=rollout.lengths[:m].copy(),
-        starts=rollout.starts[:m].copy(),
-    )
-
-
-def _rollout_concat(parts: list[Rollout]) -> Rollout:
-    """Rollouts one after another, episodes renumbered."""
-    from startcurriculum.rl.rollout import Rollout
-
-    offsets = np.cumsum([0] + [p.num_episodes for p in parts[:-1]])
-    return Rollout(
-        obs=np.concatenate([p.obs for p in parts]),
-        actions=np.concatenate([p.actions for p in parts]),
-        rewards=np.concatenate([p.rewards for p in parts]),
-        episode=np.concatenate([p.episode + o for p, o in zip(parts, offsets, strict=True)]),
-        states=np.concatenate([p.states for p in parts]),
-        success=np.concatenate([p.success for p in parts]),
-        lengths=np.concatenate([p.lengths for p in parts]),
-        starts=np.concatenate([p.starts for p in parts]),
-    )
-
-
 @dataclass
 class SelfPlayEpisodes:
     """Self-play episodes: episode e of ``alice`` is followed by episode e of ``bob``.
@@ -145,7 +109,8 @@ class SelfPlayEpisodes:
     STOP dimension in ``actions``; her reward max(0, t_B − t_A) sits on her last row and her
     ``success`` marks episodes with a positive reward (Bob needed longer than she did).
     ``bob`` rows are Bob's steps from her end state, reward −t_B on his last row, ``success``
-    where he reached the goal within his budget; ``bob.starts`` are Alice's end states.
+    where he reached the goal within his budget, ``terminated`` where the task ended his
+    episode (else his budget did); ``bob.starts`` are Alice's end states.
     """
 
     alice: Rollout
@@ -154,8 +119,10 @@ class SelfPlayEpisodes:
     stopped: np.ndarray  # (E,) bool: Alice chose STOP (else she used all 2T moves)
     end_states: np.ndarray  # (E, d) Alice's end states = Bob's starts
     budgets: np.ndarray  # (E,) Bob's steps allowed, max(2T − t_A, 5)
-    bob_steps: np.ndarray  # (E,) t_B
+    bob_steps: np.ndarray  # (E,) the steps Bob used (his rollout's lengths)
     alice_rewards: np.ndarray  # (E,) max(0, t_B − t_A)
+    #: (E,) t_B as scored: ``bob_steps`` where he succeeded, else his budget
+    bob_time: np.ndarray
 
     @property
     def num_episodes(self) -> int:
@@ -163,22 +130,27 @@ class SelfPlayEpisodes:
 
     def head(self, m: int) -> SelfPlayEpisodes:
         """The first ``m`` episodes."""
+        from startcurriculum.rl.batches import rollout_head
+
         return SelfPlayEpisodes(
-            alice=_rollout_head(self.alice, m),
-            bob=_rollout_head(self.bob, m),
+            alice=rollout_head(self.alice, m),
+            bob=rollout_head(self.bob, m),
             alice_steps=self.alice_steps[:m].copy(),
             stopped=self.stopped[:m].copy(),
             end_states=self.end_states[:m].copy(),
             budgets=self.budgets[:m].copy(),
             bob_steps=self.bob_steps[:m].copy(),
             alice_rewards=self.alice_rewards[:m].copy(),
+            bob_time=self.bob_time[:m].copy(),
         )
 
     @staticmethod
     def concatenate(parts: list[SelfPlayEpisodes]) -> SelfPlayEpisodes:
+        from startcurriculum.rl.batches import concat_rollouts
+
         return SelfPlayEpisodes(
-            alice=_rollout_concat([p.alice for p in parts]),
-            bob=_rollout_concat([p.bob for p in parts]),
+            alice=concat_rollouts([p.alice for p in parts]),
+            bob=concat_rollouts([p.bob for p in parts]),
             **{
                 name: np.concatenate([getattr(p, name) for p in parts])
                 for name in (
@@ -188,29 +160,33 @@ class SelfPlayEpisodes:
                     "budgets",
                     "bob_steps",
                     "alice_rewards",
+                    "bob_time",
                 )
             },
         )
 
 
-def _check_env(env: Any, space: GridStartSpace, name: str) -> None:
-    required = ("reset", "step")
-    missing = [a for a in required if not callable(getattr(env, a, None))]
-    missing += [a for a in ("controllable", "horizon", "observation_dim") if not hasattr(env, a)]
-    if missing:
+def _check_env(env: Any, space: StartSpace, name: str) -> VectorTask:
+    """``env`` if it is a task (:class:`~startcurriculum.envs.base.VectorTask`) with a 1-D
+    action space over the same start space, else a ValueError naming the problem."""
+    try:
+        check_task(env)
+    except TypeError as error:
+        raise ValueError(f"{name} must be a task (VectorTask): {error}") from None
+    if not discrete_actions(env) and len(action_shape(env)) != 1:
+        raise ValueError(f"{name}'s Box action space must be 1-D, got {action_shape(env)}")
+    env_space = env.start_space
+    grid, env_grid = space.cells, env_space.cells
+    same_cells = (grid is None) == (env_grid is None) and (
+        grid is None or env_grid.shape == grid.shape
+    )
+    if env_space.dim != space.dim or not same_cells:
         raise ValueError(
-            f"{name} must be a vectorized environment with reset(starts), step(actions), "
-            f"controllable, horizon and observation_dim; {type(env).__name__} lacks {missing}"
+            f"{name}'s start space ({type(env_space).__name__}, {env_space.dim}-D) differs "
+            f"from the generator's ({type(space).__name__}, {space.dim}-D): self-play must "
+            "run in the task's maze / start space"
         )
-    attribute = "n_actions" if getattr(env, "discrete_actions", False) else "action_dim"
-    if not isinstance(getattr(env, attribute, None), numbers.Integral):
-        raise ValueError(f"{name} {type(env).__name__} must define an integer {attribute}")
-    env_space = getattr(env, "start_space", None)
-    if env_space is not None and env_space.shape != space.shape:
-        raise ValueError(
-            f"{name}'s start space has grid {env_space.shape}, the generator's {space.shape}: "
-            "self-play must run in the task's maze"
-        )
+    return env
 
 
 class AsymmetricSelfPlay:
@@ -229,11 +205,14 @@ class AsymmetricSelfPlay:
     Parameters
     ----------
     space:
-        The start space S̄ (feasibility, goal cell).
+        The start space S̄ (uniform task starts, Alice's initial starts); any
+        :class:`~startcurriculum.spaces.StartSpace`.
     env:
-        A vectorized environment of the task used only for self-play (not the training env):
-        :class:`~startcurriculum.envs.DiscreteMaze` or
-        :class:`~startcurriculum.envs.ContinuousMaze`.
+        A task (:class:`~startcurriculum.envs.base.VectorTask`) used only for self-play, not
+        the training env: a second instance of the training task (e.g.
+        :class:`~startcurriculum.envs.DiscreteMaze`,
+        :class:`~startcurriculum.envs.ContinuousMaze`). Its action space is ``Discrete`` or a
+        1-D ``Box``.
     policy_hidden:
         Hidden layers of Alice's policy and critic (paper: three of 64, as Bob's).
     update_every:
@@ -263,8 +242,8 @@ class AsymmetricSelfPlay:
 
     def __init__(
         self,
-        space: GridStartSpace,
-        env: Any,
+        space: StartSpace,
+        env: VectorTask,
         policy_hidden: Sequence[int] = (64, 64, 64),
         update_every: int = 5,
         trpo_config: TRPOConfig | None = None,
@@ -284,16 +263,20 @@ class AsymmetricSelfPlay:
         elif not isinstance(trpo_config, TRPOConfig):
             raise ValueError(f"trpo_config must be a TRPOConfig, got {type(trpo_config).__name__}")
         self.trpo_config = trpo_config.validate()
-        if not isinstance(space, GridStartSpace):
-            raise ValueError(f"space must be a GridStartSpace, got {type(space).__name__}")
+        if not isinstance(space, StartSpace):
+            raise ValueError(f"space must be a StartSpace, got {type(space).__name__}")
         _check_env(env, space, "env")
         self.space = space
         self.env = env
         self.rng = rng if rng is not None else np.random.default_rng(0)
-        self.discrete = bool(getattr(env, "discrete_actions", False))
+        self.discrete = discrete_actions(env)
+        # Discrete(n): n task actions (STOP is action n); Box: k components (STOP is k + 1-th)
+        self._n_task_actions = (
+            int(env.action_space.n) if self.discrete else int(action_shape(env)[0])
+        )
         self.double_horizon = 2 * int(env.horizon)
 
-        obs_dim = int(env.observation_dim)
+        obs_dim = observation_dim(env)
         # Alice's initial weights come from the generator's own stream, and the global torch
         # stream is left as it was: the learner's networks do not depend on whether (or when)
         # an ASP generator was built.
@@ -301,11 +284,11 @@ class AsymmetricSelfPlay:
             torch.manual_seed(int(self.rng.integers(1 << 62)))
             if self.discrete:
                 self.alice_policy: Any = CategoricalPolicy(
-                    obs_dim, int(env.n_actions) + 1, self.policy_hidden
+                    obs_dim, self._n_task_actions + 1, self.policy_hidden
                 )
             else:
                 self.alice_policy = GaussianPolicy(
-                    obs_dim, int(env.action_dim) + 1, self.policy_hidden
+                    obs_dim, self._n_task_actions + 1, self.policy_hidden
                 )
             self.alice_value = ValueFunction(obs_dim, self.policy_hidden)
         self.alice_trpo = TRPO(self.alice_policy, self.alice_value, self.trpo_config)
@@ -318,13 +301,14 @@ class AsymmetricSelfPlay:
 
     # -- self-play episodes -------------------------------------------------------------------
     def _alice_starts(self, n: int) -> np.ndarray:
-        return self.space.sample_in_cells(np.full(n, self.space.goal_index), self.rng)
+        """Alice's n starts: the space's initial starts (the mazes: the goal cell)."""
+        return np.asarray(self.space.sample_initial(n, self.rng), dtype=np.float64)
 
     def _split_alice(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(stop flags, environment actions) of Alice's raw actions."""
         if self.discrete:
             actions = np.asarray(actions, dtype=np.int64)
-            return actions == int(self.env.n_actions), actions
+            return actions == self._n_task_actions, actions
         actions = np.asarray(actions, dtype=np.float32)
         return np.tanh(actions[:, -1]) > STOP_TANH, actions[:, :-1]
 
@@ -334,7 +318,7 @@ class AsymmetricSelfPlay:
         Alice draws from the generator's own ``rng``, Bob (``bob_policy.act(obs, rng)``) from
         ``rng``. See the module docstring for the episode's rules.
         """
-        from startcurriculum.rl.rollout import Rollout
+        from startcurriculum.rl.batches import rollout_from_log
 
         n = check_integer("n", n, 1)
         env, horizon2 = self.env, self.double_horizon
@@ -378,71 +362,78 @@ class AsymmetricSelfPlay:
             end[alive] = env.controllable[alive]  # 2T moves: stopped by the limit
         alice_lengths = moves + stopped
 
-        # Bob's phase: from Alice's end states, velocity 0, until success or his budget.
+        # Bob's phase: from Alice's end states, velocity 0, until termination or his budget.
         budgets = np.maximum(horizon2 - moves, MIN_BOB_STEPS)
         obs = env.reset(end)
         alive = np.arange(n)
         bob_steps = np.zeros(n, dtype=np.int64)
         success = np.zeros(n, dtype=bool)
+        bob_terminated = np.zeros(n, dtype=bool)
         bob_log: dict[str, list[np.ndarray]] = {k: [] for k in ("ep", "t", "obs", "act", "state")}
         if self.discrete:
             bob_buf = np.zeros(n, dtype=np.int64)
         else:
-            bob_buf = np.zeros((n, int(env.action_dim)), dtype=np.float32)
+            bob_buf = np.zeros((n, self._n_task_actions), dtype=np.float32)
         for t in range(int(budgets.max())):
             positions = env.controllable[alive]
             bob_obs = obs[alive]
             actions = np.asarray(bob_policy.act(bob_obs, rng)).astype(bob_buf.dtype)
             bob_buf[alive] = actions
-            obs, _, terminated, reached_goal = env.step(bob_buf)
+            step = env.step(bob_buf)
             bob_log["ep"].append(alive)
             bob_log["t"].append(np.full(alive.shape[0], t))
             bob_log["obs"].append(np.asarray(bob_obs, dtype=np.float32))
             bob_log["act"].append(actions)
             bob_log["state"].append(positions)
             bob_steps[alive] += 1
-            success[alive] |= np.asarray(reached_goal, dtype=bool)[alive]
-            reached = np.asarray(terminated, dtype=bool)[alive]
-            alive = alive[~(reached | (bob_steps[alive] >= budgets[alive]))]
+            # StepResult by name: success is the goal test, terminated the episode's end.
+            success[alive] |= np.asarray(step.success, dtype=bool)[alive]
+            ends = np.asarray(step.terminated, dtype=bool)[alive]
+            bob_terminated[alive[ends]] = True
+            obs = step.obs
+            alive = alive[~(ends | (bob_steps[alive] >= budgets[alive]))]
             if alive.shape[0] == 0:
                 break
 
-        alice_rewards = np.maximum(0, bob_steps - moves)
+        # t_B as scored: the steps he used if he succeeded, else his whole budget (a failure
+        # termination scores as a timeout); in the mazes always the steps he used.
+        bob_time = np.where(success, bob_steps, budgets)
+        alice_rewards = np.maximum(0, bob_time - moves)
 
         def assemble(
             parts: dict[str, list[np.ndarray]],
             lengths: np.ndarray,
             rewards: np.ndarray,
             won: np.ndarray,
+            terminated: np.ndarray | None,
         ) -> Rollout:
             # Every episode has at least one row: Alice decides at least once (2T ≥ 2), Bob's
-            # budget is at least MIN_BOB_STEPS.
-            episode = np.concatenate(parts["ep"]).astype(np.int64)
-            t = np.concatenate(parts["t"]).astype(np.int64)
-            states = _episode_major(episode, t, lengths, np.concatenate(parts["state"]))
-            step_rewards = np.zeros(int(lengths.sum()), dtype=np.float32)
-            # Each owner's reward sits on its episode's last row.
-            step_rewards[np.cumsum(lengths) - 1] = rewards
-            return Rollout(
-                obs=_episode_major(episode, t, lengths, np.concatenate(parts["obs"])),
-                actions=_episode_major(episode, t, lengths, np.concatenate(parts["act"])),
-                rewards=step_rewards,
-                episode=np.repeat(np.arange(n, dtype=np.int64), lengths),
-                states=states.astype(np.float64),
+            # budget is at least MIN_BOB_STEPS. Each owner's reward sits on its last row.
+            return rollout_from_log(
+                np.concatenate(parts["ep"]),
+                np.concatenate(parts["t"]),
+                lengths,
+                states=np.concatenate(parts["state"]),
+                obs=np.concatenate(parts["obs"]),
+                actions=np.concatenate(parts["act"]),
                 success=won,
-                lengths=lengths.astype(np.int64),
-                starts=states[np.cumsum(lengths) - lengths].astype(np.float64),
+                final_rewards=rewards,
+                terminated=terminated,
+                truncated=None if terminated is None else ~terminated,
+                # The budget is part of the self-play game: no bootstrap at its end.
+                horizon_is_terminal=True,
             )
 
         return SelfPlayEpisodes(
-            alice=assemble(log, alice_lengths, alice_rewards, alice_rewards > 0),
-            bob=assemble(bob_log, bob_steps, -bob_steps, success),
+            alice=assemble(log, alice_lengths, alice_rewards, alice_rewards > 0, None),
+            bob=assemble(bob_log, bob_steps, -bob_time, success, bob_terminated),
             alice_steps=moves,
             stopped=stopped,
             end_states=end,
             budgets=budgets,
             bob_steps=bob_steps,
             alice_rewards=alice_rewards,
+            bob_time=bob_time,
         )
 
     def collect(
@@ -590,21 +581,23 @@ class AsymmetricSelfPlayRC:
       Alice (its :meth:`~AsymmetricSelfPlay.play_round`); Bob acts in them but is not trained
       on them: :meth:`self_play` always returns None;
     - an inner :class:`~startcurriculum.baselines.reverse_curriculum.ReverseCurriculum`
-      (:attr:`rc`) holds the start set (:meth:`sample` is RC's uniform draw from it), counts
-      the task episodes per start (:meth:`observe` passes every batch to ``rc.observe``),
-      labels them (``rc.labels``), and keeps the replay buffer (``rc.admit``). RC's own rounds
-      — Brownian expansion from good starts and its no-good-start fallbacks — are switched
-      off (its ``update_every`` is set beyond reach): here Alice proposes the new starts.
+      (:attr:`rc`) holds the start set (:meth:`sample` is RC's uniform draw from it), labels
+      the task episodes per start (:meth:`observe` passes every batch to ``rc.label``), closes
+      each labelling window (``rc.admit_good``: good starts into its replay buffer) and
+      composes the next start set (``rc.next_start_set``: N_new new states + N_old replays).
+      RC's own rounds — Brownian expansion from good starts and its no-good-start fallbacks —
+      never run (``rc.observe`` is not called): here Alice proposes the new starts.
 
     One round, every l iterations: after iteration k·l (:meth:`observe`) the starts seen twice
     are labelled and the good ones (``low < p < high``) enter RC's replay buffer; at iteration
     k·l (:meth:`self_play`, before that iteration's batch) Alice plays a round (Bob steps ≥
     the batch size and at least ``n_new`` episodes), takes one TRPO step, and the new start
     set is ``n_new`` of her end states (distinct episodes) plus ``n_old`` starts replayed from
-    the buffer (none while it is empty), installed with ``rc.set_starts``. :meth:`begin`
-    fills the start set with ``n_new`` starts in the goal cell so that nothing walks before
-    training; the training loop calls :meth:`self_play` before its first batch, so in a run
-    the first l iterations already train on the end states of the untrained Alice.
+    the buffer (none while it is empty), installed with ``rc.next_start_set``. :meth:`begin`
+    fills the start set with ``n_new`` of the space's initial starts (the mazes: the goal
+    cell) so that nothing walks before training; the training loop calls :meth:`self_play`
+    before its first batch, so in a run the first l iterations already train on the end
+    states of the untrained Alice.
 
     Reading of the paper. §9 of the reference (Alice's end states *are* the starts) is
     followed by default. The paper's wording "used as the good states in the RC algorithm"
@@ -621,9 +614,9 @@ class AsymmetricSelfPlayRC:
 
     def __init__(
         self,
-        space: GridStartSpace,
-        env: Any,
-        walk_env: Any,
+        space: StartSpace,
+        env: VectorTask,
+        walk_env: VectorTask,
         policy_hidden: Sequence[int] = (64, 64, 64),
         update_every: int = 5,
         n_new: int = 50,
@@ -651,7 +644,7 @@ class AsymmetricSelfPlayRC:
         self.rc = ReverseCurriculum(
             space,
             walk_env,
-            update_every=_NEVER,
+            update_every=self.asp.update_every,  # documentation only: rc.observe never runs
             n_new=n_new,
             n_old=n_old,
             walk_steps=walk_steps,
@@ -672,9 +665,17 @@ class AsymmetricSelfPlayRC:
         self.iteration = 0
         self.updates = 0
         self.bob_self_play_steps = 0
-        self.last_labelled = 0
-        self.last_good = 0
         self._begun = False
+
+    @property
+    def last_labelled(self) -> int:
+        """Starts labelled (seen twice) at the last window's end (RC's count)."""
+        return self.rc.last_labelled
+
+    @property
+    def last_good(self) -> int:
+        """Good starts at the last window's end (RC's count)."""
+        return self.rc.last_good
 
     @property
     def extra_steps(self) -> int:
@@ -697,23 +698,18 @@ class AsymmetricSelfPlayRC:
         proposals = kept.end_states
         if self.expand_alice:
             proposals = self.rc.expand(proposals)
-        rc_rng = self.rc.rng
-        parts = [proposals[balanced_choice(proposals.shape[0], self.n_new, rc_rng)]]
-        buffer = self.rc.buffer
-        if self.n_old and buffer.shape[0]:
-            parts.append(buffer[balanced_choice(buffer.shape[0], self.n_old, rc_rng)])
-        self.rc.set_starts(np.concatenate(parts))
+        self.rc.next_start_set(proposals)
         self.updates += 1
         return None
 
     # -- StartGenerator -----------------------------------------------------------------------
     def begin(self) -> None:
-        """The start set before the first self-play round: ``n_new`` starts in the goal cell."""
+        """The start set before the first self-play round: ``n_new`` of the space's initial
+        starts (``sample_initial``, from RC's stream; the mazes: the goal cell)."""
         if self._begun:
             return
         self._begun = True
-        goal = np.full(self.n_new, self.space.goal_index)
-        self.rc.set_starts(self.space.sample_in_cells(goal, self.rc.rng))
+        self.rc.set_starts(self.space.sample_initial(self.n_new, self.rc.rng))
 
     def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """RC's draw: n starts uniform, with replacement, from the current start set."""
@@ -721,32 +717,27 @@ class AsymmetricSelfPlayRC:
         return self.rc.sample(n, rng)
 
     def observe(self, batch: TrajectoryBatch) -> bool:
-        """RC counts the batch's episodes per start; after iterations l, 2l, … the labelled
-        good starts enter the replay buffer and True is returned (the next :meth:`self_play`
-        makes the new start set)."""
+        """RC labels the batch's episodes per start (``rc.label``); after iterations l, 2l, …
+        the labelled good starts enter the replay buffer (``rc.admit_good``) and True is
+        returned (the next :meth:`self_play` makes the new start set)."""
         self.begin()
-        self.rc.observe(batch)
+        self.rc.label(batch)
         self.asp.observe(batch)  # keeps the inner counter in step (nothing else)
         self.iteration += 1
         if self.iteration % self.update_every:
             return False
-        states, p = self.rc.labels()
-        good = states[(p > self.rc.low) & (p < self.rc.high)]
-        self.last_labelled = int(states.shape[0])
-        self.last_good = int(good.shape[0])
-        if good.shape[0]:
-            self.rc.admit(good)
+        self.rc.admit_good()
         return True
 
     def stats(self) -> dict[str, float]:
-        """RC's ``rc_starts`` and ``rc_buffer``; ``rc_labelled`` and ``rc_good`` of the last
-        labelling (made here, RC's own rounds being off; its ``rc_fallback`` is dropped, as no
-        fallback exists); the ``asp_*`` keys of :meth:`AsymmetricSelfPlay.stats`."""
+        """RC's ``rc_starts``, ``rc_buffer``, and ``rc_labelled`` and ``rc_good`` of the last
+        labelling window (its ``rc_fallback`` is dropped, as RC's rounds and their fallbacks
+        never run here); the ``asp_*`` keys of :meth:`AsymmetricSelfPlay.stats`."""
         rc = self.rc.stats()
         return {
             "rc_starts": rc["rc_starts"],
-            "rc_labelled": self.last_labelled,
-            "rc_good": self.last_good,
+            "rc_labelled": rc["rc_labelled"],
+            "rc_good": rc["rc_good"],
             "rc_buffer": rc["rc_buffer"],
             **self.asp.stats(),
         }
@@ -770,6 +761,7 @@ class AsymmetricSelfPlayRC:
         self.iteration = int(state["iteration"])
         self.updates = int(state["updates"])
         self.bob_self_play_steps = int(state["bob_self_play_steps"])
-        self.last_labelled = int(state["last_labelled"])
-        self.last_good = int(state["last_good"])
+        # Kept here as well as in RC's own state (checkpoints from before RC counted them).
+        self.rc.last_labelled = int(state["last_labelled"])
+        self.rc.last_good = int(state["last_good"])
         self._begun = bool(state["begun"])
