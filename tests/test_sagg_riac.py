@@ -268,3 +268,40 @@ def test_deterministic_and_state_dict_round_trip():
 def test_bad_settings_raise(kwargs, message):
     with pytest.raises(ValueError, match=message):
         SaggRiac(open_space(), **kwargs)
+
+
+# -- other start spaces -----------------------------------------------------------------------
+def test_competence_is_measured_to_the_spaces_goal_state():
+    from startcurriculum.spaces import BoxStartSpace
+
+    def feasible(states):
+        return np.linalg.norm(states - [1.0, 1.0], axis=1) > 0.3
+
+    space = BoxStartSpace([0.0, 0.0], [4.0, 2.0], feasible, cell_size=(1.0, 0.5), goal=[3.3, 1.6])
+    gen = SaggRiac(space, update_every=1, new_starts=20, rng=np.random.default_rng(0))
+    np.testing.assert_array_equal(gen._goal, [3.3, 1.6])  # the point, not its cell's centre
+    gen.begin()
+    assert space.is_feasible(gen.starts).all()
+    gen.observe(batch_from(gen.starts, gen.starts, np.zeros(20, bool)))
+    assert space.is_feasible(gen.starts).all() and gen.starts.shape == (20, 2)
+
+
+def test_a_finite_start_set_works_and_needs_bounds():
+    from startcurriculum.spaces import FiniteStartSet
+
+    states = np.random.default_rng(0).uniform(0.0, 1.0, size=(30, 2))
+    bounded = FiniteStartSet(states, initial=[0, 1], low=[0.0, 0.0], high=[1.0, 1.0])
+    gen = SaggRiac(bounded, new_starts=10, rng=np.random.default_rng(1))
+    gen.begin()
+    assert all(any(np.array_equal(s, states[i]) for i in (0, 1)) for s in gen.starts)
+    with pytest.raises(ValueError, match="finite bounds"):
+        SaggRiac(FiniteStartSet(states, initial=[0]))
+
+
+def test_a_discrete_space_without_cells_is_refused():
+    from startcurriculum.spaces import FiniteStartSet
+
+    states = np.array([[0.0, 0.0], [1.0, 0.0]])
+    space = FiniteStartSet(states, initial=[0], low=[0.0, 0.0], high=[1.0, 1.0], continuous=False)
+    with pytest.raises(ValueError, match="needs cells"):
+        SaggRiac(space)
