@@ -12,7 +12,7 @@ from startcurriculum.envs import DiscreteMaze, parse_layout
 from startcurriculum.envs.layout import load_layout, paper_layout
 from startcurriculum.errors import UserError
 
-# The paper's walls as rectangles (x0, y0, width, height), reference §1.
+# The paper's walls as rectangles (x0, y0, width, height), docs/paper-settings.md §1.
 WALL_RECTS = [
     (3, 3, 1, 4), (4, 6, 3, 1), (7, 6, 1, 3), (7, 0, 1, 3), (8, 2, 3, 1), (10, 3, 1, 3),
     (14, 5, 1, 7), (13, 2, 3, 1), (14, 0, 1, 2), (19, 2, 1, 3), (20, 4, 5, 1), (23, 0, 1, 4),

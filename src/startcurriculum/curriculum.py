@@ -23,7 +23,7 @@ class StartCurriculum:
     Before the first update the starts are the space's initial starts (the task supplies
     them: the goal cell of a maze, the cells around a goal, states near the goal of a finite
     set), except for models that fit before training (the ground-truth map), whose first
-    map sets the distribution from the start (reference §9).
+    map sets the distribution from the start (docs/paper-settings.md §9).
 
     Map models (``performance.tabular``) are selected over the cells of the grid. Network
     models are selected over ``proposals`` states drawn uniformly over the feasible starts at
@@ -82,7 +82,7 @@ class StartCurriculum:
             return
         self._begun = True
         if self.performance.fits_before_training:
-            self._update()
+            self.update()
 
     def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """n start states s̄₀ drawn from the current distribution."""
@@ -101,11 +101,13 @@ class StartCurriculum:
         self.performance.observe(batch)
         self.iteration += 1
         if self.iteration % self.update_every == 0:
-            self._update()
+            self.update()
             return True
         return False
 
-    def _update(self) -> None:
+    def update(self) -> None:
+        """Refit the PM model and recompute the start distribution now (lines 5–7);
+        :meth:`observe` calls it every ``update_every`` iterations."""
         if self.performance.tabular:
             # J_{i-l}: the map in force until now (all zeros before the first update).
             previous = self.performance.values.copy() if self.updates else np.zeros(self.grid.shape)

@@ -4,7 +4,7 @@ RC grows the start distribution outwards from the initial starts (the goal) with
 performance model: starts
 whose empirical success probability is intermediate ("good starts") seed random-action walks
 ("Brownian motion"), and the states those walks visit are the next starts. The paper compares
-against it in §5.2 (settings: reference ``paper-settings.md`` §7 and §9 "RC in the continuous
+against it in §5.2 (settings: docs/paper-settings.md §7 and §9 "RC in the continuous
 maze"). One round, every ``update_every`` (= l) training iterations:
 
 1. label every start of the current set that began at least two training episodes with its success
@@ -15,7 +15,8 @@ maze"). One round, every ``update_every`` (= l) training iterations:
    ``n_old`` starts replayed from the buffer; training samples it uniformly for the next l
    iterations.
 
-When no start is good (reference §9): if the mean training success of those l iterations
+When no start is good (docs/paper-settings.md §9): if the mean training success of those l
+iterations
 (successes / episodes, over all their episodes) was below 0.5 the new set is
 ``n_new + n_old`` starts replayed from the buffer (the previous set if the buffer is empty),
 otherwise ``n_new + n_old`` states of a walk 10 × ``walk_steps`` long from the current starts.
@@ -47,7 +48,7 @@ from startcurriculum.types import TrajectoryBatch
 
 #: mean training success below which the no-good-start fallback replays old starts
 FALLBACK_SUCCESS = 0.5
-#: length of the fallback walk, in multiples of ``walk_steps`` (reference §9)
+#: length of the fallback walk, in multiples of ``walk_steps`` (docs/paper-settings.md §9)
 FALLBACK_WALK_FACTOR = 10
 #: elements of a (candidates, stored, d) difference array held at once by the distance test
 _DISTANCE_CHUNK = 1 << 20
@@ -118,11 +119,13 @@ class ReverseCurriculum:
         M, the states an expansion collects before N_new of them are drawn (paper: 1000).
     low, high:
         A start is good when ``low < p < high``, strictly (paper: 0.1 and 0.9). The released
-        RC code in effect kept 0 < p < 1 (reference §7): pass ``low=0, high=1``, which with the
+        RC code in effect kept 0 < p < 1 (docs/paper-settings.md §7): pass ``low=0, high=1``, which
+        with the
         strict inequalities means exactly that.
     replay_distance:
         A good start enters the replay buffer only if it is farther than this (Euclidean) from
-        every start already there (reference §9: 0.1). With 0 only exact duplicates are refused.
+        every start already there (docs/paper-settings.md §9: 0.1). With 0 only exact duplicates
+        are refused.
     rng:
         The generator's own random numbers (walks, subsampling, initial seeds); default
         ``np.random.default_rng(0)``. :meth:`sample` draws from the loop's generator instead,
@@ -239,7 +242,8 @@ class ReverseCurriculum:
         - True (both mazes): every episode is reset to its current s̄ before every step. In
           the mazes the velocity returns to 0, so a walk step moves at most one cell per axis
           and the walk is a random walk over positions, not a random acceleration process
-          whose speed builds up (reference §9). Under the asymmetric dynamics each step's
+          whose speed builds up (docs/paper-settings.md §9). Under the asymmetric dynamics each
+          step's
           non-positive components are a quarter as long, so the walks drift towards +x, +y:
           the bias the paper's §5.2.7 (Fig. 5b) probes. Termination is ignored: the walk goes
           on through the goal (the next reset starts it afresh).
@@ -425,7 +429,7 @@ class ReverseCurriculum:
 
     def labels(self) -> tuple[np.ndarray, np.ndarray]:
         """The distinct starts seen at least twice since the set was made, and their success
-        fractions p; starts seen once are not labelled (reference §7)."""
+        fractions p; starts seen once are not labelled (docs/paper-settings.md §7)."""
         seen = self._attempts >= 2
         return self._unique[seen], self._successes[seen] / self._attempts[seen]
 
@@ -475,7 +479,7 @@ class ReverseCurriculum:
 
         The first expansion is seeded from the space's initial starts (``sample_initial``:
         the mazes' goal cell); the second with its M states, so the first starts reach about
-        two walk lengths from them (reference §9).
+        two walk lengths from them (docs/paper-settings.md §9).
         """
         if self._begun:
             return

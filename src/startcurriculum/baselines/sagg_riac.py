@@ -1,4 +1,4 @@
-"""SAGG-RIAC as a start generator (paper §5.2.3; reference §7 and §9).
+"""SAGG-RIAC as a start generator (paper §5.2.3; docs/paper-settings.md §7 and §9).
 
 SAGG-RIAC ("Self-Adaptive Goal Generation - Robust Intelligent Adaptive Curiosity", Baranes &
 Oudeyer 2013, the paper's [5]) splits the task space into boxes and proposes tasks where the
@@ -30,7 +30,7 @@ _TRIES = 10
 _OVERSAMPLE = 10
 
 
-# -- competence and interest (reference §9) ---------------------------------------------------
+# -- competence and interest (docs/paper-settings.md §9) -------------------------------------------
 def final_states(batch: TrajectoryBatch) -> np.ndarray:
     """The last *recorded* state s̄ of every episode (E, d).
 
@@ -50,7 +50,7 @@ def final_states(batch: TrajectoryBatch) -> np.ndarray:
 
 
 def episode_competences(batch: TrajectoryBatch, goal: np.ndarray) -> np.ndarray:
-    """Competence of every episode (E,), in [-1, 0] (reference §9).
+    """Competence of every episode (E,), in [-1, 0] (docs/paper-settings.md §9).
 
     0 on success; -1 if the episode ended farther from the goal than it started; otherwise
     -d_final / d_initial, with Euclidean distances in s̄ to the goal ``goal`` (the space's
@@ -73,7 +73,8 @@ def episode_competences(batch: TrajectoryBatch, goal: np.ndarray) -> np.ndarray:
 def interest(competences: np.ndarray, window: int) -> float:
     """Interest of a region: the absolute change of competence over its last ``window`` results.
 
-    |Σ competence of the older half − Σ of the newer half| / n (reference §9), n the number of
+    |Σ competence of the older half − Σ of the newer half| / n (docs/paper-settings.md §9), n the
+    number of
     results used. With an odd count the oldest result is dropped, so that both halves have the
     same size and a constant competence has interest exactly 0; with fewer than 2 results the
     interest is 0.
@@ -149,7 +150,8 @@ def inside(points: np.ndarray, low: np.ndarray, high: np.ndarray, top: np.ndarra
 def best_cut(
     region: Region, cuts: int, window: int, rng: np.random.Generator
 ) -> tuple[int, float] | None:
-    """The best of ``cuts`` random cuts of a region (reference §7), as (axis, position).
+    """The best of ``cuts`` random cuts of a region (docs/paper-settings.md §7), as (axis,
+    position).
 
     Each cut is a uniformly random axis and a uniformly random position inside the box along
     it; its children get the region's starts below / at-or-above the position. The score is
@@ -218,7 +220,8 @@ def _positive_int(name: str, value: Any, minimum: int = 1) -> int:
 
 # -- the generator --------------------------------------------------------------------------
 class SaggRiac:
-    """SAGG-RIAC start generation (Baranes & Oudeyer 2013; paper §5.2.3; reference §7, §9).
+    """SAGG-RIAC start generation (Baranes & Oudeyer 2013; paper §5.2.3; docs/paper-settings.md §7,
+    §9).
 
     The start space's bounding box [low, high] begins as one region. Every ``update_every``
     (= l) iterations, as for the PM-based curricula, the episodes of those iterations are
@@ -421,7 +424,7 @@ class SaggRiac:
 
     @staticmethod
     def _region_probabilities(interests: np.ndarray) -> np.ndarray:
-        """∝ interest − min interest (reference §9), uniform when all are equal."""
+        """∝ interest − min interest (docs/paper-settings.md §9), uniform when all are equal."""
         weights = interests - interests.min()
         total = weights.sum()
         if not total > 0:

@@ -6,7 +6,7 @@ STOP (or 2T steps, T = the task's horizon); *Bob*, the learner, then starts from
 stopped and has to reach the goal. Alice is rewarded for end states that take Bob long to
 solve, so her stopping points grow outwards from the goal as Bob improves: an implicit
 start-state curriculum. The paper compares against two variants (§5.2.3, Fig. 5a; settings:
-reference ``paper-settings.md`` §7 and §9 "ASP"):
+docs/paper-settings.md §7 and §9 "ASP"):
 
 - :class:`AsymmetricSelfPlay` — the original algorithm. Per l = ``update_every`` training
   iterations, the first is a self-play iteration (one TRPO step of Alice and one of Bob on the
@@ -15,7 +15,7 @@ reference ``paper-settings.md`` §7 and §9 "ASP"):
   her end states become the start set of Reverse Curriculum Generation, over which Bob trains
   on the task, labelled and filtered as in RC.
 
-One self-play episode (reference §7, §9):
+One self-play episode (docs/paper-settings.md §7, §9):
 
 1. Alice starts at the space's initial starts (``space.sample_initial``; the mazes: the goal
    cell's centre in the discrete maze, uniform inside the goal cell in the continuous one). At
@@ -37,13 +37,14 @@ One self-play episode (reference §7, §9):
 Alice's STOP output. A ``Discrete(n)`` task: a categorical policy over ``n + 1`` actions, the
 last one is STOP. A 1-D ``Box`` task with ``k`` components: a Gaussian policy with ``k + 1``
 outputs, the first ``k`` are the action passed to the task, and she stops when tanh(last
-output) > 0.99 (reference §7); the STOP dimension is recorded with the action, so TRPO learns
+output) > 0.99 (docs/paper-settings.md §7); the STOP dimension is recorded with the action, so TRPO
+learns
 it like any other. Her STOP decision is a row of her rollout (TRPO must see the choice to
 learn it) but not an environment step.
 
 Alice observes the environment's observation and nothing else. Sukhbaatar et al. also give
 Alice her start state; in the mazes it is always the goal (up to the in-cell offset), so it
-adds no information. She sees no clock either, as in the reference: keep it simple.
+adds no information. She sees no clock either, as in the released implementation: keep it simple.
 
 Vectorization: self-play episodes run in waves of many episodes at once, one batched policy
 call per time step for Alice's phase and one for Bob's; episodes whose phase ended are masked
@@ -79,9 +80,9 @@ if TYPE_CHECKING:  # torch stays out of ``import startcurriculum.baselines``
     from startcurriculum.rl.rollout import Rollout
     from startcurriculum.rl.trpo import TRPOConfig
 
-#: Alice stops when tanh of her last (continuous) output exceeds this (reference §7).
+#: Alice stops when tanh of her last (continuous) output exceeds this (docs/paper-settings.md §7).
 STOP_TANH = 0.99
-#: the fewest steps Bob is ever given: max(2T − t_A, MIN_BOB_STEPS) (reference §7)
+#: the fewest steps Bob is ever given: max(2T − t_A, MIN_BOB_STEPS) (docs/paper-settings.md §7)
 MIN_BOB_STEPS = 5
 
 
@@ -191,7 +192,7 @@ def _check_env(env: Any, space: StartSpace, name: str) -> VectorTask:
 
 class AsymmetricSelfPlay:
     """ASP (Sukhbaatar et al. 2018) as a start generator plus a self-play hook
-    (:class:`~startcurriculum.baselines.base.StartGenerator`; reference §9 "ASP").
+    (:class:`~startcurriculum.baselines.base.StartGenerator`; docs/paper-settings.md §9 "ASP").
 
     Hook contract with the training loop: at the start of every iteration ``i`` (0, 1, …) the
     loop calls :meth:`self_play` ``(i, learner_policy, loop_rng)``. When ``i % l == 0`` it runs
@@ -573,7 +574,8 @@ class AsymmetricSelfPlay:
 
 
 class AsymmetricSelfPlayRC:
-    """ASP-RC (the paper's [9]; reference §9 "ASP"): Alice's end states are RC's starts.
+    """ASP-RC (the paper's [9]; docs/paper-settings.md §9 "ASP"): Alice's end states are RC's
+    starts.
 
     Composition, not a copy of either algorithm:
 
@@ -599,7 +601,7 @@ class AsymmetricSelfPlayRC:
     before its first batch, so in a run the first l iterations already train on the end
     states of the untrained Alice.
 
-    Reading of the paper. §9 of the reference (Alice's end states *are* the starts) is
+    Reading of the paper. docs/paper-settings.md §9 (Alice's end states *are* the starts) is
     followed by default. The paper's wording "used as the good states in the RC algorithm"
     also admits seeding RC's Brownian expansion with them: ``expand_alice=True`` does that
     (an expansion of ``walk_states`` states from her end states, ``n_new`` of them kept).

@@ -4,7 +4,7 @@ Geometry: the walls of a :class:`MazeLayout`; cell (i, j) is the closed unit squ
 [i-0.5, i+0.5] × [j-0.5, j+0.5] and the arena is (-0.5, nx-0.5) × (-0.5, ny-0.5), i.e.
 (-0.5, 29.5) × (-0.5, 19.5) for the paper's maze. State per episode: (vx, vy, x, y).
 
-Dynamics of one step (reference §2, §9), with ``action`` the policy's raw 2-D output:
+Dynamics of one step (docs/paper-settings.md §2, §9), with ``action`` the policy's raw 2-D output:
 
 - acceleration a = clip(100 · action, -100, 100); in the asymmetric variant every component
   a_k ≤ 0 is multiplied by ``asymmetry`` (0.25 by default), positive components unchanged;
@@ -67,7 +67,8 @@ DT = 0.1
 ACTION_SCALE = 100.0
 MAX_ACCELERATION = 100.0
 MAX_SPEED = 10.0
-# Fraction of the way to the first wall crossing at which a blocked step stops (reference §9).
+# Fraction of the way to the first wall crossing at which a blocked step stops
+# (docs/paper-settings.md §9).
 STOP_FRACTION = 1.0 - 2e-3
 
 
@@ -102,9 +103,9 @@ class ContinuousMaze:
     observation_dim = 12
     action_dim = 2
     discrete_actions = False
-    #: the paper's finite-horizon setting: no bootstrap at T (reference §9)
+    #: the paper's finite-horizon setting: no bootstrap at T (docs/paper-settings.md §9)
     horizon_is_terminal = True
-    #: RC's walks reset the velocity to 0 before every walk step (reference §9)
+    #: RC's walks reset the velocity to 0 before every walk step (docs/paper-settings.md §9)
     walk_resets_state = True
 
     def __init__(

@@ -24,7 +24,7 @@ from startcurriculum.spaces import GridStartSpace
 
 # (dx, dy) per action: up, right, down, left.
 ACTION_MOVES = np.array([(0, 1), (1, 0), (0, -1), (-1, 0)], dtype=np.int64)
-# Neighbour offsets of the 8 observation bits, in the reference order.
+# Neighbour offsets of the 8 observation bits, in the order of docs/paper-settings.md §1.
 NEIGHBOUR_OFFSETS = np.array(
     [(-1, 1), (0, 1), (1, 1), (-1, 0), (1, 0), (-1, -1), (0, -1), (1, -1)], dtype=np.int64
 )
@@ -44,7 +44,7 @@ class DiscreteMaze:
     """A batch of discrete-maze episodes, a :class:`~startcurriculum.envs.base.VectorTask`.
 
     ``reset(starts)`` begins len(starts) episodes. Every termination is a success (the goal),
-    and the horizon is part of the task (``horizon_is_terminal``, reference §9).
+    and the horizon is part of the task (``horizon_is_terminal``, docs/paper-settings.md §9).
     """
 
     observation_dim = 10
@@ -113,7 +113,8 @@ class DiscreteMaze:
         """Advance every episode one step; reaching the goal is a success and terminal."""
         before = self.cells
         self.cells = self._next[before, np.asarray(actions, dtype=np.int64)]
-        # Success means moving into the goal cell (reference §9): an agent that starts in the
+        # Success means moving into the goal cell (docs/paper-settings.md §9): an agent that starts
+        # in the
         # goal and bumps into a wall stays put and has not reached it.
         terminated = (self.cells == self._goal) & (before != self._goal)
         return StepResult(

@@ -21,7 +21,8 @@ class PerformanceModel(Protocol):
     """
 
     space: StartSpace
-    #: True for models fit before the first iteration (the ground-truth map, §9 of the reference)
+    #: True for models fit before the first iteration (the ground-truth map, docs/paper-settings.md
+    #: §9)
     fits_before_training: bool
     #: True for maps over the cells of ``space`` (selection over cells); False for models that
     #: predict at arbitrary states (selection over proposal states, see :class:`StartCurriculum`)

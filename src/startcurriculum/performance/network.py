@@ -4,7 +4,8 @@ Two kinds, both behind the :class:`~startcurriculum.performance.base.Performance
 interface with ``tabular = False`` (the curriculum then selects over proposal states):
 
 - :class:`StartValueNetwork` — a separate network on the controllable sub-space s̄, fit to
-  the undiscounted 0/1 outcome of every visited state (reference §9; the key-insertion PMN);
+  the undiscounted 0/1 outcome of every visited state (docs/paper-settings.md §9; the key-insertion
+  PMN);
 - :class:`CriticPerformance` — TRPO's own critic on the full observation, probed with the
   observation of s̄ at zero velocity (the paper's Fig. 3 "SG PMN" in the continuous maze).
 
@@ -42,7 +43,7 @@ class StartValueNetwork:
     the batch — a Monte-Carlo estimate of the goal-reaching probability from s̄_t. Inputs are
     scaled to [-1, 1] over the space's bounds (a finite set's own extent where it is
     unbounded). :meth:`refit` has nothing left to do: the
-    reference fits the PMN every iteration, not every l.
+    released implementation fits the PMN every iteration, not every l (docs/paper-settings.md §9).
     """
 
     tabular = False

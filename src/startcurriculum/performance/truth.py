@@ -74,7 +74,7 @@ class VisitedMap(MapModel):
     """SG VISITED (paper §5.1.2): the ground-truth map, zeroed wherever the training PMM is 0
     (no successful training trajectory passed there recently).
 
-    Before any training data exists, only the goal cell survives (reference §9).
+    Before any training data exists, only the goal cell survives (docs/paper-settings.md §9).
     """
 
     fits_before_training = True

@@ -415,7 +415,8 @@ class CategoricalPolicy(Policy):
 
 class GaussianPolicy(Policy):
     """π(a | o) = N(MLP(o), diag(exp(log_std))²) with a state-independent log-std parameter
-    (reference §9; std 1 at the start). Actions are not squashed: the environment clips."""
+    (docs/paper-settings.md §9; std 1 at the start). Actions are not squashed: the environment
+    clips."""
 
     discrete = False
 

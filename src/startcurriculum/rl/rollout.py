@@ -1,6 +1,7 @@
 """Batched rollouts: many episodes stepped at once, one policy call per time step.
 
-``collect`` builds a TRPO batch the way the paper's code does (reference §9): whole episodes,
+``collect`` builds a TRPO batch the way the paper's code does (docs/paper-settings.md §9): whole
+episodes,
 gathered until at least ``min_steps`` steps, the last one run to its end. The released code
 samples episodes one after another; here ``n_slots`` episodes run side by side, and the result
 is made *identical in distribution* to the sequential batch: episodes are numbered in the order

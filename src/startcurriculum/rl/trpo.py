@@ -1,10 +1,11 @@
 """Trust Region Policy Optimization (Schulman et al. 2015) with GAE (Schulman et al. 2016).
 
-One :meth:`TRPO.update` per batch, with the paper's settings (Table 1; reference §8–§9):
+One :meth:`TRPO.update` per batch, with the paper's settings (Table 1; docs/paper-settings.md
+§8–§9):
 
 1. advantages by GAE(γ, λ) from the critic's values *before* it is refitted, then normalised;
    a terminated episode ends with V = 0, a truncated one is bootstrapped with V(s_T) unless the
-   task counts its horizon as terminal (the paper's mazes, as in the reference rllab code);
+   task counts its horizon as terminal (the paper's mazes, as in the released rllab-based code);
 2. the natural gradient direction s ≈ F⁻¹g by ``cg_iters`` conjugate-gradient steps on
    Fisher-vector products (Hessian of the mean KL(old ‖ new), plus damping), by default in
    the Gauss-Newton form Jᵀ H J from cached activations (:meth:`Policy.fisher_product`; the

@@ -10,7 +10,8 @@ from startcurriculum.selection.base import SelectionContext, normalize
 class GoodStarts:
     """P(s₀ = s) ∝ 𝟙[a < J(s) < b] (eq. 7): uniform over cells of intermediate difficulty.
 
-    Both inequalities are strict, as in the reference; a = 0.1 and b = 0.9 in the paper.
+    Both inequalities are strict, as in the released implementation (docs/paper-settings.md §6); a
+    = 0.1 and b = 0.9 in the paper.
     """
 
     name = "gs"

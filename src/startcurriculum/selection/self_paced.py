@@ -10,7 +10,7 @@ from startcurriculum.selection.base import SelectionContext, boltzmann, normaliz
 
 
 def self_paced_temperature(iteration: int, total_iterations: int, n_cells: int) -> float:
-    """η_k = exp(b·(k − 1)), b = ln(100·N / ln N) / (K − 1) (reference §9).
+    """η_k = exp(b·(k − 1)), b = ln(100·N / ln N) / (K − 1) (docs/paper-settings.md §9).
 
     k is the number of iterations done (clamped to [1, K]), K the run's length, N the number of
     map cells, so η grows from 1 at the start to 100·N / ln N at the end of the run. Tying K to
