@@ -419,3 +419,19 @@ def test_a_finished_run_is_extended_by_a_larger_iteration_count(tmp_path):
     assert json.loads((tmp_path / "short" / "config.json").read_text())["iterations"] == 15
     with pytest.raises(UserError, match="differs in iterations"):
         train(config(12), tmp_path / "short", resume=True)
+
+
+def test_a_layouts_start_is_where_a_gymnasium_reset_without_a_start_begins(tmp_path):
+    from startcurriculum.envs.gym_envs import ContinuousMazeEnv, DiscreteMazeEnv
+
+    layout = tmp_path / "maze.txt"
+    layout.write_text("S..\n.#.\n..G\n")  # S at (0, 2): the first line is the top row
+    for env in (DiscreteMazeEnv(layout=str(layout)), ContinuousMazeEnv(layout=str(layout))):
+        for seed in range(3):
+            env.reset(seed=seed)
+            np.testing.assert_array_equal(env.unwrapped.task.controllable[0], [0.0, 2.0])
+    plain = tmp_path / "plain.txt"
+    plain.write_text("...\n.#.\n..G\n")
+    env = DiscreteMazeEnv(layout=str(plain))
+    seen = {tuple(env.reset(seed=seed)[0][:2]) for seed in range(30)}
+    assert len(seen) > 3  # no S: uniform over the free cells

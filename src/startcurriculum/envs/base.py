@@ -110,9 +110,11 @@ class TaskEnv(gym.Env):
     """Any :class:`VectorTask` as a Gymnasium environment, one episode at a time.
 
     ``reset(options={"start": s̄})`` starts there (an infeasible start is an error); without a
-    start, uniform over the feasible starts. Episodes end on termination (``terminated``) or
-    after ``horizon`` steps (``truncated``); ``info["is_success"]`` (the Gymnasium-Robotics and
-    Stable-Baselines3 convention) and ``info["success"]`` tell whether the goal was reached.
+    start, at the task's ``default_start`` if it has one (a maze layout's ``S``, the point
+    maze's far end of the corridor), else uniform over the feasible starts. Episodes end on
+    termination (``terminated``) or after ``horizon`` steps (``truncated``);
+    ``info["is_success"]`` (the Gymnasium-Robotics and Stable-Baselines3 convention) and
+    ``info["success"]`` tell whether the goal was reached.
     Reach the start space through wrappers with :func:`start_space_of`.
     """
 
@@ -135,6 +137,8 @@ class TaskEnv(gym.Env):
         super().reset(seed=seed)
         start = (options or {}).get("start")
         space = self.task.start_space
+        if start is None:
+            start = getattr(self.task, "default_start", None)
         if start is None:
             state = space.sample_uniform(1, self.np_random)[0]
         else:

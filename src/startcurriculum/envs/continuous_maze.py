@@ -163,6 +163,13 @@ class ContinuousMaze:
         self._crossed = np.empty((n, 2), dtype=bool)
 
     @property
+    def default_start(self) -> np.ndarray | None:
+        """The layout's ``S`` cell, where a Gymnasium ``reset()`` without a start begins (its
+        centre); None when the layout has no ``S`` (then such a reset is uniform)."""
+        start = self.layout.start
+        return None if start is None else np.asarray(start, dtype=np.float64)
+
+    @property
     def num_envs(self) -> int:
         return int(self._pos.shape[0])
 

@@ -83,6 +83,13 @@ class DiscreteMaze:
         self.action_space = gym.spaces.Discrete(4)
 
     @property
+    def default_start(self) -> np.ndarray | None:
+        """The layout's ``S`` cell, where a Gymnasium ``reset()`` without a start begins (its
+        centre); None when the layout has no ``S`` (then such a reset is uniform)."""
+        start = self.layout.start
+        return None if start is None else np.asarray(start, dtype=np.float64)
+
+    @property
     def num_envs(self) -> int:
         return int(self.cells.shape[0])
 

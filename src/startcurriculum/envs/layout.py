@@ -1,4 +1,5 @@
-"""Maze layouts: ASCII files with ``#`` walls, ``.`` free cells, one ``G`` goal, optional ``S``.
+"""Maze layouts: ASCII files with ``#`` walls, ``.`` free cells, one ``G`` goal, optional ``S``
+(the task's default start: where a Gymnasium ``reset()`` without a start begins).
 
 The first line of a file is the top row (highest y); x grows to the right. A layout is stored
 as a boolean ``free`` mask indexed ``[x, y]``.
