@@ -7,7 +7,13 @@ Gymnasium ids ``startcurriculum/DiscreteMaze-v0``.
 
 from startcurriculum.curriculum import StartCurriculum
 from startcurriculum.envs.registration import register_envs
-from startcurriculum.episodes import EpisodeRecorder, StartQueue, StartQueues, check_batch
+from startcurriculum.episodes import (
+    EpisodeRecorder,
+    StartQueue,
+    StartQueues,
+    TrajectoryBatch,
+    check_batch,
+)
 from startcurriculum.errors import UserError
 from startcurriculum.performance import GroundTruthMap, PerformanceMap, VisitedMap
 from startcurriculum.selection import (
@@ -19,7 +25,6 @@ from startcurriculum.selection import (
     make_selector,
 )
 from startcurriculum.spaces import BoxStartSpace, FiniteStartSet, GridStartSpace, StartSpace
-from startcurriculum.types import TrajectoryBatch
 
 __version__ = "0.1.0"
 

@@ -6,10 +6,10 @@ from typing import Any
 
 import numpy as np
 
+from startcurriculum.episodes import TrajectoryBatch
 from startcurriculum.performance.base import PerformanceModel
 from startcurriculum.selection.base import SelectionContext, Selector
 from startcurriculum.spaces import StartSpace
-from startcurriculum.types import TrajectoryBatch
 
 
 class StartCurriculum:

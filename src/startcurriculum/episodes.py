@@ -1,5 +1,6 @@
 """Episodes in, starts out: the seam between any training loop and a curriculum.
 
+- :class:`TrajectoryBatch` is what a curriculum observes: whole episodes as flat arrays.
 - :class:`StartQueue` hands out starts drawn from a curriculum in chunks, any number at a
   time; :class:`StartQueues` keeps one queue per sub-environment, so that sub-envs that reset
   on their own (a Gymnasium vector env with autoreset) each take their next start from the
@@ -15,12 +16,53 @@ with :func:`check_batch` too. Numpy only.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
 from startcurriculum.errors import UserError
 from startcurriculum.spaces import StartSpace
-from startcurriculum.types import TrajectoryBatch
+
+
+@dataclass(frozen=True)
+class TrajectoryBatch:
+    """Whole episodes, flattened so that every model update is a few vectorized numpy calls.
+
+    ``states`` holds the controllable start sub-space coordinates s̄ of every state s_0 … s_{T-1}
+    of every episode (not the terminal state), concatenated episode after episode;
+    ``episode[k]`` is the episode of ``states[k]``.
+    """
+
+    states: np.ndarray  # (N, d) float: s̄ of every non-terminal state
+    episode: np.ndarray  # (N,) int: episode index of each state, in 0 .. E-1
+    success: np.ndarray  # (E,) bool: the episode reached the goal
+    lengths: np.ndarray  # (E,) int: steps of each episode
+    starts: np.ndarray  # (E, d) float: s̄ of each episode's start
+
+    @property
+    def num_episodes(self) -> int:
+        return int(self.success.shape[0])
+
+    @property
+    def num_steps(self) -> int:
+        return int(self.lengths.sum())
+
+    @property
+    def success_rate(self) -> float:
+        return float(self.success.mean()) if self.success.size else 0.0
+
+    @staticmethod
+    def concatenate(batches: list[TrajectoryBatch]) -> TrajectoryBatch:
+        """Join batches, renumbering episodes."""
+        offsets = np.cumsum([0] + [b.num_episodes for b in batches[:-1]])
+        return TrajectoryBatch(
+            states=np.concatenate([b.states for b in batches]),
+            episode=np.concatenate([b.episode + o for b, o in zip(batches, offsets, strict=True)]),
+            success=np.concatenate([b.success for b in batches]),
+            lengths=np.concatenate([b.lengths for b in batches]),
+            starts=np.concatenate([b.starts for b in batches]),
+        )
+
 
 #: draws n starts (n, d) from the current start distribution
 SampleFn = Callable[[int], np.ndarray]

@@ -43,8 +43,8 @@ import numpy as np
 
 from startcurriculum.baselines.base import check_integer
 from startcurriculum.envs.base import VectorTask, action_shape, check_task, discrete_actions
+from startcurriculum.episodes import TrajectoryBatch
 from startcurriculum.spaces import StartSpace
-from startcurriculum.types import TrajectoryBatch
 
 #: mean training success below which the no-good-start fallback replays old starts
 FALLBACK_SUCCESS = 0.5

@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from startcurriculum.episodes import TrajectoryBatch
 from startcurriculum.spaces import StartSpace
-from startcurriculum.types import TrajectoryBatch
 
 #: Labels of :attr:`SaggRiac.start_modes`: where each current start came from.
 MODE_GOAL, MODE_INTEREST, MODE_UNIFORM, MODE_LOWEST = -1, 0, 1, 2

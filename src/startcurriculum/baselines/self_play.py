@@ -73,8 +73,8 @@ from startcurriculum.envs.base import (
     discrete_actions,
     observation_dim,
 )
+from startcurriculum.episodes import TrajectoryBatch
 from startcurriculum.spaces import StartSpace
-from startcurriculum.types import TrajectoryBatch
 
 if TYPE_CHECKING:  # torch stays out of ``import startcurriculum.baselines``
     from startcurriculum.rl.rollout import Rollout

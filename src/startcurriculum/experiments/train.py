@@ -20,7 +20,7 @@ import numpy as np
 from startcurriculum.baselines.base import StartGenerator
 from startcurriculum.curriculum import StartCurriculum
 from startcurriculum.envs.base import observation_dim
-from startcurriculum.episodes import StartQueue, check_batch
+from startcurriculum.episodes import StartQueue, TrajectoryBatch, check_batch
 from startcurriculum.errors import UserError
 from startcurriculum.experiments.components import (
     BASELINES,
@@ -34,7 +34,6 @@ from startcurriculum.experiments.rundir import RunDirectory
 from startcurriculum.performance import GroundTruthMap, PerformanceMap, VisitedMap
 from startcurriculum.selection import grid_gradient_norm
 from startcurriculum.spaces import StartSpace
-from startcurriculum.types import TrajectoryBatch
 
 # Streams of the run's randomness, each derived from the seed so that one never perturbs
 # another: training draws from a checkpointed generator, evaluation and ground-truth maps

@@ -6,8 +6,8 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from startcurriculum.episodes import TrajectoryBatch
 from startcurriculum.spaces import GridStartSpace, StartSpace, require_cells
-from startcurriculum.types import TrajectoryBatch
 
 
 @runtime_checkable

@@ -6,9 +6,9 @@ from typing import Any
 
 import numpy as np
 
+from startcurriculum.episodes import TrajectoryBatch
 from startcurriculum.performance.base import MapModel, count_visits, ratio_map
 from startcurriculum.spaces import StartSpace
-from startcurriculum.types import TrajectoryBatch
 
 
 class PerformanceMap(MapModel):

@@ -22,8 +22,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from startcurriculum.episodes import TrajectoryBatch
 from startcurriculum.spaces import StartSpace, input_bounds
-from startcurriculum.types import TrajectoryBatch
 
 
 def _mlp(in_dim: int, hidden: Sequence[int]) -> nn.Sequential:

@@ -7,10 +7,10 @@ from typing import Any
 
 import numpy as np
 
+from startcurriculum.episodes import TrajectoryBatch
 from startcurriculum.performance.base import MapModel, count_visits, ratio_map
 from startcurriculum.performance.map import PerformanceMap
 from startcurriculum.spaces import StartSpace
-from startcurriculum.types import TrajectoryBatch
 
 #: Runs the current policy once from each given start and returns the episodes.
 RolloutFn = Callable[[np.ndarray], TrajectoryBatch]

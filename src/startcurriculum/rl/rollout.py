@@ -28,9 +28,8 @@ from typing import Any
 import numpy as np
 
 from startcurriculum.envs.base import action_shape, discrete_actions, observation_dim
-from startcurriculum.episodes import StartQueue
+from startcurriculum.episodes import StartQueue, TrajectoryBatch
 from startcurriculum.rl.policies import Policy
-from startcurriculum.types import TrajectoryBatch
 
 
 @dataclass
