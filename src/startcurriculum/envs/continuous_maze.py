@@ -57,7 +57,7 @@ import gymnasium as gym
 import numpy as np
 
 from startcurriculum.envs.base import StepResult
-from startcurriculum.envs.discrete_maze import neighbour_bits
+from startcurriculum.envs.discrete_maze import DiscreteMazeSettings, neighbour_bits
 from startcurriculum.envs.layout import MazeLayout, resolve_layout
 from startcurriculum.envs.registry import register_task
 from startcurriculum.errors import UserError
@@ -320,14 +320,10 @@ class ContinuousMaze:
 
 
 @dataclass
-class ContinuousMazeSettings:
-    """The continuous maze's options (a run's ``task_options``)."""
+class ContinuousMazeSettings(DiscreteMazeSettings):
+    """The continuous maze's options (a run's ``task_options``): the maze's, plus the
+    asymmetric dynamics."""
 
-    layout: str | None = field(
-        default=None,
-        metadata={"help": "ASCII maze layout file (default: the paper's 30 × 20 maze)"},
-    )
-    horizon: int = field(default=100, metadata={"help": "episode length T"})
     asymmetric: bool = field(
         default=False,
         metadata={"help": "non-positive acceleration components × --asymmetry (Fig. 5b)"},
