@@ -2,10 +2,9 @@
 
 ``run(repeats)`` returns the median seconds of :meth:`ReverseCurriculum.expand` collecting
 M = 1000 states with walks of T_B = 20 steps (so 50 walks stepped together, 1000 walk steps,
-each preceded by the velocity reset of docs/paper-settings.md §9: the maze's ``walk_resets_state``)
-from 50
-seed starts drawn from the space's initial starts, uniformly inside the goal cell (25, 1).
-Target ≤ 50 ms (issue 4 §5).
+each preceded by the velocity reset of docs/paper-settings.md §9, the maze's
+``walk_resets_state``) from 50 seed starts drawn from the space's initial starts, uniformly
+inside the goal cell (25, 1). Target ≤ 50 ms (issue 4 §5).
 
 Run it directly with ``PYTHONPATH=src python benchmarks/bench_reverse_curriculum.py``.
 """

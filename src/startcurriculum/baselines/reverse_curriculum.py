@@ -1,11 +1,10 @@
 """Reverse Curriculum Generation (RC; Florensa et al. 2017) behind the start-generator seam.
 
 RC grows the start distribution outwards from the initial starts (the goal) without a
-performance model: starts
-whose empirical success probability is intermediate ("good starts") seed random-action walks
-("Brownian motion"), and the states those walks visit are the next starts. The paper compares
-against it in §5.2 (settings: docs/paper-settings.md §7 and §9 "RC in the continuous
-maze"). One round, every ``update_every`` (= l) training iterations:
+performance model: starts whose empirical success probability is intermediate ("good starts")
+seed random-action walks ("Brownian motion"), and the states those walks visit are the next
+starts. The paper compares against it in §5.2 (settings: docs/paper-settings.md §7 and §9 "RC in
+the continuous maze"). One round, every ``update_every`` (= l) training iterations:
 
 1. label every start of the current set that began at least two training episodes with its success
    fraction p, and keep the good ones, ``low < p < high``;
@@ -16,8 +15,7 @@ maze"). One round, every ``update_every`` (= l) training iterations:
    iterations.
 
 When no start is good (docs/paper-settings.md §9): if the mean training success of those l
-iterations
-(successes / episodes, over all their episodes) was below 0.5 the new set is
+iterations (successes / episodes, over all their episodes) was below 0.5 the new set is
 ``n_new + n_old`` starts replayed from the buffer (the previous set if the buffer is empty),
 otherwise ``n_new + n_old`` states of a walk 10 × ``walk_steps`` long from the current starts.
 
@@ -119,9 +117,8 @@ class ReverseCurriculum:
         M, the states an expansion collects before N_new of them are drawn (paper: 1000).
     low, high:
         A start is good when ``low < p < high``, strictly (paper: 0.1 and 0.9). The released
-        RC code in effect kept 0 < p < 1 (docs/paper-settings.md §7): pass ``low=0, high=1``, which
-        with the
-        strict inequalities means exactly that.
+        RC code in effect kept 0 < p < 1 (docs/paper-settings.md §7): pass ``low=0,
+        high=1``, which with the strict inequalities means exactly that.
     replay_distance:
         A good start enters the replay buffer only if it is farther than this (Euclidean) from
         every start already there (docs/paper-settings.md §9: 0.1). With 0 only exact duplicates
@@ -243,8 +240,7 @@ class ReverseCurriculum:
           the mazes the velocity returns to 0, so a walk step moves at most one cell per axis
           and the walk is a random walk over positions, not a random acceleration process
           whose speed builds up (docs/paper-settings.md §9). Under the asymmetric dynamics each
-          step's
-          non-positive components are a quarter as long, so the walks drift towards +x, +y:
+          step's non-positive components are a quarter as long, so the walks drift towards +x, +y:
           the bias the paper's §5.2.7 (Fig. 5b) probes. Termination is ignored: the walk goes
           on through the goal (the next reset starts it afresh).
         - False: each episode is reset once, at its seed, and the task's dynamics then run
