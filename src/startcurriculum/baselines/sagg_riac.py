@@ -75,8 +75,8 @@ def interest(competences: np.ndarray, window: int) -> float:
 
     |Σ competence of the older half − Σ of the newer half| / n (docs/paper-settings.md §9), n the
     number of results used. With an odd count the oldest result is dropped, so that both halves
-    have the same size and a constant competence has interest exactly 0; with fewer than 2 results the
-    interest is 0.
+    have the same size and a constant competence has interest exactly 0; with fewer than 2
+    results the interest is 0.
     """
     recent = np.asarray(competences, dtype=float)[-window:]
     n = recent.size - recent.size % 2
