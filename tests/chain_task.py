@@ -17,7 +17,7 @@ import gymnasium as gym
 import numpy as np
 
 from startcurriculum.envs import StepResult, register_task
-from startcurriculum.spaces import GridStartSpace
+from startcurriculum.spaces import FiniteStartSet, GridStartSpace
 
 
 class Chain:
@@ -25,13 +25,24 @@ class Chain:
     walk_resets_state = False
     action_space = gym.spaces.Discrete(2)
 
-    def __init__(self, length: int = 10, horizon: int = 30):
+    def __init__(self, length: int = 10, horizon: int = 30, finite: bool = False):
         self.length, self.horizon = int(length), int(horizon)
         free = np.ones(self.length, dtype=bool)
         free[0] = False  # the pit is no start
-        self.start_space = GridStartSpace(
-            free=free, goal=(self.length - 1,), initial_cells=[[self.length - 2]]
-        )
+        if finite:  # the same starts as a finite set: no cells, network PM models only
+            cells = np.arange(1, self.length, dtype=float)[:, None]
+            self.start_space = FiniteStartSet(
+                states=cells,
+                initial=[self.length - 3],
+                low=[0.0],
+                high=[self.length - 1.0],
+                feasible=lambda s: s[:, 0] >= 1.0,
+                evaluation_size=self.length - 1,
+            )
+        else:
+            self.start_space = GridStartSpace(
+                free=free, goal=(self.length - 1,), initial_cells=[[self.length - 2]]
+            )
         self.observation_space = gym.spaces.Box(0.0, 1.0, (2,), np.float32)
         self.x = np.zeros(0, dtype=np.int64)
 
@@ -46,7 +57,7 @@ class Chain:
         starts = np.asarray(starts, dtype=float).reshape(-1, 1)
         for row in starts[~self.start_space.is_feasible(starts)][:1]:
             self.start_space.check_start(row)
-        return starts[:, 0].astype(np.int64)
+        return np.round(starts[:, 0]).astype(np.int64)
 
     def reset(self, starts: np.ndarray) -> np.ndarray:
         self.x = self._cells(starts)
@@ -68,6 +79,7 @@ class Chain:
 class ChainSettings:
     length: int = field(default=10, metadata={"help": "cells of the chain, the pit included"})
     horizon: int = field(default=30, metadata={"help": "episode length T"})
+    finite: bool = field(default=False, metadata={"help": "starts as a finite set (no cells)"})
 
     def __post_init__(self) -> None:
         if self.length < 3:
@@ -76,4 +88,4 @@ class ChainSettings:
 
 @register_task("chain", ChainSettings, "a 1-D chain: goal at the right end, a pit at the left")
 def make_chain(settings: ChainSettings) -> Chain:
-    return Chain(settings.length, settings.horizon)
+    return Chain(settings.length, settings.horizon, settings.finite)

@@ -435,3 +435,42 @@ def test_a_layouts_start_is_where_a_gymnasium_reset_without_a_start_begins(tmp_p
     env = DiscreteMazeEnv(layout=str(plain))
     seen = {tuple(env.reset(seed=seed)[0][:2]) for seed in range(30)}
     assert len(seen) > 3  # no S: uniform over the free cells
+
+
+@pytest.mark.parametrize(("curriculum", "performance"), [("sg", "pmn"), ("rc", "pmm")])
+def test_a_space_without_cells_trains_with_a_network_model_or_a_baseline(
+    tmp_path, curriculum, performance
+):
+    pytest.importorskip("torch")
+    config = TrainConfig(
+        task="chain",
+        imports=["chain_task"],
+        task_options={"length": 8, "horizon": 12, "finite": True},
+        curriculum=curriculum,
+        performance=performance,
+        iterations=10,
+        proposals=20,
+        map_every=5,
+        trpo=TRPOConfig(batch_size=200),
+    )
+    train(config, tmp_path / "run")
+    assert len(_success(tmp_path / "run")) == 2
+    snapshot = np.load(tmp_path / "run" / "maps" / "iter_000010.npz")
+    assert snapshot["candidates"].shape[1] == 1
+    np.testing.assert_allclose(snapshot["probabilities"].sum(), 1.0)
+    with pytest.raises(UserError, match="use a network PM model"):
+        train(TrainConfig(**{**config.__dict__, "curriculum": "sg", "performance": "pmm"}),
+              tmp_path / "map")  # fmt: skip
+    assert not (tmp_path / "map").exists()  # refused before anything was written
+
+
+def test_maps_of_a_run_without_cells_say_why_there_is_no_map(tmp_path):
+    from startcurriculum.experiments.rundir import RunDirectory
+    from startcurriculum.report.maps import load_snapshot
+
+    run = RunDirectory(tmp_path)
+    path = run.save_map(
+        10, candidates=np.zeros((3, 7)), performance=np.zeros(3), probabilities=np.ones(3) / 3
+    )
+    with pytest.raises(UserError, match="holds proposal states, not a map"):
+        load_snapshot(path)

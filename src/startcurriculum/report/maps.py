@@ -40,6 +40,11 @@ def load_snapshot(path: Path) -> dict[str, np.ndarray]:
     """The arrays of one snapshot, checked for matching (nx, ny) shapes."""
     with np.load(path, allow_pickle=False) as data:
         arrays = {name: np.asarray(data[name]) for name in data.files}
+    if "candidates" in arrays:
+        raise UserError(
+            f"{path} holds proposal states, not a map: the run's start space has no cells "
+            "(its arrays: candidates, performance, probabilities)"
+        )
     needed = ("performance", "score", "free", "goal")
     missing = [name for name in needed if name not in arrays]
     if missing:
