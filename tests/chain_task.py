@@ -67,6 +67,9 @@ class Chain:
         self.x[index] = self._cells(starts)
         return self._obs(self.x[index])
 
+    def start_coordinates(self, obs: np.ndarray) -> np.ndarray:
+        return np.round(np.asarray(obs, dtype=np.float64)[:, :1] * (self.length - 1))
+
     def step(self, actions: np.ndarray) -> StepResult:
         before = self.x
         self.x = np.clip(before + 2 * np.asarray(actions, dtype=np.int64) - 1, 0, self.length - 1)

@@ -347,7 +347,7 @@ def test_the_chain_trains_through_the_public_api(tmp_path):
     assert success[-1] > success[0] + 0.2, success
     assert result.success_rate == success[-1]
     saved = json.loads((tmp_path / "run" / "config.json").read_text())
-    assert saved["task_options"] == {"length": 12, "horizon": 20}
+    assert saved["task_options"] == {"length": 12, "horizon": 20, "finite": False}
     assert saved["trpo"]["fisher"] == "analytic" and saved["imports"] == ["chain_task"]
 
 
@@ -474,3 +474,21 @@ def test_maps_of_a_run_without_cells_say_why_there_is_no_map(tmp_path):
     )
     with pytest.raises(UserError, match="holds proposal states, not a map"):
         load_snapshot(path)
+
+
+@pytest.mark.parametrize(
+    ("name", "options"),
+    [("maze-discrete", {}), ("maze-continuous", {}), ("chain", {"length": 7})],
+)
+def test_start_coordinates_of_observations_match_the_state(name, options):
+    task = make_task(name, options)
+    rng = np.random.default_rng(0)
+    starts = task.start_space.sample_uniform(50, rng)
+    obs = task.reset(starts)
+    np.testing.assert_allclose(task.start_coordinates(obs), task.controllable, atol=1e-5)
+    if isinstance(task.action_space, gym.spaces.Discrete):
+        step = rng.integers(task.action_space.n, size=50)
+    else:
+        step = rng.standard_normal((50, *task.action_space.shape))
+    obs = task.step(step).obs
+    np.testing.assert_allclose(task.start_coordinates(obs), task.controllable, atol=1e-5)

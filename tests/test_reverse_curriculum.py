@@ -397,6 +397,9 @@ class Glider:
         self.v[index] = 0.0
         return self._obs()[index]
 
+    def start_coordinates(self, obs):
+        return np.asarray(obs, dtype=float)[:, :1]
+
     def step(self, actions):
         actions = np.asarray(actions, dtype=float).reshape(-1)
         self.actions.append(actions.copy())

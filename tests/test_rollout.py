@@ -269,6 +269,9 @@ class PointEnv:
         self.pos[index] = starts
         return self._obs(self.pos[index])
 
+    def start_coordinates(self, obs: np.ndarray) -> np.ndarray:
+        return np.asarray(obs, dtype=np.float64)[:, :2]
+
     def step(self, actions: np.ndarray) -> StepResult:
         self.pos = np.clip(self.pos + 0.5 * np.clip(actions, -1, 1), -0.5, 4.5)
         done = np.all(np.abs(self.pos - 4.0) <= 0.5, axis=1)

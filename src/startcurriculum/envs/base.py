@@ -40,7 +40,9 @@ class VectorTask(Protocol):
     space, each checked: an infeasible start is a :class:`~startcurriculum.UserError`) and
     returns their observations; ``reset_some`` restarts some of them; ``step`` advances all.
     ``controllable`` is s̄ of the current state of every episode (the map from a task's full
-    state to its start-space coordinates), a fresh array.
+    state to its start-space coordinates), a fresh float64 array; ``start_coordinates(obs)``
+    is the same map from observations (n, obs_dim) → (n, d), for training loops that see only
+    observations (a Gymnasium vector env), as exact as the observation's dtype allows.
     """
 
     start_space: StartSpace
@@ -61,6 +63,8 @@ class VectorTask(Protocol):
     def reset_some(self, index: np.ndarray, starts: np.ndarray) -> np.ndarray: ...
 
     def step(self, actions: np.ndarray) -> StepResult: ...
+
+    def start_coordinates(self, obs: np.ndarray) -> np.ndarray: ...
 
 
 def observation_dim(task: VectorTask) -> int:
@@ -92,6 +96,7 @@ def check_task(task: Any) -> VectorTask:
                 "reset",
                 "reset_some",
                 "step",
+                "start_coordinates",
             )
             if not hasattr(task, name)
         ]

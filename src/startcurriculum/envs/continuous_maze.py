@@ -228,6 +228,11 @@ class ContinuousMaze:
         self._cell[index] = self._cells_of(starts)
         return self._observation(self._vel[index], self._pos[index], self._cell[index])
 
+    def start_coordinates(self, obs: np.ndarray) -> np.ndarray:
+        """s̄ = (x, y) of observations (entries 2, 3; float32 there, so within ~1e-6 of
+        :attr:`controllable`, which the built-in loop uses)."""
+        return np.asarray(obs, dtype=np.float64)[:, 2:4].copy()
+
     def observe(self, states: np.ndarray) -> np.ndarray:
         """Observations of arbitrary positions (N, 2) at velocity 0, for probing value
         functions; infeasible positions are a :class:`UserError`."""

@@ -128,6 +128,10 @@ class DiscreteMaze:
             self._obs_table[self.cells], terminated.astype(np.float32), terminated, terminated
         )
 
+    def start_coordinates(self, obs: np.ndarray) -> np.ndarray:
+        """s̄ = (x, y) of observations: their first two entries."""
+        return np.asarray(obs, dtype=np.float64)[:, :2].copy()
+
     def observe(self, states: np.ndarray) -> np.ndarray:
         """Observations of arbitrary (x, y) states, for probing value functions."""
         return self._obs_table[self._cells_of(states)]
