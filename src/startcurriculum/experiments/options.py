@@ -85,12 +85,12 @@ def _flag(key: str) -> str:
 
 def train_options() -> list[Option]:
     """Every config-backed option of ``train``, tasks registered so far included."""
-    options = [
+    options = [Option("--task", "run", "task", _RUN_HELP["task"], tuple(TASKS))]
+    options += [
         Option(_flag(key), "run", key, _RUN_HELP[key], _CHOICES.get(key))
         for key in _RUN_HELP
         if key != "task"
     ]
-    options.append(Option("--task", "run", "task", _RUN_HELP["task"], tuple(TASKS)))
     # Two switches of the defaults' opposite, named after what they do.
     options.append(
         Option(
@@ -142,6 +142,20 @@ def _task_owners(key: str) -> list[str]:
     return [name for name, spec in TASKS.items() if key in {f.name for f in spec.fields()}]
 
 
+def _task_defaults(key: str) -> str:
+    """The default of a task option: one value, or one per task where they differ."""
+    values: dict[str, Any] = {}
+    for name in _task_owners(key):
+        field_ = next(f for f in TASKS[name].fields() if f.name == key)
+        if field_.default is not dataclasses.MISSING:
+            values[name] = field_.default
+    if not values or all(v is None for v in values.values()):
+        return ""
+    if len({repr(v) for v in values.values()}) == 1:
+        return str(next(iter(values.values())))
+    return ", ".join(f"{v} for {name}" for name, v in values.items())
+
+
 def add_train_options(parser: argparse.ArgumentParser) -> None:
     """Add every config-backed option to ``parser``; each stores into ``dest`` "scope:key"."""
     defaults = _defaults()
@@ -150,6 +164,9 @@ def add_train_options(parser: argparse.ArgumentParser) -> None:
         if option.scope == "task":
             owners = ", ".join(_task_owners(option.key))
             text = f"{option.help} [{owners}]" if option.help else f"[{owners}]"
+            shown = _task_defaults(option.key)
+            if option.constant is None and shown and "default" not in option.help:
+                text += f" (default: {shown})"
         else:
             default = defaults[option.scope, option.key]
             shown = ",".join(map(str, default)) if isinstance(default, tuple) else default
