@@ -9,6 +9,7 @@ from startcurriculum.curriculum import StartCurriculum
 from startcurriculum.envs.registration import register_envs
 from startcurriculum.episodes import (
     EpisodeRecorder,
+    StartDistribution,
     StartQueue,
     StartQueues,
     TrajectoryBatch,
@@ -41,6 +42,7 @@ __all__ = [
     "SelfPaced",
     "SpatialGradient",
     "StartCurriculum",
+    "StartDistribution",
     "StartQueue",
     "StartQueues",
     "StartSpace",

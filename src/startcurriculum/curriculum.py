@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from startcurriculum.episodes import TrajectoryBatch
+from startcurriculum.episodes import StartDistribution, TrajectoryBatch
 from startcurriculum.performance.base import PerformanceModel
 from startcurriculum.selection.base import SelectionContext, Selector
 from startcurriculum.spaces import StartSpace
@@ -149,6 +149,18 @@ class StartCurriculum:
             predict=self.performance.predict,
             feasible=self.space.is_feasible,
         )
+
+    def distribution(self) -> StartDistribution:
+        """The current start distribution as plain arrays, for sub-environments in other
+        processes to draw from (:class:`~startcurriculum.episodes.StartDistribution`)."""
+        self.begin()
+        if self.grid is None and self.candidates is None:
+            return StartDistribution("initial")
+        if self.candidates is not None:
+            return StartDistribution(
+                "states", self.probabilities.ravel().copy(), self.candidates.copy()
+            )
+        return StartDistribution("cells", self.probabilities.ravel().copy())
 
     # -- reporting --------------------------------------------------------------------------
     def stats(self) -> dict[str, float]:

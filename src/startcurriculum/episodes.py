@@ -64,6 +64,50 @@ class TrajectoryBatch:
         )
 
 
+@dataclass(frozen=True)
+class StartDistribution:
+    """A snapshot of a start distribution that another process can sample from: plain arrays,
+    picklable, no model inside.
+
+    ``kind`` is ``"cells"`` (``probabilities`` over the flat cells of the space's grid; a
+    start is drawn in a cell as :meth:`GridStartSpace.sample_in_cells` does), ``"states"``
+    (``probabilities`` over the rows of ``states``) or ``"initial"`` (the space's initial
+    starts). The sampling process brings its own copy of the start space.
+    """
+
+    kind: str
+    probabilities: np.ndarray | None = None
+    states: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("cells", "states", "initial"):
+            raise ValueError(f"kind must be cells, states or initial, got {self.kind!r}")
+        if self.kind != "initial":
+            p = np.asarray(self.probabilities, dtype=float).reshape(-1)
+            if p.size == 0 or np.any(p < 0) or not np.isclose(p.sum(), 1.0):
+                raise ValueError("probabilities must be non-negative and sum to 1")
+            if self.kind == "states" and (
+                self.states is None or np.asarray(self.states).shape[0] != p.size
+            ):
+                raise ValueError("a distribution over states needs one probability per state")
+
+    def sample(self, n: int, space: StartSpace, rng: np.random.Generator) -> np.ndarray:
+        """n starts (n, d) drawn in ``space``."""
+        if self.kind == "initial":
+            return space.sample_initial(n, rng)
+        p = np.asarray(self.probabilities, dtype=float).reshape(-1)
+        picks = rng.choice(p.size, size=n, p=p)
+        if self.kind == "states":
+            return np.asarray(self.states, dtype=float)[picks].copy()
+        grid = space.cells
+        if grid is None or grid.n_cells != p.size:
+            raise UserError(
+                f"a distribution over {p.size} cells does not fit this start space "
+                f"({'no cells' if grid is None else f'{grid.n_cells} cells'})"
+            )
+        return grid.sample_in_cells(picks, rng)
+
+
 #: draws n starts (n, d) from the current start distribution
 SampleFn = Callable[[int], np.ndarray]
 

@@ -1,0 +1,200 @@
+"""A curriculum on environments and learners that are not ours: the Gymnasium wrapper under
+vector envs with autoreset (one process and four), Stable-Baselines3's callback, and the
+FrozenLake example."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from startcurriculum import (
+    GridStartSpace,
+    PerformanceMap,
+    SpatialGradient,
+    StartCurriculum,
+    StartDistribution,
+    UserError,
+)
+from startcurriculum.envs.gym_envs import DiscreteMazeEnv
+from startcurriculum.integrations import CurriculumWrapper, EpisodeCollector
+
+LAYOUT = "....\n.#..\n...G\n"
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _maze(tmp_path: Path) -> Path:
+    path = tmp_path / "maze.txt"
+    path.write_text(LAYOUT)
+    return path
+
+
+def _factory(layout: Path, horizon: int = 6):
+    def make() -> gym.Env:
+        env = DiscreteMazeEnv(layout=str(layout), horizon=horizon)
+        return CurriculumWrapper(env, env.start_space)
+
+    return make
+
+
+def test_the_wrapper_starts_from_the_distribution_and_returns_each_episode(tmp_path):
+    make = _factory(_maze(tmp_path))
+    env = make()
+    space = env.start_space
+    # every start in cell (0, 2), the top-left corner
+    p = np.zeros(space.n_cells)
+    p[space.cell_index(np.array([[0.0, 2.0]]))[0]] = 1.0
+    env.set_start_distribution(StartDistribution("cells", p))
+    obs, _ = env.reset(seed=0)
+    assert obs[:2].tolist() == [0.0, 2.0]
+    episode = None
+    for action in [1, 1, 1, 2, 2]:  # right ×3 to (3, 2), down ×2 to the goal (3, 0)
+        obs, reward, terminated, truncated, info = env.step(action)
+        episode = info.get("curriculum_episode", episode)
+    assert terminated and reward == 1.0
+    np.testing.assert_array_equal(
+        episode.states, [[0, 2], [1, 2], [2, 2], [3, 2], [3, 1]]
+    )  # s_0 … s_{T-1}, not the goal
+    assert episode.success and episode.number == 0
+    with pytest.raises(UserError, match="StartDistribution"):
+        env.set_start_distribution({"cells": p})
+
+
+def test_under_gymnasium_autoreset_every_episode_reaches_the_collector_once(tmp_path):
+    envs = gym.vector.SyncVectorEnv([_factory(_maze(tmp_path)) for _ in range(3)])
+    for index, env in enumerate(envs.envs):
+        env.set_source(index)
+    space = envs.envs[0].start_space
+    collector = EpisodeCollector(space)
+    curriculum = StartCurriculum(space, PerformanceMap(space), SpatialGradient(), update_every=2)
+    rng = np.random.default_rng(0)
+    envs.reset(seed=1)
+    for step in range(120):
+        _, _, _, _, infos = envs.step(rng.integers(4, size=3))
+        collector.add_infos(infos)
+        if step % 30 == 29 and curriculum.observe(collector.batch()):
+            envs.call("set_start_distribution", curriculum.distribution())
+    assert curriculum.updates >= 1
+    for index, env in enumerate(envs.envs):
+        assert collector.received[index] == list(range(env.finished))
+    assert sum(env.finished for env in envs.envs) > 20
+
+
+@pytest.mark.slow
+def test_four_processes_give_the_curriculum_every_episode_exactly_once(tmp_path):
+    make = _factory(_maze(tmp_path))
+    envs = gym.vector.AsyncVectorEnv([make for _ in range(4)])
+    try:
+        envs.reset(seed=0)
+        space = GridStartSpace(
+            free=np.array([[1, 1, 1], [1, 1, 0], [1, 1, 1], [1, 1, 1]], bool), goal=(3, 0)
+        )
+        collector = EpisodeCollector(space)
+        rng = np.random.default_rng(0)
+        for _ in range(200):
+            _, _, _, _, infos = envs.step(rng.integers(4, size=4))
+            collector.add_infos(infos)
+        finished = envs.get_attr("finished")
+        sources = envs.get_attr("source")
+    finally:
+        envs.close()
+    # four sub-envs, four names; each one's episodes 0 .. finished-1 arrived once, in order
+    assert len(set(sources)) == 4 and sorted(collector.received) == sorted(sources)
+    for source, count in zip(sources, finished, strict=True):
+        assert collector.received[source] == list(range(count))
+    assert sum(finished) > 50
+    batch = collector.batch()
+    assert batch.num_episodes == sum(finished)
+
+
+def test_misconfigured_wrappers_fail_with_one_clear_line(tmp_path):
+    layout = _maze(tmp_path)
+    with pytest.raises(UserError, match="set_start must be 'options' or a callable"):
+        CurriculumWrapper(DiscreteMazeEnv(layout=str(layout)), None, set_start="qpos")
+    wrong = CurriculumWrapper(
+        DiscreteMazeEnv(layout=str(layout)),
+        GridStartSpace(free=np.ones((4, 3), bool), goal=(3, 0)),
+        to_start=lambda env, obs: obs[:3],
+    )
+    with pytest.raises(UserError, match="3 coordinates; the start space has 2"):
+        wrong.reset(seed=0)
+    frozen = gym.make("FrozenLake-v1", map_name="4x4", is_slippery=False)
+    space = GridStartSpace(free=np.ones((4, 4), bool), goal=(3, 3))
+    with pytest.raises(UserError, match="not a startcurriculum task: pass to_start"):
+        CurriculumWrapper(frozen, space).reset(seed=0)
+    silent = CurriculumWrapper(
+        frozen, space, set_start=lambda env, s: 0, to_start=lambda env, obs: np.zeros(2)
+    )
+    silent.reset(seed=0)
+    with pytest.raises(UserError, match=r"without info\['is_success'\]"):
+        for _ in range(100):
+            silent.step(0)
+
+
+@pytest.mark.parametrize("vec", ["dummy", "subproc"])
+def test_sb3_ppo_drives_the_curriculum(tmp_path, vec):
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    from startcurriculum.integrations.sb3 import CurriculumCallback
+
+    make = _factory(_maze(tmp_path), horizon=8)
+    space = make().start_space
+    curriculum = StartCurriculum(space, PerformanceMap(space), SpatialGradient(), update_every=2)
+    cls = DummyVecEnv if vec == "dummy" else SubprocVecEnv
+    envs = make_vec_env(make, n_envs=2 if vec == "dummy" else 4, seed=0, vec_env_cls=cls)
+    try:
+        model = PPO("MlpPolicy", envs, n_steps=64, batch_size=64, n_epochs=1, seed=0)
+        model.set_logger(configure(str(tmp_path / "log"), ["csv"]))
+        callback = CurriculumCallback(curriculum)
+        model.learn(total_timesteps=64 * envs.num_envs * 6, callback=callback)
+        finished = envs.get_attr("finished")
+    finally:
+        envs.close()
+    assert curriculum.updates == 3 and callback.updates == 3
+    received = callback.collector.received
+    assert sorted(received) == list(range(envs.num_envs))
+    for index, count in enumerate(finished):
+        # every finished episode arrived once (those of the last, unfinished rollout pending)
+        assert received[index] == list(range(count))
+    # the curriculum's statistics went through SB3's logger (TensorBoard reads the same)
+    header = (tmp_path / "log" / "progress.csv").read_text().splitlines()[0].split(",")
+    assert {"curriculum/start_entropy", "curriculum/pm_coverage", "curriculum/updates"} <= set(
+        header
+    )
+
+
+def test_the_callback_refuses_unwrapped_envs(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from startcurriculum.integrations.sb3 import CurriculumCallback
+
+    layout = _maze(tmp_path)
+    envs = make_vec_env(lambda: DiscreteMazeEnv(layout=str(layout)), n_envs=2)
+    space = DiscreteMazeEnv(layout=str(layout)).start_space
+    curriculum = StartCurriculum(space, PerformanceMap(space), SpatialGradient())
+    model = PPO("MlpPolicy", envs, n_steps=32, batch_size=32)
+    with pytest.raises(UserError, match="not wrapped in CurriculumWrapper"):
+        model.learn(total_timesteps=64, callback=CurriculumCallback(curriculum))
+
+
+@pytest.mark.slow
+def test_the_frozen_lake_example_runs():
+    pytest.importorskip("stable_baselines3")
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "frozen_lake.py"), "--steps", "3000"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "curriculum updates" in result.stdout
