@@ -12,6 +12,7 @@ import argparse
 
 import gymnasium as gym
 import numpy as np
+import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 
@@ -50,6 +51,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=20_000)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
+    torch.set_num_threads(1)  # small networks: more threads only contend on a few cores
     curriculum = StartCurriculum(space, PerformanceMap(space), SpatialGradient(), update_every=2)
     envs = make_vec_env(make_env, n_envs=4, seed=args.seed)
     model = PPO("MlpPolicy", envs, n_steps=128, batch_size=128, seed=args.seed, verbose=0)
