@@ -492,3 +492,23 @@ def test_start_coordinates_of_observations_match_the_state(name, options):
         step = rng.standard_normal((50, *task.action_space.shape))
     obs = task.step(step).obs
     np.testing.assert_allclose(task.start_coordinates(obs), task.controllable, atol=1e-5)
+
+
+def test_train_writes_its_rows_to_tensorboard(tmp_path):
+    pytest.importorskip("tensorboard")
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    layout = tmp_path / "maze.txt"
+    layout.write_text("....\n...G\n")
+    config = TrainConfig(
+        task_options={"layout": str(layout)}, iterations=10, trpo=TRPOConfig(batch_size=100)
+    )
+    train(config, tmp_path / "run", tensorboard=tmp_path / "tb")
+    events = EventAccumulator(str(tmp_path / "tb"))
+    events.Reload()
+    tags = set(events.Tags()["scalars"])
+    assert {"train/success_rate", "train/start_entropy", "train/pm_coverage"} <= tags
+    assert [e.step for e in events.Scalars("train/success_rate")] == [5, 10]
+    assert events.Scalars("train/success_rate")[-1].value == pytest.approx(
+        _success(tmp_path / "run")[-1], abs=1e-6
+    )

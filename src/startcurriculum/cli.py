@@ -151,6 +151,14 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--resume", action="store_true", help="continue the run found in --out")
     train.add_argument("--overwrite", action="store_true", help="replace a run already in --out")
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
+    train.add_argument(
+        "--tensorboard",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="also write every metrics row to TensorBoard in DIR (success, start entropy, "
+        "coverage, mean J, timings)",
+    )
 
     report = sub.add_parser(
         "report",
@@ -253,6 +261,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         resume=args.resume,
         overwrite=args.overwrite,
         progress=not args.no_progress and sys.stderr.isatty(),
+        tensorboard=args.tensorboard,
     )
     print(
         f"trained {result.iterations} iterations in {result.wall_time:.1f} s; "

@@ -112,6 +112,8 @@ class Trainer:
         self.rows = 0
         self.wall_time = 0.0
         self._window: list[dict[str, float]] = []
+        #: a TensorBoard SummaryWriter receiving every metrics row (see :func:`train`)
+        self.tensorboard: Any = None
 
     # -- pieces -----------------------------------------------------------------------------
     def _truth_model(self) -> GroundTruthMap | None:
@@ -338,6 +340,11 @@ class Trainer:
             "wall_time": self.wall_time,
         }
         self.run.append_metrics(row)
+        if self.tensorboard is not None:
+            for key, value in row.items():
+                group = "timing" if key.endswith("_time") else "train"
+                self.tensorboard.add_scalar(f"{group}/{key}", float(value), self.iteration)
+            self.tensorboard.flush()
         self.rows += 1
         self._window = []
         if self.iteration % self.config.map_every == 0 or self.iteration == self.config.iterations:
@@ -362,8 +369,14 @@ def train(
     resume: bool = False,
     overwrite: bool = False,
     progress: bool = False,
+    tensorboard: Path | str | None = None,
 ) -> TrainResult:
     """Train one run into ``out``; ``resume`` continues a run found there from its checkpoint.
+
+    ``tensorboard`` names a directory that receives every metrics row as TensorBoard scalars
+    (``train/success_rate``, ``train/start_entropy``, ``train/pm_coverage``, ...; needs the
+    ``tensorboard`` package). It is a view of ``metrics.csv``, not part of the run: after a
+    kill and ``--resume`` the replayed rows are written to it again.
 
     Without ``resume`` or ``overwrite``, an existing run in ``out`` is an error, so that nothing
     already written is lost by a mistyped command. Resuming needs the run's own settings, except
@@ -383,6 +396,7 @@ def train(
         saved = TrainConfig.load(run.config_path)
         extend = _check_resumable(run, saved, config)
     trainer = Trainer(config, run)
+    writer = _tensorboard_writer(tensorboard) if tensorboard is not None else None
     run.create()
     if overwrite and not resume:
         run.clear()
@@ -399,7 +413,22 @@ def train(
         config.save(run.config_path)
     if trainer.iteration < config.iterations:  # a finished run resumed trains nothing
         run.record_code(code_record(trainer.iteration))
-    return trainer.train(progress=progress)
+    trainer.tensorboard = writer
+    try:
+        return trainer.train(progress=progress)
+    finally:
+        if writer is not None:
+            writer.close()
+
+
+def _tensorboard_writer(directory: Path | str) -> Any:
+    try:
+        from torch.utils.tensorboard import SummaryWriter
+    except ImportError:
+        raise UserError(
+            "--tensorboard needs the tensorboard package: pip install tensorboard"
+        ) from None
+    return SummaryWriter(log_dir=str(directory))
 
 
 def _check_resumable(run: RunDirectory, saved: TrainConfig, config: TrainConfig) -> bool:
