@@ -198,3 +198,15 @@ def test_the_frozen_lake_example_runs():
     )
     assert result.returncode == 0, result.stderr
     assert "curriculum updates" in result.stdout
+
+
+@pytest.mark.slow
+def test_the_cleanrl_style_example_runs():
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "cleanrl_ppo.py"), "--steps", "4096"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "curriculum updates" in result.stdout
