@@ -30,6 +30,8 @@ import numpy as np
 
 from startcurriculum.errors import UserError
 
+#: candidates drawn per cell and round when a box samples inside partly feasible cells
+_CANDIDATES = 8
 #: the largest grid a map PM model may keep (dense arrays of this many cells, several of them)
 MAP_CELL_LIMIT = 10**7
 
@@ -417,15 +419,17 @@ class BoxStartSpace(GridStartSpace):
         centre = self.cell_center(index)
         out = centre.copy()
         todo = np.arange(centre.shape[0])
-        for _ in range(self.tries):
+        # Candidates in batches of 8 per cell: one feasibility call covers most cells at once.
+        for _ in range(-(-self.tries // _CANDIDATES)):
             if todo.shape[0] == 0:
                 break
-            draws = centre[todo] + rng.uniform(-0.5, 0.5, size=(todo.shape[0], self.dim)) * (
-                self._size
-            )
-            ok = self.is_feasible(draws)
-            out[todo[ok]] = draws[ok]
-            todo = todo[~ok]
+            offsets = rng.uniform(-0.5, 0.5, size=(todo.shape[0], _CANDIDATES, self.dim))
+            draws = centre[todo, None, :] + offsets * self._size
+            ok = self.is_feasible(draws.reshape(-1, self.dim)).reshape(todo.shape[0], -1)
+            found = ok.any(axis=1)
+            first = ok.argmax(axis=1)
+            out[todo[found]] = draws[found, first[found]]
+            todo = todo[~found]
         return out
 
     def sample_uniform(self, n: int, rng: np.random.Generator) -> np.ndarray:

@@ -147,9 +147,10 @@ class CurriculumWrapper(gym.Wrapper):
             self._rng = np.random.default_rng(seed)
         options = dict(options or {})
         start = options.pop("start", None)
-        if start is None:
+        if start is None:  # feasible by construction
             start = self.distribution.sample(1, self.start_space, self._rng)[0]
-        start = self.start_space.check_start(start)
+        else:
+            start = self.start_space.check_start(start)
         if self.set_start == "options":
             obs, info = self.env.reset(seed=seed, options={**options, "start": start})
         else:
@@ -178,7 +179,7 @@ class CurriculumWrapper(gym.Wrapper):
                 )
             info = dict(info)
             info[EPISODE_KEY] = FinishedEpisode(
-                states=np.stack(self._states),
+                states=np.asarray(self._states, dtype=float).reshape(len(self._states), -1),
                 success=success,
                 source=self.source,
                 number=self.finished,
@@ -186,7 +187,8 @@ class CurriculumWrapper(gym.Wrapper):
             self.finished += 1
             self._states, self._current = [], None
         else:
-            self._current = self._state_of(obs)
+            # checked once per episode, at reset; a step only reads s̄
+            self._current = self.to_start(self.env, obs)
         return obs, reward, terminated, truncated, info
 
 
