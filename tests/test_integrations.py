@@ -135,8 +135,10 @@ def test_misconfigured_wrappers_fail_with_one_clear_line(tmp_path):
             silent.step(0)
 
 
-@pytest.mark.parametrize("vec", ["dummy", "subproc"])
-def test_sb3_ppo_drives_the_curriculum(tmp_path, vec):
+@pytest.mark.parametrize(
+    ("vec", "learner"), [("dummy", "ppo"), ("subproc", "ppo"), ("dummy", "trpo")]
+)
+def test_sb3_learners_drive_the_curriculum(tmp_path, vec, learner):
     pytest.importorskip("stable_baselines3")
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
@@ -151,7 +153,11 @@ def test_sb3_ppo_drives_the_curriculum(tmp_path, vec):
     cls = DummyVecEnv if vec == "dummy" else SubprocVecEnv
     envs = make_vec_env(make, n_envs=2 if vec == "dummy" else 4, seed=0, vec_env_cls=cls)
     try:
-        model = PPO("MlpPolicy", envs, n_steps=64, batch_size=64, n_epochs=1, seed=0)
+        if learner == "ppo":
+            model = PPO("MlpPolicy", envs, n_steps=64, batch_size=64, n_epochs=1, seed=0)
+        else:
+            trpo = pytest.importorskip("sb3_contrib").TRPO
+            model = trpo("MlpPolicy", envs, n_steps=64, batch_size=64, seed=0)
         model.set_logger(configure(str(tmp_path / "log"), ["csv"]))
         callback = CurriculumCallback(curriculum)
         model.learn(total_timesteps=64 * envs.num_envs * 6, callback=callback)
