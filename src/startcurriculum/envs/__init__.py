@@ -4,6 +4,9 @@ from startcurriculum.envs.base import StepResult, TaskEnv, VectorTask, check_tas
 from startcurriculum.envs.continuous_maze import ContinuousMaze
 from startcurriculum.envs.discrete_maze import DiscreteMaze
 from startcurriculum.envs.layout import MazeLayout, load_layout, paper_layout, parse_layout
+
+# The point maze imports mujoco only when one is built: registering it needs numpy alone.
+from startcurriculum.envs.point_maze import PointMaze
 from startcurriculum.envs.registry import TASKS, get_task, make_task, register_task
 
 __all__ = [
@@ -11,6 +14,7 @@ __all__ = [
     "ContinuousMaze",
     "DiscreteMaze",
     "MazeLayout",
+    "PointMaze",
     "StepResult",
     "TaskEnv",
     "VectorTask",

@@ -7,6 +7,8 @@ import gymnasium as gym
 ENV_IDS = {
     "startcurriculum/DiscreteMaze-v0": "startcurriculum.envs.gym_envs:DiscreteMazeEnv",
     "startcurriculum/ContinuousMaze-v0": "startcurriculum.envs.gym_envs:ContinuousMazeEnv",
+    # needs the mujoco extra; the entry point is imported only by gymnasium.make
+    "startcurriculum/PointGMaze-v0": "startcurriculum.envs.point_maze:PointGMazeEnv",
 }
 
 

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from startcurriculum.envs.base import VectorTask
-from startcurriculum.envs.registry import make_task
+from startcurriculum.envs.registry import get_task, make_task
 from startcurriculum.performance import GroundTruthMap, PerformanceMap, VisitedMap
 from startcurriculum.performance.base import PerformanceModel
 from startcurriculum.selection import GoodStarts, SelfPaced, SpatialGradient, TemporalGain, Uniform
@@ -25,10 +25,24 @@ def make_env(config: Any) -> VectorTask:
     return make_task(config.task, config.task_options)
 
 
+def baseline_settings(config: Any, name: str) -> dict[str, Any]:
+    """The task's constants for baseline ``name``: the ``baselines`` class attribute of the
+    task's settings dataclass (``{"rc": {"n_new": 200, ...}}``), empty when it has none, so
+    that a task keeps its own RC / SAGG-RIAC budgets (the point maze's N_new = 200, ...)."""
+    table = getattr(get_task(config.task).settings, "baselines", None) or {}
+    return dict(table.get(name, {}))
+
+
 def _reverse_curriculum(config: Any, space: StartSpace, rng: np.random.Generator) -> Any:
     from startcurriculum.baselines.reverse_curriculum import ReverseCurriculum
 
-    return ReverseCurriculum(space, make_env(config), update_every=config.update_every, rng=rng)
+    return ReverseCurriculum(
+        space,
+        make_env(config),
+        update_every=config.update_every,
+        rng=rng,
+        **baseline_settings(config, "rc"),
+    )
 
 
 def _self_play(config: Any, space: StartSpace, rng: np.random.Generator) -> Any:
@@ -41,6 +55,7 @@ def _self_play(config: Any, space: StartSpace, rng: np.random.Generator) -> Any:
         update_every=config.update_every,
         trpo_config=config.trpo,
         rng=rng,
+        **baseline_settings(config, "asp"),
     )
 
 
@@ -55,13 +70,16 @@ def _self_play_rc(config: Any, space: StartSpace, rng: np.random.Generator) -> A
         update_every=config.update_every,
         trpo_config=config.trpo,
         rng=rng,
+        **baseline_settings(config, "asp-rc"),
     )
 
 
 def _sagg_riac(config: Any, space: StartSpace, rng: np.random.Generator) -> Any:
     from startcurriculum.baselines.sagg_riac import SaggRiac
 
-    return SaggRiac(space, update_every=config.update_every, rng=rng)
+    return SaggRiac(
+        space, update_every=config.update_every, rng=rng, **baseline_settings(config, "sagg-riac")
+    )
 
 
 #: curriculum name → factory (config, space, rng) → StartGenerator, for the baselines that

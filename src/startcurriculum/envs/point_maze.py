@@ -1,0 +1,465 @@
+"""The MuJoCo point mass in the G-shaped maze of the paper's §5.2.5 (Fig. 6a), batched.
+
+Settings: docs/paper-settings.md §3. The model is built in code with ``mujoco.MjSpec``:
+
+- **Maze**: a :class:`~startcurriculum.envs.layout.MazeLayout` of blocks, the paper's 7 × 7 by
+  default (:data:`G_MAZE`); the block in row i and column j (layout cell (x, y) = (j, i)) is a
+  box of side 2 centred at (2j, 2i). Contiguous blocks of a row are merged into one box: the
+  same solid, fewer geoms for the collision pass.
+- **Agent**: a ball of radius 0.5 on two slide joints (qpos = its (x, y)), driven by force
+  actuators with control range ±5 (gear 1). Simulator timestep 0.02, 5 substeps per step, so
+  one step lasts 0.1. No gravity acts on the two slide joints, and there is no floor.
+- **Mass**: the paper does not give it (nor do the settings). With the density 100 of the
+  rllab point model a 0.5-radius ball weighs 52 and reaches at most 0.1 per unit time², too
+  slow to cover the ~32 units from the default start within T = 500 steps even at full force;
+  our default of 10 (``mass``) lets a full-force policy do it in about 250–350 steps.
+- **Success**: the ball's (x, y) within 0.5 (Euclidean) of the goal, (10, 10); reward 1 on that
+  step and the episode terminates. T = 500.
+- **Observation** (12-D float32): qpos (2), qvel (2), then 8 wall flags, one per direction in
+  the mazes' neighbour order (NW, N, NE, W, E, SW, S, SE; see
+  :func:`~startcurriculum.envs.discrete_maze.neighbour_bits`): 1 when a block lies within 0.75
+  of the ball's centre along that ray (the segment p → p + 0.75·u touches a block).
+- **Starts** (:class:`~startcurriculum.spaces.BoxStartSpace`): (x, y) in [-1, 13]², feasible
+  when at least 1.5 per axis (Chebyshev: block half-size 1 plus the ball's radius) from every
+  block centre; velocity 0. The map has 56 × 56 cells of 0.25; the initial starts are the four
+  cells around the goal, (43, 43)–(44, 44).
+
+Batched stepping: every episode's state is a row of a (n, nstate) array of MuJoCo full-physics
+states, and one :class:`mujoco.rollout.Rollout` call advances all of them by the 5 substeps of
+a policy step, in C (``threads`` worker threads, or the calling thread with 1). The solver's
+warm start is zero at the start of every policy step, so an episode's trajectory depends on its
+own state and actions alone: stepping a batch equals stepping each episode by itself.
+
+Wall flags without ray casts: the blocks tile a lattice of 2 × 2 cells and a ray of length
+0.75 < 2 crosses at most one cell boundary per axis, so the cells it passes through are the
+ball's own (always free: the ball's centre stays at least its radius from every block) and,
+in the order the boundaries are crossed, the side cells and the diagonal cell — the same
+test as the continuous maze's collision rule, over (n, 8) arrays.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+
+from startcurriculum.envs.base import StepResult, TaskEnv
+from startcurriculum.envs.discrete_maze import NEIGHBOUR_OFFSETS
+from startcurriculum.envs.layout import MazeLayout, load_layout, parse_layout
+from startcurriculum.envs.registry import register_task
+from startcurriculum.errors import UserError
+from startcurriculum.spaces import BoxStartSpace
+
+#: the paper's G-shaped maze, top row y = 12 (docs/paper-settings.md §3)
+G_MAZE = parse_layout(
+    "#######\n#....G#\n#.#####\n#.#S..#\n#.###.#\n#.....#\n#######\n", name="g-maze"
+)
+BLOCK_SIZE = 2.0
+BALL_RADIUS = 0.5
+CONTROL_RANGE = 5.0
+TIMESTEP = 0.02
+SUBSTEPS = 5
+GOAL_TOLERANCE = 0.5
+WALL_SENSOR_RANGE = 0.75
+CELL_SIZE = 0.25
+#: a start keeps at least this far per axis from every block centre (half-size + radius)
+START_MARGIN = BLOCK_SIZE / 2 + BALL_RADIUS
+
+
+def _require_mujoco() -> Any:
+    try:
+        import mujoco
+        import mujoco.rollout
+    except ImportError:
+        raise UserError(
+            "the MuJoCo tasks need the mujoco package: pip install 'startcurriculum[mujoco]'"
+        ) from None
+    return mujoco
+
+
+def _positive(name: str, value: Any, kind: type = float) -> Any:
+    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+    if kind is int:
+        ok = ok and float(value).is_integer()
+    if not ok or not math.isfinite(float(value)) or value <= 0:
+        raise UserError(f"{name} must be a positive {kind.__name__}, got {value!r}")
+    return kind(value)
+
+
+def _merged_rows(blocked: np.ndarray) -> list[tuple[float, float, float]]:
+    """Boxes (centre x, centre y, half-length x) covering the blocked cells [x, y], one per
+    maximal run of blocked cells along x; every box is one cell high."""
+    boxes = []
+    nx, ny = blocked.shape
+    for y in range(ny):
+        x = 0
+        while x < nx:
+            if not blocked[x, y]:
+                x += 1
+                continue
+            end = x
+            while end + 1 < nx and blocked[end + 1, y]:
+                end += 1
+            centre = BLOCK_SIZE * (x + end) / 2
+            boxes.append((centre, BLOCK_SIZE * y, BLOCK_SIZE * (end - x + 1) / 2))
+            x = end + 1
+    return boxes
+
+
+def build_model(layout: MazeLayout, mass: float) -> Any:
+    """The MuJoCo model of the ball in the maze (``mujoco.MjModel``)."""
+    mujoco = _require_mujoco()
+    spec = mujoco.MjSpec()
+    spec.modelname = "point-maze"
+    spec.option.timestep = TIMESTEP
+    spec.option.gravity = [0.0, 0.0, 0.0]
+    off = mujoco.mjtDisableBit
+    # Parts of the pipeline the model has nothing for (the controls are clipped before they
+    # reach MuJoCo); islands and the mid-phase only cost time with one body.
+    spec.option.disableflags = int(
+        off.mjDSBL_EQUALITY
+        | off.mjDSBL_FRICTIONLOSS
+        | off.mjDSBL_LIMIT
+        | off.mjDSBL_SPRING
+        | off.mjDSBL_DAMPER
+        | off.mjDSBL_SENSOR
+        | off.mjDSBL_CLAMPCTRL
+        | off.mjDSBL_ISLAND
+        | off.mjDSBL_MIDPHASE
+        | off.mjDSBL_FILTERPARENT
+    )
+    world = spec.worldbody
+    for x, y, half_x in _merged_rows(~layout.free):
+        box = world.add_geom(
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[half_x, BLOCK_SIZE / 2, BLOCK_SIZE / 2],
+            pos=[x, y, BLOCK_SIZE / 2],
+            rgba=[0.4, 0.4, 0.4, 1.0],
+        )
+        box.contype, box.conaffinity = 0, 1  # blocks collide with the ball, not each other
+    ball = world.add_body(name="ball", pos=[0.0, 0.0, BALL_RADIUS])
+    sphere = ball.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_SPHERE,
+        size=[BALL_RADIUS, 0.0, 0.0],
+        mass=mass,
+        rgba=[0.8, 0.3, 0.2, 1.0],
+    )
+    sphere.contype, sphere.conaffinity = 1, 0
+    for axis, name in (([1.0, 0.0, 0.0], "x"), ([0.0, 1.0, 0.0], "y")):
+        ball.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=axis)
+        spec.add_actuator(
+            name=f"force_{name}",
+            target=name,
+            trntype=mujoco.mjtTrn.mjTRN_JOINT,
+            ctrlrange=[-CONTROL_RANGE, CONTROL_RANGE],
+            ctrllimited=True,
+            gear=[1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        )
+    return spec.compile()
+
+
+class PointMaze:
+    """A batch of point-mass maze episodes, a :class:`~startcurriculum.envs.base.VectorTask`.
+
+    Parameters
+    ----------
+    layout:
+        ``None`` (the paper's G-maze), a :class:`MazeLayout`, or an ASCII layout file; each
+        ``#`` is a 2 × 2 block, ``G`` the goal, ``S`` the default start.
+    horizon:
+        Episode length T (paper: 500).
+    mass:
+        The ball's mass (not in the paper; see the module docstring).
+    threads:
+        Worker threads of the rollout pool; 1 steps on the calling thread.
+    """
+
+    #: rllab, which the authors' released implementation trains with, ends every path at the
+    #: horizon and bootstraps with 0 there: the time limit is part of the task, as in the mazes
+    horizon_is_terminal = True
+    #: RC's walks run the dynamics (velocity carries over), reset once per walk at its seed:
+    #: that is RC's own Brownian motion on its MuJoCo tasks. The mazes' per-step velocity
+    #: reset would confine a walk here: a step from rest under a 𝒩(0, 1) force moves the
+    #: 10-mass ball 0.0005, so 50 steps would stay inside the seed's 0.25 cell.
+    walk_resets_state = False
+
+    def __init__(
+        self,
+        layout: str | Path | MazeLayout | None = None,
+        horizon: int = 500,
+        mass: float = 10.0,
+        threads: int = 1,
+    ):
+        mujoco = _require_mujoco()
+        self.horizon = _positive("horizon", horizon, int)
+        self.mass = _positive("mass", mass)
+        self.threads = _positive("threads", threads, int)
+        if layout is None:
+            layout = G_MAZE
+        elif not isinstance(layout, MazeLayout):
+            layout = load_layout(layout)
+        self.layout = layout
+        nx, ny = layout.shape
+        blocked = ~layout.free
+        self._block_centres = BLOCK_SIZE * np.argwhere(blocked).astype(np.float64)
+        # A ring of blocks around the lattice: a sensor ray never indexes outside.
+        pad = np.ones((nx + 2, ny + 2), dtype=bool)
+        pad[1:-1, 1:-1] = blocked
+        self._blocked_pad = pad
+        self._goal = BLOCK_SIZE * np.asarray(layout.goal, dtype=np.float64)
+        low = np.full(2, -BLOCK_SIZE / 2)
+        high = BLOCK_SIZE * np.array([nx, ny], dtype=np.float64) - BLOCK_SIZE / 2
+        around = np.round((self._goal - low) / CELL_SIZE).astype(np.int64)
+        initial = np.array([[around[0] + dx, around[1] + dy] for dx in (-1, 0) for dy in (-1, 0)])
+        self.start_space = BoxStartSpace(
+            low=low,
+            high=high,
+            feasible=self.is_feasible,
+            cell_size=CELL_SIZE,
+            goal=self._goal,
+            initial_cells=initial,
+        )
+        self.model = build_model(layout, self.mass)
+        state_kind = mujoco.mjtState
+        self._state_spec = int(state_kind.mjSTATE_FULLPHYSICS)
+        self._control_spec = int(state_kind.mjSTATE_CTRL)
+        self._nstate = mujoco.mj_stateSize(self.model, self._state_spec)
+        self._qpos = mujoco.mj_stateSize(self.model, int(state_kind.mjSTATE_TIME))
+        self._qvel = self._qpos + self.model.nq
+        # nthread=0: the rollouts run on the calling thread, no pool.
+        self._pool = mujoco.rollout.Rollout(nthread=0 if self.threads == 1 else self.threads)
+        self._datas = [mujoco.MjData(self.model) for _ in range(self.threads)]
+        self._allocate(0)
+        obs_low = np.concatenate([low, [-np.inf, -np.inf], np.zeros(8)]).astype(np.float32)
+        obs_high = np.concatenate([high, [np.inf, np.inf], np.ones(8)]).astype(np.float32)
+        self.observation_space = gym.spaces.Box(obs_low, obs_high, dtype=np.float32)
+        # Forces; a Gaussian policy's raw output outside the box is clipped to it.
+        self.action_space = gym.spaces.Box(
+            -CONTROL_RANGE, CONTROL_RANGE, shape=(2,), dtype=np.float32
+        )
+
+    def close(self) -> None:
+        """Stop the rollout pool's threads (also done when the task is collected)."""
+        pool, self._pool = self._pool, None
+        if pool is not None:
+            pool.close()
+
+    # -- geometry -------------------------------------------------------------------------
+    def is_feasible(self, states: np.ndarray) -> np.ndarray:
+        """True where (x, y) keeps at least 1.5 per axis from every block centre."""
+        states = np.asarray(states, dtype=np.float64).reshape(-1, 2)
+        ok = np.ones(states.shape[0], dtype=bool)
+        for centre in self._block_centres:  # a few dozen blocks, vectorized over states
+            ok &= np.abs(states - centre).max(axis=1) >= START_MARGIN
+        return ok
+
+    def wall_flags(self, positions: np.ndarray) -> np.ndarray:
+        """(N, 8) float32: 1 where a block lies within 0.75 of (x, y) along each of the 8
+        directions (NW, N, NE, W, E, SW, S, SE). Positions must lie outside every block."""
+        p = np.asarray(positions, dtype=np.float64).reshape(-1, 1, 2)
+        sign = NEIGHBOUR_OFFSETS[None].astype(np.float64)  # (1, 8, 2)
+        reach = WALL_SENSOR_RANGE * sign / np.linalg.norm(sign, axis=2, keepdims=True)
+        # Lattice cell h of p (cell k spans [2k - 1, 2k + 1)), boundary ahead 2h + s.
+        h = np.floor((p + BLOCK_SIZE / 2) / BLOCK_SIZE)
+        boundary = BLOCK_SIZE * h + sign * (BLOCK_SIZE / 2)
+        moving = sign != 0.0
+        # Crossing time along the ray, 2 (= never) where the ray stops short of the boundary.
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(moving, (boundary - p) / reach, 2.0)
+        t = np.where(t <= 1.0, t, 2.0)
+        tx, ty = t[..., 0], t[..., 1]
+        hx = h[..., 0].astype(np.int64) + 1  # padded indices
+        hy = h[..., 1].astype(np.int64) + 1
+        sx, sy = sign[..., 0].astype(np.int64), sign[..., 1].astype(np.int64)
+        pad = self._blocked_pad
+        side_x = pad[hx + sx, hy] & (tx <= 1.0) & (tx <= ty)
+        side_y = pad[hx, hy + sy] & (ty <= 1.0) & (ty <= tx)
+        diagonal = pad[hx + sx, hy + sy] & (tx <= 1.0) & (ty <= 1.0)
+        return (side_x | side_y | diagonal).astype(np.float32)
+
+    # -- state ----------------------------------------------------------------------------
+    def _allocate(self, n: int) -> None:
+        self._state = np.zeros((n, self._nstate))
+        self._next = np.zeros((n, SUBSTEPS, self._nstate))
+        self._control = np.zeros((n, SUBSTEPS, self.model.nu))
+        self._warmstart = np.zeros((n, self.model.nv))
+        self._models = [self.model] * n
+
+    @property
+    def default_start(self) -> np.ndarray | None:
+        """The layout's ``S`` block, (6, 6) in the G-maze; None without one."""
+        start = self.layout.start
+        return None if start is None else BLOCK_SIZE * np.asarray(start, dtype=np.float64)
+
+    @property
+    def num_envs(self) -> int:
+        return int(self._state.shape[0])
+
+    @property
+    def controllable(self) -> np.ndarray:
+        """s̄ of every episode: the ball's (x, y), shape (n, 2), a copy."""
+        return self._state[:, self._qpos : self._qpos + 2].copy()
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """(vx, vy) of every episode, shape (n, 2), a copy."""
+        return self._state[:, self._qvel : self._qvel + 2].copy()
+
+    def _checked(self, starts: np.ndarray) -> np.ndarray:
+        starts = np.asarray(starts, dtype=np.float64)
+        if starts.ndim != 2 or starts.shape[1] != 2:
+            raise UserError(f"starts must be an array of (x, y) rows, got shape {starts.shape}")
+        ok = self.start_space.is_feasible(starts)
+        if not ok.all():
+            bad = starts[~ok][0]
+            if not np.isfinite(bad).all():
+                raise UserError(f"start {tuple(bad.tolist())} is not a finite position")
+            if not self.start_space.contains(bad[None])[0]:
+                self.start_space.check_start(bad)  # outside the box: its own message
+            raise UserError(
+                f"start {tuple(bad.tolist())} lies inside a wall block (or closer than "
+                f"{START_MARGIN} per axis to a block centre); starts must keep the ball clear "
+                "of the blocks"
+            )
+        return starts
+
+    def _observation(self, states: np.ndarray) -> np.ndarray:
+        pos = states[:, self._qpos : self._qpos + 2]
+        obs = np.empty((states.shape[0], 12), dtype=np.float32)
+        obs[:, 0:2] = pos
+        obs[:, 2:4] = states[:, self._qvel : self._qvel + 2]
+        obs[:, 4:] = self.wall_flags(pos)
+        return obs
+
+    def reset(self, starts: np.ndarray) -> np.ndarray:
+        """Begin one episode per row of ``starts`` (N, 2), velocity 0; observations (N, 12)."""
+        starts = self._checked(starts)
+        if starts.shape[0] != self.num_envs:
+            self._allocate(starts.shape[0])
+        self._state.fill(0.0)
+        self._state[:, self._qpos : self._qpos + 2] = starts
+        return self._observation(self._state)
+
+    def reset_some(self, index: np.ndarray, starts: np.ndarray) -> np.ndarray:
+        """Restart the episodes ``index`` from ``starts`` (velocity 0); their observations."""
+        starts = self._checked(starts)
+        index = np.asarray(index, dtype=np.int64)
+        fresh = np.zeros((index.shape[0], self._nstate))
+        fresh[:, self._qpos : self._qpos + 2] = starts
+        self._state[index] = fresh
+        return self._observation(fresh)
+
+    def observe(self, states: np.ndarray) -> np.ndarray:
+        """Observations at positions (N, 2) with velocity 0, for probing value functions;
+        infeasible positions are a :class:`UserError`."""
+        states = self._checked(states)
+        full = np.zeros((states.shape[0], self._nstate))
+        full[:, self._qpos : self._qpos + 2] = states
+        return self._observation(full)
+
+    # -- dynamics -------------------------------------------------------------------------
+    def step(self, actions: np.ndarray) -> StepResult:
+        """Advance every episode by one step (5 substeps of 0.02) under the forces
+        ``actions`` (N, 2), clipped to ±5; reaching the goal is a success and terminal."""
+        actions = np.asarray(actions, dtype=np.float64)
+        n = self.num_envs
+        if actions.shape != (n, 2):
+            raise ValueError(f"actions must have shape {(n, 2)}, got {actions.shape}")
+        if np.isnan(actions).any():
+            raise ValueError("actions contain NaN")
+        if self._pool is None:
+            raise RuntimeError("the task was closed")
+        np.clip(actions[:, None, :], -CONTROL_RANGE, CONTROL_RANGE, out=self._control)
+        if n:
+            self._pool.rollout(
+                self._models,
+                self._datas,
+                self._state,
+                self._control,
+                control_spec=self._control_spec,
+                skip_checks=True,
+                nstep=SUBSTEPS,
+                initial_warmstart=self._warmstart,
+                state=self._next,
+            )
+        self._state[:] = self._next[:, -1]
+        pos = self._state[:, self._qpos : self._qpos + 2]
+        offset = pos - self._goal
+        success = np.einsum("ij,ij->i", offset, offset) <= GOAL_TOLERANCE**2
+        return StepResult(
+            self._observation(self._state), success.astype(np.float32), success, success
+        )
+
+
+class PointGMazeEnv(TaskEnv):
+    """The point mass in the G-maze as a Gymnasium environment (``startcurriculum/PointGMaze-v0``).
+
+    ``reset(options={"start": (x, y)})`` starts there with velocity 0 (a start inside a wall
+    block, or closer than 1.5 per axis to one's centre, is a :class:`UserError`); without a
+    start, at S = (6, 6). Actions are forces Box(-5, 5, (2,)); episodes end on the goal
+    (terminated, ``info["is_success"]``) or after ``horizon`` steps (truncated).
+    """
+
+    def __init__(
+        self,
+        layout: str | Path | MazeLayout | None = None,
+        horizon: int = 500,
+        mass: float = 10.0,
+        render_mode: str | None = None,
+    ):
+        super().__init__(PointMaze(layout=layout, horizon=horizon, mass=mass), render_mode)
+
+    def close(self) -> None:
+        self.task.close()
+        super().close()
+
+
+@dataclass
+class PointMazeSettings:
+    """The point maze's options (a run's ``task_options``) and its baselines' constants."""
+
+    #: keyword arguments of the baselines' constructors on this task (docs/paper-settings.md
+    #: §7, §9): RC's N_new, N_old, T_B and M for the point mass, SAGG-RIAC's 300 new starts
+    baselines: ClassVar[dict[str, dict[str, Any]]] = {
+        "rc": {"n_new": 200, "n_old": 100, "walk_steps": 50, "walk_states": 10000},
+        "asp-rc": {"n_new": 200, "n_old": 100, "walk_steps": 50, "walk_states": 10000},
+        "sagg-riac": {"new_starts": 300},
+    }
+
+    layout: str | None = field(
+        default=None,
+        metadata={"help": "ASCII layout file of 2 × 2 blocks (default: the paper's G-maze)"},
+    )
+    horizon: int = field(default=500, metadata={"help": "episode length T"})
+    mass: float = field(
+        default=10.0, metadata={"help": "the ball's mass (not in the paper; see point_maze.py)"}
+    )
+    threads: int = field(
+        default=1, metadata={"help": "MuJoCo rollout threads per task (1: no pool)"}
+    )
+
+    def __post_init__(self) -> None:
+        _positive("horizon", self.horizon, int)
+        _positive("mass", self.mass)
+        _positive("threads", self.threads, int)
+        if self.threads > (os.cpu_count() or 1) * 4:
+            raise UserError(f"threads {self.threads} is far more than this machine's cores")
+
+
+@register_task(
+    "maze-point",
+    PointMazeSettings,
+    "the paper's MuJoCo point mass in the G-maze (§5.2.5): forces ±5, goal (10, 10), T = 500",
+)
+def make_point_maze(settings: PointMazeSettings) -> PointMaze:
+    return PointMaze(
+        layout=settings.layout,
+        horizon=settings.horizon,
+        mass=settings.mass,
+        threads=settings.threads,
+    )

@@ -1,0 +1,254 @@
+"""The MuJoCo point mass in the G-maze (docs/paper-settings.md §3) against hand-checked cases.
+
+Geometry: block (row i, col j) is the square [2j - 1, 2j + 1] × [2i - 1, 2i + 1]; a start keeps
+at least 1.5 per axis from every block centre. The free corridor through the goal (10, 10) is
+y ∈ [9.5, 10.5] for x ∈ [1.5, 10.5].
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+import gymnasium as gym  # noqa: E402
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
+import startcurriculum  # noqa: E402, F401  (registers the Gymnasium ids)
+from startcurriculum.envs import TaskEnv, make_task  # noqa: E402
+from startcurriculum.envs.point_maze import G_MAZE, PointMaze, PointMazeSettings  # noqa: E402
+from startcurriculum.errors import UserError  # noqa: E402
+from startcurriculum.experiments.components import baseline_settings  # noqa: E402
+
+# flag order: NW, N, NE, W, E, SW, S, SE
+NW, N, NE, W, E, SW, S, SE = range(8)
+
+
+@pytest.fixture(scope="module")
+def maze() -> PointMaze:
+    return PointMaze()
+
+
+def test_layout_blocks_and_goal(maze):
+    assert G_MAZE.shape == (7, 7) and G_MAZE.goal == (5, 5) and G_MAZE.start == (3, 3)
+    np.testing.assert_array_equal(maze.start_space.goal_state, [10.0, 10.0])
+    np.testing.assert_array_equal(maze.default_start, [6.0, 6.0])
+    # row y = 6 reads "#.#S..#": blocks at x = 0, 4, 12
+    assert [bool(G_MAZE.free[j, 3]) for j in range(7)] == [0, 1, 0, 1, 1, 1, 0]
+    # the model: merged row boxes of the 30 blocks plus the ball
+    assert maze.model.nq == 2 and maze.model.nu == 2
+    np.testing.assert_allclose(maze.model.opt.timestep, 0.02)
+    np.testing.assert_allclose(maze.model.actuator_ctrlrange, [[-5, 5], [-5, 5]])
+
+
+@pytest.mark.parametrize(
+    ("point", "feasible"),
+    [
+        ((6.0, 6.0), True),  # S
+        ((10.0, 10.0), True),  # the goal
+        ((1.5, 1.5), True),  # exactly 1.5 from blocks (0, 2), (2, 0), (0, 0): allowed
+        ((1.49, 2.0), False),  # 1.49 from block (0, 2)
+        ((10.5, 10.0), True),
+        ((10.51, 10.0), False),  # block (12, 10)
+        ((9.0, 8.0), False),  # on the face between blocks (8, 8) and (10, 8)
+        ((4.0, 6.0), False),  # the centre of block (4, 6)
+        ((3.0, 6.0), False),  # between corridor x = 2 and block (4, 6): 1.0 from its centre
+        ((-0.5, 5.0), False),  # inside the outer wall
+    ],
+)
+def test_feasibility_rule(maze, point, feasible):
+    assert bool(maze.start_space.is_feasible(np.array([point]))[0]) is feasible
+
+
+def test_map_and_initial_cells(maze):
+    space = maze.start_space
+    assert space.shape == (56, 56)
+    np.testing.assert_array_equal(space.low, [-1, -1])
+    np.testing.assert_array_equal(space.high, [13, 13])
+    coords = np.stack(np.unravel_index(space.initial_index, space.shape), axis=1)
+    assert sorted(map(tuple, coords.tolist())) == [(43, 43), (43, 44), (44, 43), (44, 44)]
+    np.testing.assert_allclose(np.unique(space.cell_center(space.initial_index)), [9.875, 10.125])
+    starts = space.sample_initial(200, np.random.default_rng(0))
+    assert np.all(np.abs(starts - 10.0) <= 0.25)
+    assert space.is_feasible(space.sample_uniform(500, np.random.default_rng(1))).all()
+    # a free cell's centre is feasible: cell (10, 10) has centre (1.625, 1.625)
+    assert space.free[10, 10] and not space.free[9, 10]  # centre 1.375 < 1.5
+
+
+def test_ball_pushed_into_a_wall_stops_there(maze):
+    maze.reset(np.array([[2.0, 6.0], [6.0, 6.0]]))
+    for _ in range(60):
+        maze.step(np.array([[-5.0, 0.0], [5.0, 0.0]]))
+    x = maze.controllable[:, 0]
+    # west wall x = 1 plus radius 0.5; east: block (12, 6) spans x ≥ 11, so x ≤ 10.5
+    np.testing.assert_allclose(x, [1.5, 10.5], atol=5e-3)
+    np.testing.assert_allclose(maze.velocity, 0.0, atol=1e-2)
+
+
+def test_free_flight_is_newtonian(maze):
+    """a = F / m = 5 / 10; after 3 time units (30 steps) x = 6 + ½·0.5·3² ≈ 8.25."""
+    maze.reset(np.array([[6.0, 6.0]]))
+    for _ in range(30):
+        result = maze.step(np.array([[5.0, 0.0]]))
+    np.testing.assert_allclose(maze.velocity, [[1.5, 0.0]], atol=1e-9)
+    # semi-implicit Euler over 150 substeps of 0.02: x = 6 + a·dt²·k(k+1)/2
+    np.testing.assert_allclose(maze.controllable, [[6 + 0.5 * 0.02**2 * 150 * 151 / 2, 6.0]])
+    assert not result.terminated.any()
+
+
+def test_success_within_half_a_unit_terminates_with_reward_one(maze):
+    # (10, 9.6): 0.4 from the goal after a step of a tiny push; (9.4, 10): 0.6, no success
+    obs = maze.reset(np.array([[10.0, 9.6], [9.4, 10.0]]))
+    assert obs.shape == (2, 12)
+    result = maze.step(np.zeros((2, 2)))
+    np.testing.assert_array_equal(result.terminated, [True, False])
+    np.testing.assert_array_equal(result.success, [True, False])
+    np.testing.assert_array_equal(result.reward, [1.0, 0.0])
+    assert result.reward.dtype == np.float32
+
+
+def test_observation_layout_and_wall_flags(maze):
+    obs = maze.reset(np.array([[10.0, 9.6], [6.0, 6.0], [1.52, 1.52], [2.0, 10.48]]))
+    assert obs.dtype == np.float32 and obs.shape == (4, 12)
+    np.testing.assert_allclose(obs[:, :2], [[10, 9.6], [6, 6], [1.52, 1.52], [2, 10.48]], rtol=1e-6)
+    np.testing.assert_array_equal(obs[:, 2:4], 0.0)
+    flags = obs[:, 4:]
+    # (10, 9.6): block (10, 8) below is 0.6 away; the diagonals reach 0.53 per axis: to y 9.07
+    # (clear of y ≤ 9) and x 10.53 (clear of x ≥ 11)
+    np.testing.assert_array_equal(np.flatnonzero(flags[0]), [S])
+    # (6, 6): every block 1 away along the axes, diagonal blocks farther
+    np.testing.assert_array_equal(flags[1], 0.0)
+    # (1.52, 1.52): west and south walls 0.52 away; the diagonal rays reach 0.53 per axis, so
+    # NW and SE cross x = 1 or y = 1 into the walls, and SW runs through the corner (1, 1)
+    np.testing.assert_array_equal(np.flatnonzero(flags[2]), [NW, W, SW, S, SE])
+    # (2, 10.48): the top wall y ≥ 11 is 0.52 away (N, and NW/NE reach y 11.01); W is 1 away
+    np.testing.assert_array_equal(np.flatnonzero(flags[3]), [NW, N, NE])
+    # observe() is the observation at velocity 0
+    np.testing.assert_array_equal(maze.observe(np.array([[10.0, 9.6]])), obs[:1])
+
+
+def test_wall_flags_near_a_convex_corner(maze):
+    # block (8, 4) spans [7, 9] × [3, 5]; the ball may roll round its corner (9, 5) closer than
+    # a start may lie: at (9.4, 5.4) only the SW ray (to 8.87, 4.87) enters it
+    flags = maze.wall_flags(np.array([[9.4, 5.4]]))[0]
+    np.testing.assert_array_equal(np.flatnonzero(flags), [SW])
+
+
+def test_batched_stepping_equals_stepping_each_episode_alone():
+    rng = np.random.default_rng(3)
+    batch = PointMaze()
+    starts = batch.start_space.sample_uniform(6, rng)
+    actions = rng.normal(0.0, 4.0, size=(40, 6, 2))
+    batch.reset(starts)
+    together = [batch.step(a).obs for a in actions]
+    alone = PointMaze()
+    for k in range(6):
+        alone.reset(starts[k : k + 1])
+        for t, a in enumerate(actions):
+            np.testing.assert_array_equal(alone.step(a[k : k + 1]).obs[0], together[t][k])
+
+
+def test_threads_give_the_same_trajectories():
+    rng = np.random.default_rng(4)
+    one, two = PointMaze(threads=1), PointMaze(threads=2)
+    starts = one.start_space.sample_uniform(64, rng)
+    one.reset(starts)
+    two.reset(starts)
+    for a in rng.normal(0.0, 4.0, size=(10, 64, 2)):
+        np.testing.assert_array_equal(one.step(a).obs, two.step(a).obs)
+    two.close()
+
+
+def test_reset_some(maze):
+    maze.reset(np.array([[6.0, 6.0], [2.0, 2.0], [10.0, 2.0]]))
+    for _ in range(5):
+        maze.step(np.full((3, 2), 3.0))
+    before = maze.controllable
+    obs = maze.reset_some(np.array([0, 2]), np.array([[8.0, 6.0], [2.0, 6.0]]))
+    np.testing.assert_allclose(obs[:, :4], [[8, 6, 0, 0], [2, 6, 0, 0]])
+    after = maze.controllable
+    np.testing.assert_array_equal(after[[0, 2]], [[8.0, 6.0], [2.0, 6.0]])
+    np.testing.assert_array_equal(after[1], before[1])
+    np.testing.assert_array_equal(maze.velocity[[0, 2]], 0.0)
+    assert maze.velocity[1, 0] > 0
+
+
+def test_wall_start_is_refused(maze):
+    with pytest.raises(UserError, match="inside a wall block"):
+        maze.reset(np.array([[6.0, 6.0], [4.0, 6.0]]))
+    with pytest.raises(UserError, match="outside the box"):
+        maze.reset(np.array([[14.0, 6.0]]))
+    with pytest.raises(ValueError, match="NaN"):
+        maze.reset(np.array([[6.0, 6.0]]))
+        maze.step(np.array([[np.nan, 0.0]]))
+
+
+def test_registered_task_and_baseline_constants():
+    task = make_task("maze-point", {"horizon": 50})
+    assert isinstance(task, PointMaze) and task.horizon == 50
+    assert task.horizon_is_terminal and not task.walk_resets_state
+    assert PointMazeSettings().horizon == 500
+
+    class Config:
+        task = "maze-point"
+
+    assert baseline_settings(Config, "rc") == {
+        "n_new": 200,
+        "n_old": 100,
+        "walk_steps": 50,
+        "walk_states": 10000,
+    }
+    assert baseline_settings(Config, "sagg-riac") == {"new_starts": 300}
+    Config.task = "maze-continuous"
+    assert baseline_settings(Config, "rc") == {}
+
+
+def test_gymnasium_face():
+    env = gym.make("startcurriculum/PointGMaze-v0")
+    obs, info = env.reset(seed=0)
+    np.testing.assert_allclose(obs[:2], [6.0, 6.0])
+    assert info["is_success"] is False
+    obs, info = env.reset(options={"start": (10.0, 9.6)})
+    obs, reward, terminated, truncated, info = env.step(np.zeros(2, dtype=np.float32))
+    assert terminated and not truncated and reward == 1.0
+    assert info["is_success"] and info["success"]
+    with pytest.raises(UserError):
+        env.reset(options={"start": (4.0, 6.0)})
+    assert env.spec.max_episode_steps is None  # TaskEnv truncates at the task's horizon
+    env.close()
+
+
+def test_gymnasium_truncates_at_the_horizon():
+    env = TaskEnv(PointMaze(horizon=3))
+    env.reset(options={"start": (6.0, 6.0)})
+    outcomes = [env.step(np.zeros(2))[2:4] for _ in range(3)]
+    assert outcomes == [(False, False), (False, False), (False, True)]
+
+
+def test_env_checker():
+    env = gym.make("startcurriculum/PointGMaze-v0", horizon=20)
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+@pytest.mark.slow
+def test_train_smoke_through_the_cli(tmp_path):
+    out = tmp_path / "point"
+    result = subprocess.run(
+        [
+            sys.executable, "-m", "startcurriculum.cli", "train", "--task", "maze-point",
+            "--horizon", "100", "--iterations", "2", "--batch-size", "2000", "--update-every",
+            "1", "--out", str(out), "--no-progress",
+        ],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    config = json.loads((out / "config.json").read_text())
+    assert config["task"] == "maze-point" and config["task_options"]["horizon"] == 100
+    rows = (out / "metrics.csv").read_text().splitlines()
+    assert len(rows) >= 3
