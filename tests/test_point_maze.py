@@ -181,6 +181,12 @@ def test_reset_some(maze):
 def test_wall_start_is_refused(maze):
     with pytest.raises(UserError, match="inside a wall block"):
         maze.reset(np.array([[6.0, 6.0], [4.0, 6.0]]))
+    with pytest.raises(UserError, match="inside a wall block"):
+        maze.reset(np.array([[10.52, 10.0]]))  # the ball would overlap block (12, 10) by 0.02
+    # states the dynamics reach restart: pressed into a wall (soft contact), round a corner
+    reached = np.array([[10.5001, 10.0], [9.4, 5.4]])
+    assert not maze.start_space.is_feasible(reached).any()
+    np.testing.assert_array_equal(maze.reset(reached)[:, :2], reached.astype(np.float32))
     with pytest.raises(UserError, match="outside the box"):
         maze.reset(np.array([[14.0, 6.0]]))
     with pytest.raises(ValueError, match="NaN"):
@@ -252,3 +258,28 @@ def test_train_smoke_through_the_cli(tmp_path):
     assert config["task"] == "maze-point" and config["task_options"]["horizon"] == 100
     rows = (out / "metrics.csv").read_text().splitlines()
     assert len(rows) >= 3
+
+
+def test_fig6a_preset_and_the_baselines_it_builds(tmp_path):
+    from startcurriculum.experiments.components import BASELINES
+    from startcurriculum.experiments.presets import get_preset
+    from startcurriculum.experiments.sweep import plan
+
+    preset = get_preset("fig6a")
+    assert list(preset.methods) == [
+        "ust", "sg-pmm", "tpg-pmm-0.2", "tpg-pmm-1.0", "spcrl-pmm", "rc", "asp", "asp-rc",
+        "sagg-riac",
+    ]  # fmt: skip
+    assert (preset.paper_seeds, preset.paper_iterations) == (10, 1500)
+    jobs = {job.method: job.config for job in plan(preset, 1, 3, tmp_path)}
+    for config in jobs.values():
+        assert config.task == "maze-point" and config.task_options["horizon"] == 500
+        assert config.trpo.batch_size == 20000 and config.trpo.discount == 0.998
+        assert (config.trpo.max_kl, config.trpo.damping) == (5e-4, 5e-3)
+    assert jobs["tpg-pmm-0.2"].tpg_temperature == 0.2
+    assert jobs["tpg-pmm-1.0"].tpg_temperature == 1.0
+    space = PointMaze().start_space
+    rng = np.random.default_rng(0)
+    rc = BASELINES["rc"](jobs["rc"], space, rng)
+    assert (rc.n_new, rc.n_old, rc.walk_steps, rc.walk_states) == (200, 100, 50, 10000)
+    assert BASELINES["sagg-riac"](jobs["sagg-riac"], space, rng).new_starts == 300

@@ -69,6 +69,8 @@ WALL_SENSOR_RANGE = 0.75
 CELL_SIZE = 0.25
 #: a start keeps at least this far per axis from every block centre (half-size + radius)
 START_MARGIN = BLOCK_SIZE / 2 + BALL_RADIUS
+#: how far the ball of a restarted state may overlap a block (soft-contact penetration)
+CONTACT_TOLERANCE = 0.01
 
 
 def _require_mujoco() -> Any:
@@ -311,20 +313,33 @@ class PointMaze:
         return self._state[:, self._qvel : self._qvel + 2].copy()
 
     def _checked(self, starts: np.ndarray) -> np.ndarray:
+        """Starts as an (N, 2) float array of positions the ball can occupy, else the
+        user-facing error.
+
+        Sampled starts follow the start space's rule (1.5 per axis from every block centre),
+        but the task also restarts from states its own dynamics reached (ASP's Alice stops
+        against a wall; RC walks): a ball pressed into a wall sinks a hair into the margin
+        (soft contacts), and one rolling round a block's corner comes closer than 1.5 per
+        axis. So a reset accepts every position whose ball overlaps no block by more than
+        :data:`CONTACT_TOLERANCE`, and refuses one inside a wall block.
+        """
         starts = np.asarray(starts, dtype=np.float64)
         if starts.ndim != 2 or starts.shape[1] != 2:
             raise UserError(f"starts must be an array of (x, y) rows, got shape {starts.shape}")
-        ok = self.start_space.is_feasible(starts)
+        ok = self.start_space.contains(starts)
+        if not ok.all():
+            self.start_space.check_start(starts[~ok][0])  # not finite / outside the box
+        clearance = np.full(starts.shape[0], np.inf)
+        for centre in self._block_centres:
+            gap = np.maximum(np.abs(starts - centre) - BLOCK_SIZE / 2, 0.0)
+            np.minimum(clearance, np.hypot(gap[:, 0], gap[:, 1]), out=clearance)
+        ok = clearance >= BALL_RADIUS - CONTACT_TOLERANCE
         if not ok.all():
             bad = starts[~ok][0]
-            if not np.isfinite(bad).all():
-                raise UserError(f"start {tuple(bad.tolist())} is not a finite position")
-            if not self.start_space.contains(bad[None])[0]:
-                self.start_space.check_start(bad)  # outside the box: its own message
             raise UserError(
-                f"start {tuple(bad.tolist())} lies inside a wall block (or closer than "
-                f"{START_MARGIN} per axis to a block centre); starts must keep the ball clear "
-                "of the blocks"
+                f"start {tuple(bad.tolist())} lies inside a wall block (the ball of radius "
+                f"{BALL_RADIUS} would overlap it); sampled starts keep {START_MARGIN} per axis "
+                "from every block centre"
             )
         return starts
 
@@ -356,7 +371,7 @@ class PointMaze:
 
     def observe(self, states: np.ndarray) -> np.ndarray:
         """Observations at positions (N, 2) with velocity 0, for probing value functions;
-        infeasible positions are a :class:`UserError`."""
+        a position inside a wall block is a :class:`UserError`."""
         states = self._checked(states)
         full = np.zeros((states.shape[0], self._nstate))
         full[:, self._qpos : self._qpos + 2] = states

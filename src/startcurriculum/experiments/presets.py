@@ -19,7 +19,11 @@ from startcurriculum.errors import UserError
 #: leaves evaluation out. Measured with the sweeps' 2 workers sharing a 2-core machine, at the
 #: default batch of 3200 steps; per method it ranges 0.07–0.17 s (discrete: ground-truth maps
 #: cost the most) and 0.18–0.28 s (continuous). tests/test_sweep.py recomputes the figures.
-SECONDS_PER_ITERATION = {"maze-discrete": 0.12, "maze-continuous": 0.23}
+#: maze-point (batch 20,000, T = 500): one 10-iteration SG PMM run of fig6a's settings, alone
+#: on the 2-core machine while another session's two processes used it, 17.9 s of wall time
+#: (iterations 1.0–1.5 s: rollout 0.45–0.63, update 0.58–0.84; evaluation over the 528 free
+#: cells, one rollout each, 2.6–2.7 s every 5 iterations).
+SECONDS_PER_ITERATION = {"maze-discrete": 0.12, "maze-continuous": 0.23, "maze-point": 1.8}
 
 
 @dataclass(frozen=True)
@@ -159,6 +163,34 @@ PRESETS: dict[str, Preset] = {
             "rc": {"curriculum": "rc", "performance": "pmm"},
         },
         common={"task": "maze-continuous", "task_options": {"asymmetric": True}},
+    ),
+    "fig6a": Preset(
+        name="fig6a",
+        description="Paper Fig. 6a (§5.2.5): the MuJoCo point mass in the G-maze — the PM-based "
+        "curricula with the PMM (TPG at η = 0.2 and at η = 1.0), RC, ASP, ASP-RC and SAGG-RIAC "
+        "(their point-maze constants come with the task: RC N_new 200, N_old 100, T_B 50, "
+        "M 10000; SAGG-RIAC 300 new starts). Evaluation: one rollout from every free cell.",
+        methods={
+            "ust": {"curriculum": "ust", "performance": "pmm"},
+            "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
+            "tpg-pmm-0.2": {"curriculum": "tpg", "performance": "pmm", "tpg_temperature": 0.2},
+            "tpg-pmm-1.0": {"curriculum": "tpg", "performance": "pmm", "tpg_temperature": 1.0},
+            "spcrl-pmm": {"curriculum": "spcrl", "performance": "pmm"},
+            "rc": {"curriculum": "rc", "performance": "pmm"},
+            "asp": {"curriculum": "asp", "performance": "pmm"},
+            "asp-rc": {"curriculum": "asp-rc", "performance": "pmm"},
+            "sagg-riac": {"curriculum": "sagg-riac", "performance": "pmm"},
+        },
+        common={
+            "task": "maze-point",
+            "eval_rollouts": 1,
+            "trpo": {"batch_size": 20000, "discount": 0.998, "max_kl": 5e-4, "damping": 5e-3},
+        },
+        paper_seeds=10,
+        paper_iterations=1500,
+        # 9 methods × 2 seeds × 500 iterations ≈ 2.3 h with 2 workers at 1.8 s per iteration
+        default_seeds=2,
+        default_iterations=500,
     ),
     "goal-cell": Preset(
         name="goal-cell",
