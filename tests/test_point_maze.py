@@ -283,3 +283,39 @@ def test_fig6a_preset_and_the_baselines_it_builds(tmp_path):
     rc = BASELINES["rc"](jobs["rc"], space, rng)
     assert (rc.n_new, rc.n_old, rc.walk_steps, rc.walk_states) == (200, 100, 50, 10000)
     assert BASELINES["sagg-riac"](jobs["sagg-riac"], space, rng).new_starts == 300
+
+
+def test_rc_walks_from_the_goal_go_on_through_it():
+    # The initial starts lie within 0.5 of the goal, so a walk's first step is often a
+    # success: it must go on (only a failure ends a walk), and the expansion spreads out.
+    pytest.importorskip("mujoco")
+    from startcurriculum.baselines.reverse_curriculum import ReverseCurriculum
+    from startcurriculum.envs import make_task
+
+    task = make_task("maze-point", {})
+    rc = ReverseCurriculum(
+        task.start_space, task, walk_states=500, walk_steps=50, rng=np.random.default_rng(0)
+    )
+    states = rc.expand(task.start_space.sample_initial(10, np.random.default_rng(1)))
+    assert states.shape == (500, 2) and np.isfinite(states).all()
+    assert rc.extra_steps == 500  # ten walks of 50 steps, none cut short
+    assert np.linalg.norm(states - [10.0, 10.0], axis=1).max() > 0.5
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("curriculum", ["rc", "asp-rc"])
+def test_the_rc_baselines_train_on_the_point_maze(tmp_path, curriculum):
+    pytest.importorskip("mujoco")
+    from startcurriculum.experiments.config import TrainConfig
+    from startcurriculum.experiments.train import train
+    from startcurriculum.rl.config import TRPOConfig
+
+    config = TrainConfig(
+        task="maze-point",
+        curriculum=curriculum,
+        iterations=5,
+        eval_rollouts=1,
+        trpo=TRPOConfig(batch_size=2000, discount=0.998),
+    )
+    result = train(config, tmp_path / "run")
+    assert result.iterations == 5

@@ -478,9 +478,11 @@ def test_maps_of_a_run_without_cells_say_why_there_is_no_map(tmp_path):
 
 @pytest.mark.parametrize(
     ("name", "options"),
-    [("maze-discrete", {}), ("maze-continuous", {}), ("chain", {"length": 7})],
+    [("maze-discrete", {}), ("maze-continuous", {}), ("chain", {"length": 7}), ("maze-point", {})],
 )
 def test_start_coordinates_of_observations_match_the_state(name, options):
+    if name == "maze-point":
+        pytest.importorskip("mujoco")
     task = make_task(name, options)
     rng = np.random.default_rng(0)
     starts = task.start_space.sample_uniform(50, rng)

@@ -443,9 +443,9 @@ def test_walks_follow_walk_resets_state(resets):
         if resets:
             np.testing.assert_allclose(traj[w, :, 0], expected)
             continue
-        ended = [x > 9.0 or x < 1.0 for x in expected]
-        stop = ended.index(True) if any(ended) else len(expected) - 1
-        # up to the terminating step the dynamics ran on; after it, no states
+        failed = [x < 1.0 for x in expected]  # through a success (x > 9) the walk goes on
+        stop = failed.index(True) if any(failed) else len(expected) - 1
+        # up to the failing step the dynamics ran on; after it, no states
         np.testing.assert_allclose(traj[w, : stop + 1, 0], expected[: stop + 1])
         assert np.isnan(traj[w, stop + 1 :]).all()
     if resets:

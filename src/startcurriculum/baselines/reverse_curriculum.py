@@ -244,11 +244,12 @@ class ReverseCurriculum:
           the bias the paper's §5.2.7 (Fig. 5b) probes. Termination is ignored: the walk goes
           on through the goal (the next reset starts it afresh).
         - False: each episode is reset once, at its seed, and the task's dynamics then run
-          (velocities, joint speeds carry over). A walk whose episode terminates stops there:
-          the state reached by the terminating step is its last state, and its remaining
-          entries are NaN (no state; :meth:`expand` drops them). Its episode keeps being
-          stepped with the others (the task steps every episode), and those steps are not
-          counted.
+          (velocities, joint speeds carry over). A walk goes on through the goal (a success
+          termination: the walks start there), and stops at a failure termination (an ant
+          that falls, a key that leaves its sphere): the state reached by the failing step is
+          its last state, and its remaining entries are NaN (no state; :meth:`expand` drops
+          them). Its episode keeps being stepped with the others (the task steps every
+          episode), and those steps are not counted.
 
         Every step of a live walk counts in :attr:`extra_steps`. ``rng`` defaults to the
         generator's own.
@@ -279,8 +280,9 @@ class ReverseCurriculum:
                 continue
             taken += int(live.sum())
             out[:, t] = np.where(live[:, None], position, np.nan)
-            # StepResult field 2: terminated (a NamedTuple or a plain 4-tuple)
-            live &= ~np.asarray(result[2], dtype=bool).reshape(n_walks)
+            # StepResult fields 2 and 3: terminated, success (a NamedTuple or a plain 4-tuple)
+            failed = np.asarray(result[2], dtype=bool) & ~np.asarray(result[3], dtype=bool)
+            live &= ~failed.reshape(n_walks)
         self.extra_steps += n_walks * steps if resets else taken
         return out
 

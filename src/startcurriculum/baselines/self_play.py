@@ -667,6 +667,8 @@ class AsymmetricSelfPlayRC:
         self.iteration = 0
         self.updates = 0
         self.bob_self_play_steps = 0
+        #: Alice end states dropped as no valid start (see :meth:`self_play`)
+        self.dropped_end_states = 0
         self._begun = False
 
     @property
@@ -697,7 +699,13 @@ class AsymmetricSelfPlayRC:
         self.begin()
         kept = self.asp.play_round(bob_policy, rng, min_episodes=self.n_new)
         self.bob_self_play_steps += int(kept.bob_steps.sum())
+        # Alice's dynamics can end where no start may be (a ball pressed into a wall's
+        # margin): those end states are dropped; with none left the start set stays.
         proposals = kept.end_states
+        proposals = proposals[self.space.is_feasible(proposals)]
+        self.dropped_end_states += int(kept.end_states.shape[0] - proposals.shape[0])
+        if proposals.shape[0] == 0:
+            return None
         if self.expand_alice:
             proposals = self.rc.expand(proposals)
         self.rc.next_start_set(proposals)
@@ -752,6 +760,7 @@ class AsymmetricSelfPlayRC:
             "iteration": self.iteration,
             "updates": self.updates,
             "bob_self_play_steps": self.bob_self_play_steps,
+            "dropped_end_states": self.dropped_end_states,
             "last_labelled": self.last_labelled,
             "last_good": self.last_good,
             "begun": self._begun,
@@ -763,6 +772,7 @@ class AsymmetricSelfPlayRC:
         self.iteration = int(state["iteration"])
         self.updates = int(state["updates"])
         self.bob_self_play_steps = int(state["bob_self_play_steps"])
+        self.dropped_end_states = int(state.get("dropped_end_states", 0))
         # Kept here as well as in RC's own state (checkpoints from before RC counted them).
         self.rc.last_labelled = int(state["last_labelled"])
         self.rc.last_good = int(state["last_good"])

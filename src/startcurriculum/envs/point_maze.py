@@ -369,6 +369,10 @@ class PointMaze:
         self._state[index] = fresh
         return self._observation(fresh)
 
+    def start_coordinates(self, obs: np.ndarray) -> np.ndarray:
+        """s̄ = (x, y) of observations: their first two entries (float32 there)."""
+        return np.asarray(obs, dtype=np.float64)[:, :2].copy()
+
     def observe(self, states: np.ndarray) -> np.ndarray:
         """Observations at positions (N, 2) with velocity 0, for probing value functions;
         a position inside a wall block is a :class:`UserError`."""
