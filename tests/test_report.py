@@ -242,10 +242,13 @@ def test_write_report(runs_root: Path) -> None:
     written = write_report(runs_root)
     out = runs_root / "report"
     assert sorted(path.name for path in written) == [
+        "aggregate.csv",
+        "aggregate.md",
         "learning_curves_maze-discrete.png",
         "learning_curves_maze-discrete_steps.png",
         "learning_curves_point-mass.png",
         "learning_curves_point-mass_steps.png",
+        "performance_profiles.png",
         "summary.csv",
         "summary.md",
         "timing.md",
@@ -286,7 +289,7 @@ def test_write_report(runs_root: Path) -> None:
     assert float(summary[0]["extra_steps"]) == pytest.approx(55.0)
 
     # A second report elsewhere does not pick up the first report's directory as a run.
-    assert len(write_report(runs_root, out=runs_root / "again")) == 7
+    assert len(write_report(runs_root, out=runs_root / "again")) == 10
 
 
 def test_write_report_edge_cases(tmp_path: Path) -> None:
@@ -297,7 +300,7 @@ def test_write_report_edge_cases(tmp_path: Path) -> None:
     write_run(tmp_path / "c", "m/ust/pmm", 0, [(0, 0, 0, 0.25)])
     with pytest.warns(UserWarning, match="left out SG PMM on m: its runs share no evaluation"):
         written = write_report(tmp_path)
-    assert len(written) == 5
+    assert len(written) == 8  # curves ×2, summary ×2, timing, aggregate ×2, profiles
     summary = (tmp_path / "report" / "summary.md").read_text().splitlines()
     table = [line for line in summary if line.startswith("|")]
     assert table[2:] == [
@@ -595,3 +598,44 @@ def test_asymmetric_variant_found_in_a_nested_config(tmp_path: Path) -> None:
         _update_config(run, task_options={"asymmetric": asymmetric})
     groups = group_runs(find_runs(tmp_path))
     assert [name for _, name in groups] == ["SG PMM", "SG PMM (asym)"]
+
+
+def test_aggregate_table_by_hand(runs_root: Path) -> None:
+    out = runs_root / "report"
+    write_report(runs_root)
+    with (out / "aggregate.csv").open() as file:
+        rows = {row["method"]: row for row in csv.DictReader(file)}
+    assert list(rows) == ["UST", "SG PMM", "SG"]
+    ust, sg_pmm, sg = rows["UST"], rows["SG PMM"], rows["SG"]
+    # UST's finals 0.4 and 0.6 (n = 2: the IQM is their mean); AUCs 9/30 and 14/30
+    assert float(ust["iqm_final_point"]) == pytest.approx(0.5)
+    assert float(ust["iqm_auc_point"]) == pytest.approx(23 / 60)
+    assert ust["reference"] == "" and ust["p_final_point"] == "nan"
+    # SG PMM's finals 0.433 and 0.5 against UST's 0.4 and 0.6: each beats 0.4, loses to 0.6,
+    # so P = 2/4; AUCs 0.4 and 0.5 against 0.3 and 0.467: 0.4 beats one, 0.5 both, P = 3/4
+    assert sg_pmm["reference"] == "UST" and sg_pmm["tasks"] == "1" and sg_pmm["runs"] == "2"
+    assert float(sg_pmm["p_final_point"]) == pytest.approx(0.5)
+    assert float(sg_pmm["p_auc_point"]) == pytest.approx(0.75)
+    # a resample of either method's two runs can hold one run twice: P from 0 to 1 for finals
+    assert float(sg_pmm["p_final_ci_low"]) == 0.0 and float(sg_pmm["p_final_ci_high"]) == 1.0
+    # SG on point-mass has no UST on its task: no comparison, but its own IQM (one run)
+    assert sg["reference"] == "" and float(sg["iqm_final_ci_low"]) == pytest.approx(0.75)
+    table = (out / "aggregate.md").read_text()
+    assert (
+        "| SG PMM | 1 | 2 | 0.467 [0.433, 0.500] | 0.450 [0.400, 0.500] | 0.500 [0.000, 1.000]"
+        in table
+    )
+    assert "| SG | 1 | 1 | 0.750 [0.750, 0.750] | 0.500 [0.500, 0.500] | – | – |" in table
+    assert (out / "performance_profiles.png").read_bytes()[:8] == PNG_MAGIC
+
+
+def test_a_variant_is_compared_with_ust_under_the_same_variant() -> None:
+    from startcurriculum.report.aggregate import reference_for
+
+    labels = {"UST", "UST (asym)", "SG PMM", "SG PMM (asym)", "RC (asym)"}
+    assert reference_for("SG PMM (asym)", labels) == "UST (asym)"
+    assert reference_for("SG PMM", labels) == "UST"
+    assert reference_for("UST (asym)", labels) is None
+    assert reference_for("UST", labels) is None
+    assert reference_for("RC (asym)", {"UST", "RC (asym)"}) == "UST"
+    assert reference_for("RC", {"RC"}) is None

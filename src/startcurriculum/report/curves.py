@@ -111,7 +111,8 @@ def write_report(
     group_by: Sequence[str] = (),
     label: str | None = None,
 ) -> list[Path]:
-    """Draw learning curves per task and write ``summary.csv``/``summary.md`` for all runs
+    """Draw learning curves per task and write ``summary.csv``/``summary.md`` (plus the IQM,
+    probability-of-improvement and performance-profile aggregates, ``aggregate.md``) for all runs
     under ``root`` — one directory, or several drawn together (e.g. a sweep next to its
     ablation), in which case ``out`` is required.
 
@@ -176,6 +177,9 @@ def write_report(
     notes_text = "".join((f"`{r}`: " if len(roots) > 1 and n else "") + n for r, n in notes)
     written.append(_write_summary_md(rows, out / "summary.md", notes_text))
     written.append(_write_timing_md(aligned, out / "timing.md"))
+    from startcurriculum.report.aggregate import write_aggregate  # it builds on this module
+
+    written += write_aggregate(aligned, out)
     variants = _write_variants_md(aligned, out / "variants.md")
     if variants is not None:
         written.append(variants)

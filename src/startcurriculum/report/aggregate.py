@@ -1,0 +1,207 @@
+"""The aggregates that curriculum papers now report (Agarwal et al., NeurIPS 2021): each
+method's interquartile mean over runs and tasks with stratified-bootstrap intervals, its
+probability of improvement over UST, and performance profiles.
+
+A method is a report label (``"SG PMM"``); its runs on each task form one stratum. Scores are a
+run's final success (mean of its last evaluations, as in ``summary.md``) and its normalised
+area under the learning curve, both in [0, 1] on every task, so no task normalisation is
+needed.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from startcurriculum.report.curves import (
+    AlignedGroup,
+    _base_method,
+    _final,
+    method_colours,
+    new_figure,
+)
+from startcurriculum.report.stats import (
+    area_under_curve,
+    iqm_ci,
+    performance_profile,
+    probability_of_improvement,
+)
+
+#: the method every other is compared with
+REFERENCE = "UST"
+#: thresholds τ of the performance profiles: success (or AUC) above τ
+PROFILE_TAUS = np.linspace(0.0, 1.0, 101)
+SCORES = ("final", "auc")
+_SCORE_NAMES = {"final": "final success", "auc": "AUC"}
+AGGREGATE_COLUMNS = (
+    "method",
+    "tasks",
+    "runs",
+    *(f"iqm_{score}_{part}" for score in SCORES for part in ("point", "ci_low", "ci_high")),
+    "reference",
+    *(f"p_{score}_{part}" for score in SCORES for part in ("point", "ci_low", "ci_high")),
+)
+
+
+@dataclass
+class MethodScores:
+    """One method's run scores, one stratum per task (tasks in report order)."""
+
+    label: str
+    tasks: list[str]
+    final: list[np.ndarray]
+    auc: list[np.ndarray]
+
+    def by_task(self, score: str) -> dict[str, np.ndarray]:
+        return dict(zip(self.tasks, getattr(self, score), strict=True))
+
+
+def method_scores(groups: list[AlignedGroup]) -> list[MethodScores]:
+    """The groups' runs by method label (first-seen order), each task a stratum."""
+    methods: dict[str, MethodScores] = {}
+    for group in groups:
+        entry = methods.setdefault(group.label, MethodScores(group.label, [], [], []))
+        entry.tasks.append(group.task)
+        entry.final.append(_final(group.success))
+        entry.auc.append(
+            np.array([area_under_curve(group.iterations, curve) for curve in group.success])
+        )
+    return list(methods.values())
+
+
+def reference_for(label: str, labels: set[str]) -> str | None:
+    """The UST a method is compared with: UST under the same variant suffix if the report has
+    it (``"SG PMM (asym)"`` → ``"UST (asym)"``), else plain UST; None if there is none, or
+    for that UST itself."""
+    suffix = label[len(_base_method(label)) :]
+    for candidate in (REFERENCE + suffix, REFERENCE):
+        if candidate in labels:
+            return None if candidate == label else candidate
+    return None
+
+
+def aggregate_rows(groups: list[AlignedGroup]) -> list[dict[str, Any]]:
+    """One row per method: IQMs of final success and AUC with 95% stratified-bootstrap
+    intervals, and P(method > UST) on the tasks both have, with its interval."""
+    methods = method_scores(groups)
+    by_label = {method.label: method for method in methods}
+    rows = []
+    for method in methods:
+        row: dict[str, Any] = {
+            "method": method.label,
+            "tasks": len(method.tasks),
+            "runs": sum(stratum.size for stratum in method.final),
+        }
+        for score in SCORES:
+            point, low, high = iqm_ci(getattr(method, score))
+            row |= {f"iqm_{score}_point": point, f"iqm_{score}_ci_low": low}
+            row[f"iqm_{score}_ci_high"] = high
+        reference = reference_for(method.label, set(by_label))
+        shared = (
+            [task for task in method.tasks if task in by_label[reference].tasks]
+            if reference is not None
+            else []
+        )
+        row["reference"] = reference if shared else ""
+        for score in SCORES:
+            if shared:
+                mine = method.by_task(score)
+                theirs = by_label[str(reference)].by_task(score)
+                point, low, high = probability_of_improvement(
+                    [mine[task] for task in shared], [theirs[task] for task in shared]
+                )
+            else:
+                point = low = high = float("nan")
+            row |= {f"p_{score}_point": point, f"p_{score}_ci_low": low}
+            row[f"p_{score}_ci_high"] = high
+        rows.append(row)
+    return rows
+
+
+def _cell(row: dict[str, Any], name: str) -> str:
+    point, low, high = (float(row[f"{name}_{part}"]) for part in ("point", "ci_low", "ci_high"))
+    if np.isnan(point):
+        return "–"
+    return f"{point:.3f} [{low:.3f}, {high:.3f}]"
+
+
+def write_aggregate(groups: list[AlignedGroup], out: Path) -> list[Path]:
+    """``aggregate.md``, ``aggregate.csv`` and ``performance_profiles.png`` in ``out``."""
+    rows = aggregate_rows(groups)
+    csv_path = out / "aggregate.csv"
+    with csv_path.open("w", newline="", encoding="utf-8") as file:
+        writer = csv.DictWriter(file, fieldnames=AGGREGATE_COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+    header = (
+        "method",
+        "tasks",
+        "runs",
+        "IQM final success [95% CI]",
+        "IQM AUC [95% CI]",
+        "P(> UST) final [95% CI]",
+        "P(> UST) AUC [95% CI]",
+    )
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    for row in rows:
+        cells = (
+            str(row["method"]),
+            str(row["tasks"]),
+            str(row["runs"]),
+            _cell(row, "iqm_final"),
+            _cell(row, "iqm_auc"),
+            _cell(row, "p_final"),
+            _cell(row, "p_auc"),
+        )
+        lines.append("| " + " | ".join(cells) + " |")
+    text = (
+        "Aggregates over runs and tasks (Agarwal et al., NeurIPS 2021). IQM: the interquartile "
+        "mean of the runs of all tasks pooled (the mean of the middle 50 %, fractional weights "
+        "at the quartiles). P(> UST): the probability that a run of the method beats a run of "
+        "UST on the same task (Mann-Whitney U / n m, ties ½), averaged over the tasks both "
+        "have; under asymmetric dynamics against UST (asym). 95% intervals: percentile "
+        "stratified bootstrap, runs resampled within each task (10,000 resamples). Final "
+        "success and AUC as in summary.md.\n\n" + "\n".join(lines) + "\n"
+    )
+    md_path = out / "aggregate.md"
+    md_path.write_text(text, encoding="utf-8")
+    return [
+        csv_path,
+        md_path,
+        _plot_profiles(method_scores(groups), out / "performance_profiles.png"),
+    ]
+
+
+def _plot_profiles(methods: list[MethodScores], path: Path) -> Path:
+    """Performance profiles of final success and AUC, with 95% stratified-bootstrap bands."""
+    colours = method_colours([method.label for method in methods])
+    figure = new_figure(11.0, 4.5)
+    for k, score in enumerate(SCORES):
+        axes = figure.add_subplot(1, len(SCORES), k + 1)
+        for method in methods:
+            profile, low, high = performance_profile(getattr(method, score), PROFILE_TAUS)
+            colour = colours[method.label]
+            style = "-" if _base_method(method.label) == method.label else "--"
+            runs = sum(stratum.size for stratum in method.final)
+            axes.plot(
+                PROFILE_TAUS,
+                profile,
+                color=colour,
+                linestyle=style,
+                label=f"{method.label} (n={runs})",
+            )
+            axes.fill_between(PROFILE_TAUS, low, high, color=colour, alpha=0.2, linewidth=0)
+        axes.set_xlabel(f"{_SCORE_NAMES[score]} τ")
+        axes.set_ylabel(f"fraction of runs with {_SCORE_NAMES[score]} > τ")
+        axes.set_xlim(0.0, 1.0)
+        axes.set_ylim(-0.02, 1.02)
+        axes.grid(alpha=0.3)
+        if k == 0:
+            axes.legend(loc="best", fontsize="small")
+    figure.suptitle("performance profiles (95% stratified-bootstrap bands)")
+    figure.savefig(path, dpi=120)
+    return path
