@@ -210,8 +210,9 @@ def build_parser() -> argparse.ArgumentParser:
         "reproduce",
         help="run one of the paper's experiments (a preset sweep) and write its report",
         description="Run a preset (the paper's grid of methods × seeds) in a local process "
-        "pool, resumable with --resume, then write the report into OUT/report. Each run's "
-        "progress and any failure's traceback go to OUT/sweep.log.\n\n"
+        "pool, or one Ray task per run with --backend ray, resumable with --resume, then "
+        "write the report into OUT/report. Each run's progress and any failure's traceback go "
+        "to OUT/sweep.log.\n\n"
         "presets (times: measured seconds per iteration of the committed runs, see "
         "experiments/presets.py; more workers than cores will not be faster):\n"
         + describe_presets(),
@@ -221,7 +222,27 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument(
         "--iterations", type=_positive_int, default=None, help="default: the preset's"
     )
-    reproduce.add_argument("--workers", type=_positive_int, default=2, help="parallel runs")
+    reproduce.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=2,
+        help="parallel runs (with --backend ray and no --address: the local Ray instance's CPUs)",
+    )
+    reproduce.add_argument(
+        "--backend",
+        choices=("local", "ray"),
+        default="local",
+        help="where runs train: a local process pool, or Ray (one task per run; needs "
+        'pip install "startcurriculum[ray]" and, on a cluster, --out on a filesystem every '
+        "node sees)",
+    )
+    reproduce.add_argument(
+        "--address",
+        default=None,
+        metavar="ADDR",
+        help="with --backend ray: the cluster to join (auto, HOST:6379, ray://HOST:10001); "
+        "default: start a local Ray instance",
+    )
     reproduce.add_argument("--out", type=Path, required=True, help="sweep directory")
     reproduce.add_argument("--resume", action="store_true", help="continue a stopped sweep")
     reproduce.add_argument(
@@ -319,6 +340,15 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         overrides["task_options"] = {"layout": str(args.layout)}
     if args.batch_size is not None:
         overrides["trpo"] = {"batch_size": args.batch_size}
+    if args.address is not None and args.backend != "ray":
+        raise UserError("--address names a Ray cluster; it needs --backend ray")
+    executor = None
+    if args.backend == "ray":
+        from startcurriculum.experiments.ray_backend import RayExecutor
+
+        executor = RayExecutor(
+            address=args.address, num_cpus=args.workers if args.address is None else None
+        )
     try:
         jobs = run_sweep(
             preset,
@@ -328,11 +358,15 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             workers=args.workers,
             resume=args.resume,
             progress=not args.no_progress and sys.stderr.isatty(),
+            executor=executor,
             **overrides,
         )
     except SweepError as exc:  # the tracebacks are in the sweep's log, which exc names
         print(f"{PROG} reproduce: error: {exc}", file=sys.stderr)
         return 1
+    finally:
+        if executor is not None:
+            executor.shutdown()
     print(f"{len(jobs)} runs of {preset.name} finished in {args.out}")
     for path in write_report(args.out):
         print(path)

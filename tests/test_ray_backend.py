@@ -1,0 +1,95 @@
+"""Sweeps on Ray: one task per run, the same results as the local pool, failures in the log."""
+
+from __future__ import annotations
+
+import csv
+import sys
+from pathlib import Path
+
+import pytest
+
+from startcurriculum.cli import main
+from startcurriculum.errors import UserError
+from startcurriculum.experiments.presets import get_preset
+from startcurriculum.experiments.sweep import LOG, run_sweep
+
+LAYOUT = "......\n.##...\n....#G\n"
+#: metrics that time the run, which differ between any two runs; every other column must match
+TIMING = {"iteration_time", "rollout_time", "update_time", "curriculum_time", "eval_time"}
+
+
+def test_without_ray_the_backend_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:
+    from startcurriculum.experiments.ray_backend import RayExecutor
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray now raises ImportError
+    with pytest.raises(UserError, match=r'pip install "startcurriculum\[ray\]"'):
+        RayExecutor()
+
+
+def test_address_without_the_ray_backend_is_refused(tmp_path: Path, capsys) -> None:
+    code = main(["reproduce", "long", "--out", str(tmp_path / "s"), "--address", "auto"])
+    assert code == 2
+    assert (
+        capsys.readouterr()
+        .err.strip()
+        .endswith("--address names a Ray cluster; it needs --backend ray")
+    )
+    assert not (tmp_path / "s").exists()
+
+
+def _metrics(run: Path) -> list[dict[str, str]]:
+    with (run / "metrics.csv").open() as file:
+        rows = list(csv.DictReader(file))
+    return [{k: v for k, v in row.items() if k not in TIMING and k != "wall_time"} for row in rows]
+
+
+@pytest.fixture(scope="module")
+def ray_instance():
+    ray = pytest.importorskip("ray")
+    ray.init(num_cpus=2, include_dashboard=False)
+    yield ray
+    ray.shutdown()
+
+
+@pytest.mark.slow
+def test_ray_sweep_equals_the_local_pool(tmp_path: Path, ray_instance) -> None:
+    layout = tmp_path / "maze.txt"
+    layout.write_text(LAYOUT)
+    common = [
+        "reproduce", "long", "--seeds", "1", "--iterations", "10", "--batch-size", "200",
+        "--layout", str(layout), "--workers", "2", "--no-progress",
+    ]  # fmt: skip
+    assert main([*common, "--out", str(tmp_path / "ray"), "--backend", "ray"]) == 0
+    assert ray_instance.is_initialized()  # the test's instance, used and left running
+    assert main([*common, "--out", str(tmp_path / "local")]) == 0
+    for method in ("ust", "sg-pmm"):
+        ray_run, local_run = (tmp_path / b / method / "seed_0" for b in ("ray", "local"))
+        assert (ray_run / "done.json").exists()
+        assert _metrics(ray_run) == _metrics(local_run), method
+    assert "sweep long: all 2 runs finished" in (tmp_path / "ray" / LOG).read_text()
+
+
+@pytest.mark.slow
+def test_a_failing_ray_task_is_logged_and_the_other_finishes(tmp_path: Path, ray_instance) -> None:
+    from startcurriculum.experiments.ray_backend import RayExecutor
+
+    layout = tmp_path / "maze.txt"
+    layout.write_text(LAYOUT)
+    out = tmp_path / "sweep"
+    broken = out / "ust" / "seed_0"
+    broken.mkdir(parents=True)
+    (broken / "config.json").write_text("{not json")  # the worker's resume check fails on it
+    small = {"task_options": {"layout": str(layout)}, "trpo": {"batch_size": 200}}
+    with (
+        RayExecutor() as executor,
+        pytest.raises(UserError, match=f"1 of 2 run\\(s\\) failed, first {broken}"),
+    ):
+        run_sweep(
+            get_preset("long"), out, seeds=1, iterations=5, resume=True, executor=executor, **small
+        )
+    assert (out / "sg-pmm" / "seed_0" / "done.json").exists()
+    log = (out / LOG).read_text()
+    assert f"FAILED {broken} (UserError" in log
+    # the traceback from inside the Ray worker: the trainer's resume check, the config loader
+    assert "Traceback (most recent call last)" in log
+    assert "experiments/train.py" in log and "is not a valid run configuration" in log
