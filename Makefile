@@ -11,8 +11,9 @@ $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	# The pinned CPU build first: a bare `torch` requirement would pull a CUDA build.
+	# [ray] too, so that `make test` runs the Ray backend's tests (they skip without it).
 	$(BIN)/python -m pip install --quiet "$(TORCH)"
-	$(BIN)/python -m pip install --quiet -e ".[all,test]"
+	$(BIN)/python -m pip install --quiet -e ".[all,test,ray]"
 	touch $(STAMP)
 
 install: $(STAMP)

@@ -226,7 +226,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--workers",
         type=_positive_int,
         default=2,
-        help="parallel runs (with --backend ray and no --address: the local Ray instance's CPUs)",
+        help="parallel runs (default: 2); with --backend ray, the CPUs of the local Ray "
+        "instance (unused with --address)",
     )
     reproduce.add_argument(
         "--backend",
