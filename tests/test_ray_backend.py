@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import csv
 import sys
+from concurrent.futures import Future
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
@@ -24,6 +26,75 @@ def test_without_ray_the_backend_names_the_extra(monkeypatch: pytest.MonkeyPatch
     monkeypatch.setitem(sys.modules, "ray", None)  # import ray now raises ImportError
     with pytest.raises(UserError, match=r'pip install "startcurriculum\[ray\]"'):
         RayExecutor()
+
+
+class FakeRay:
+    """What RayExecutor uses of the ray module, recording the calls."""
+
+    def __init__(self, refuse: bool = False) -> None:
+        self.initialized, self.refuse, self.calls = False, refuse, []
+
+    def is_initialized(self) -> bool:
+        return self.initialized
+
+    def init(self, **kwargs) -> None:
+        self.calls.append(("init", kwargs))
+        if self.refuse:
+            raise ConnectionError("Could not find any running Ray instance.\nmore detail")
+        self.initialized = True
+
+    def shutdown(self) -> None:
+        self.calls.append(("shutdown", {}))
+        self.initialized = False
+
+    def remote(self, **options):
+        def wrap(function):
+            class Remote:
+                @staticmethod
+                def remote(*args, **kwargs):
+                    future = Future()
+                    future.set_result(function(*args, **kwargs))
+                    ref = SimpleNamespace(future=lambda: future)
+                    return ref
+
+            self.calls.append(("remote", options))
+            return Remote
+
+        return wrap
+
+
+def test_executor_starts_lazily_and_stops_only_what_it_started(monkeypatch) -> None:
+    from startcurriculum.experiments.ray_backend import MAX_RETRIES, RayExecutor
+
+    fake = FakeRay()
+    monkeypatch.setitem(sys.modules, "ray", fake)
+    with RayExecutor(num_cpus=2) as executor:
+        assert fake.calls == []  # nothing started before the first job
+        assert executor.submit(divmod, 7, 2).result() == (3, 1)
+        assert executor.submit(pow, 2, 5).result() == 32
+    assert fake.calls == [
+        ("init", {"num_cpus": 2, "include_dashboard": False}),
+        ("remote", {"num_cpus": 1.0, "max_retries": MAX_RETRIES}),
+        ("shutdown", {}),
+    ]
+    # an instance already running (a test's, a notebook's) is used and left running
+    fake.calls.clear()
+    fake.initialized = True
+    with RayExecutor(address="auto") as executor:
+        executor.start()
+    assert [call for call, _ in fake.calls] == ["remote"] and fake.initialized
+
+
+def test_an_unreachable_cluster_is_one_line(monkeypatch) -> None:
+    from startcurriculum.experiments.ray_backend import RayExecutor
+
+    monkeypatch.setitem(sys.modules, "ray", FakeRay(refuse=True))
+    with pytest.raises(
+        UserError,
+        match=r"cannot reach a Ray cluster at 'auto' \(Could not find any running Ray "
+        r"instance.\); start one",
+    ):
+        RayExecutor(address="auto").start()
 
 
 def test_address_without_the_ray_backend_is_refused(tmp_path: Path, capsys) -> None:

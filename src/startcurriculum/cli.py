@@ -350,6 +350,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         executor = RayExecutor(
             address=args.address, num_cpus=args.workers if args.address is None else None
         )
+        if args.address is not None:
+            executor.start()  # an unreachable cluster fails before anything is written
     try:
         jobs = run_sweep(
             preset,

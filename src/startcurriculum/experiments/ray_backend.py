@@ -52,9 +52,9 @@ class RayExecutor:
     None), so at most ``num_cpus / cpus_per_run`` runs train at once; an address
     (``"auto"``, ``"ray://head:10001"``, ``"head:6379"``) joins a running cluster, whose CPUs
     set the parallelism. If Ray is already initialised in this process, it is used as is.
-    Ray starts at the first ``submit``, so that a sweep refused for a user error (e.g. a
-    missing ``--resume``) starts nothing; :meth:`shutdown` stops only an instance this
-    executor started.
+    Ray starts at :meth:`start` or the first ``submit``, so that a sweep refused for a user
+    error (e.g. a missing ``--resume``) starts no local instance; :meth:`shutdown` stops only
+    an instance this executor started.
     """
 
     def __init__(
@@ -74,7 +74,10 @@ class RayExecutor:
         self._started = False
         self._remote: Any = None
 
-    def _start(self) -> None:
+    def start(self) -> None:
+        """Start the local instance, or join the cluster, now (once)."""
+        if self._remote is not None:
+            return
         ray = self._ray
         if not ray.is_initialized():
             try:
@@ -92,8 +95,7 @@ class RayExecutor:
         self._remote = ray.remote(num_cpus=self.cpus_per_run, max_retries=self.max_retries)(_call)
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
-        if self._remote is None:
-            self._start()
+        self.start()
         return self._remote.remote(fn, *args, **kwargs).future()
 
     def shutdown(self) -> None:
