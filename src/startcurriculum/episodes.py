@@ -215,6 +215,26 @@ def check_batch(batch: TrajectoryBatch, space: StartSpace | None = None) -> Traj
     return batch
 
 
+def batch_of_episodes(
+    states: list[np.ndarray], success: list[bool], space: StartSpace
+) -> TrajectoryBatch:
+    """Episodes given as one (T_e, d) array of s̄ per episode and one outcome each, as a
+    checked :class:`TrajectoryBatch` (episodes numbered in list order)."""
+    d = space.dim
+    parts = [np.asarray(p, dtype=float).reshape(-1, d) for p in states]
+    lengths = np.array([p.shape[0] for p in parts], dtype=np.int64)
+    flat = np.concatenate(parts) if parts else np.zeros((0, d))
+    offsets = np.cumsum(lengths) - lengths
+    batch = TrajectoryBatch(
+        states=flat,
+        episode=np.repeat(np.arange(lengths.shape[0], dtype=np.int64), lengths),
+        success=np.array(success, dtype=bool).reshape(-1),
+        lengths=lengths,
+        starts=flat[offsets] if parts else np.zeros((0, d)),
+    )
+    return check_batch(batch, space)
+
+
 class EpisodeRecorder:
     """Builds a :class:`TrajectoryBatch` from per-step s̄ and per-episode outcomes.
 
@@ -280,17 +300,6 @@ class EpisodeRecorder:
 
     def batch(self) -> TrajectoryBatch:
         """The finished episodes as a checked batch; they are then forgotten."""
-        d = self.space.dim
-        parts = self._done_states
-        lengths = np.array([p.shape[0] for p in parts], dtype=np.int64)
-        states = np.concatenate(parts) if parts else np.zeros((0, d))
-        offsets = np.cumsum(lengths) - lengths
-        batch = TrajectoryBatch(
-            states=states,
-            episode=np.repeat(np.arange(lengths.shape[0], dtype=np.int64), lengths),
-            success=np.array(self._done_success, dtype=bool),
-            lengths=lengths,
-            starts=states[offsets] if parts else np.zeros((0, d)),
-        )
+        batch = batch_of_episodes(self._done_states, self._done_success, self.space)
         self._done_states, self._done_success = [], []
-        return check_batch(batch, self.space)
+        return batch

@@ -31,11 +31,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from startcurriculum.episodes import (
-    StartDistribution,
-    TrajectoryBatch,
-    check_batch,
-)
+from startcurriculum.episodes import StartDistribution, TrajectoryBatch, batch_of_episodes
 from startcurriculum.errors import UserError
 from startcurriculum.spaces import StartSpace
 
@@ -228,20 +224,10 @@ class EpisodeCollector:
 
     def batch(self) -> TrajectoryBatch:
         """The episodes gathered since the last call, checked; then forgotten."""
-        d = self.start_space.dim
-        parts = [np.asarray(e.states, dtype=float).reshape(-1, d) for e in self._episodes]
-        lengths = np.array([p.shape[0] for p in parts], dtype=np.int64)
-        states = np.concatenate(parts) if parts else np.zeros((0, d))
-        offsets = np.cumsum(lengths) - lengths
-        batch = TrajectoryBatch(
-            states=states,
-            episode=np.repeat(np.arange(lengths.shape[0], dtype=np.int64), lengths),
-            success=np.array([e.success for e in self._episodes], dtype=bool),
-            lengths=lengths,
-            starts=states[offsets] if parts else np.zeros((0, d)),
+        episodes, self._episodes = self._episodes, []
+        return batch_of_episodes(
+            [e.states for e in episodes], [e.success for e in episodes], self.start_space
         )
-        self._episodes = []
-        return check_batch(batch, self.start_space)
 
 
 def distribution_of(generator: Any, rng: np.random.Generator, n: int = 1024) -> StartDistribution:
