@@ -24,11 +24,9 @@ Settings: docs/paper-settings.md §3. The model is built in code with ``mujoco.M
   block centre; velocity 0. The map has 56 × 56 cells of 0.25; the initial starts are the four
   cells around the goal, (43, 43)–(44, 44).
 
-Batched stepping: every episode's state is a row of a (n, nstate) array of MuJoCo full-physics
-states, and one :class:`mujoco.rollout.Rollout` call advances all of them by the 5 substeps of
-a policy step, in C (``threads`` worker threads, or the calling thread with 1). The solver's
-warm start is zero at the start of every policy step, so an episode's trajectory depends on its
-own state and actions alone: stepping a batch equals stepping each episode by itself.
+Batched stepping: :class:`~startcurriculum.envs.mujoco_maze.BatchedRollout` (one
+:class:`mujoco.rollout.Rollout` call per policy step for the whole batch, in C; a batch steps
+exactly as its episodes would alone).
 
 Wall flags without ray casts: the blocks tile a lattice of 2 × 2 cells and a ray of length
 0.75 < 2 crosses at most one cell boundary per axis, so the cells it passes through are the
@@ -39,7 +37,6 @@ test as the continuous maze's collision rule, over (n, 8) arrays.
 
 from __future__ import annotations
 
-import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -51,6 +48,14 @@ import numpy as np
 from startcurriculum.envs.base import StepResult, TaskEnv
 from startcurriculum.envs.discrete_maze import NEIGHBOUR_OFFSETS
 from startcurriculum.envs.layout import MazeLayout, load_layout, parse_layout
+from startcurriculum.envs.mujoco_maze import (
+    BatchedRollout,
+    add_blocks,
+    block_clearance,
+    chebyshev_clear,
+    positive,
+    require_mujoco,
+)
 from startcurriculum.envs.registry import register_task
 from startcurriculum.errors import UserError
 from startcurriculum.spaces import BoxStartSpace
@@ -73,49 +78,9 @@ START_MARGIN = BLOCK_SIZE / 2 + BALL_RADIUS
 CONTACT_TOLERANCE = 0.01
 
 
-def _require_mujoco() -> Any:
-    try:
-        import mujoco
-        import mujoco.rollout
-    except ImportError:
-        raise UserError(
-            "the MuJoCo tasks need the mujoco package: pip install 'startcurriculum[mujoco]'"
-        ) from None
-    return mujoco
-
-
-def _positive(name: str, value: Any, kind: type = float) -> Any:
-    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
-    if kind is int:
-        ok = ok and float(value).is_integer()
-    if not ok or not math.isfinite(float(value)) or value <= 0:
-        raise UserError(f"{name} must be a positive {kind.__name__}, got {value!r}")
-    return kind(value)
-
-
-def _merged_rows(blocked: np.ndarray) -> list[tuple[float, float, float]]:
-    """Boxes (centre x, centre y, half-length x) covering the blocked cells [x, y], one per
-    maximal run of blocked cells along x; every box is one cell high."""
-    boxes = []
-    nx, ny = blocked.shape
-    for y in range(ny):
-        x = 0
-        while x < nx:
-            if not blocked[x, y]:
-                x += 1
-                continue
-            end = x
-            while end + 1 < nx and blocked[end + 1, y]:
-                end += 1
-            centre = BLOCK_SIZE * (x + end) / 2
-            boxes.append((centre, BLOCK_SIZE * y, BLOCK_SIZE * (end - x + 1) / 2))
-            x = end + 1
-    return boxes
-
-
 def build_model(layout: MazeLayout, mass: float) -> Any:
     """The MuJoCo model of the ball in the maze (``mujoco.MjModel``)."""
-    mujoco = _require_mujoco()
+    mujoco = require_mujoco()
     spec = mujoco.MjSpec()
     spec.modelname = "point-maze"
     spec.option.timestep = TIMESTEP
@@ -136,14 +101,7 @@ def build_model(layout: MazeLayout, mass: float) -> Any:
         | off.mjDSBL_FILTERPARENT
     )
     world = spec.worldbody
-    for x, y, half_x in _merged_rows(~layout.free):
-        box = world.add_geom(
-            type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=[half_x, BLOCK_SIZE / 2, BLOCK_SIZE / 2],
-            pos=[x, y, BLOCK_SIZE / 2],
-            rgba=[0.4, 0.4, 0.4, 1.0],
-        )
-        box.contype, box.conaffinity = 0, 1  # blocks collide with the ball, not each other
+    add_blocks(spec, ~layout.free, BLOCK_SIZE, BLOCK_SIZE)
     ball = world.add_body(name="ball", pos=[0.0, 0.0, BALL_RADIUS])
     sphere = ball.add_geom(
         type=mujoco.mjtGeom.mjGEOM_SPHERE,
@@ -197,10 +155,10 @@ class PointMaze:
         mass: float = 10.0,
         threads: int = 1,
     ):
-        mujoco = _require_mujoco()
-        self.horizon = _positive("horizon", horizon, int)
-        self.mass = _positive("mass", mass)
-        self.threads = _positive("threads", threads, int)
+        require_mujoco()
+        self.horizon = positive("horizon", horizon, int)
+        self.mass = positive("mass", mass)
+        self.threads = positive("threads", threads, int)
         if layout is None:
             layout = G_MAZE
         elif not isinstance(layout, MazeLayout):
@@ -227,16 +185,8 @@ class PointMaze:
             initial_cells=initial,
         )
         self.model = build_model(layout, self.mass)
-        state_kind = mujoco.mjtState
-        self._state_spec = int(state_kind.mjSTATE_FULLPHYSICS)
-        self._control_spec = int(state_kind.mjSTATE_CTRL)
-        self._nstate = mujoco.mj_stateSize(self.model, self._state_spec)
-        self._qpos = mujoco.mj_stateSize(self.model, int(state_kind.mjSTATE_TIME))
-        self._qvel = self._qpos + self.model.nq
-        # nthread=0: the rollouts run on the calling thread, no pool.
-        self._pool = mujoco.rollout.Rollout(nthread=0 if self.threads == 1 else self.threads)
-        self._datas = [mujoco.MjData(self.model) for _ in range(self.threads)]
-        self._allocate(0)
+        self._sim = BatchedRollout(self.model, SUBSTEPS, self.threads)
+        self._qpos, self._qvel = self._sim.qpos, self._sim.qvel
         obs_low = np.concatenate([low, [-np.inf, -np.inf], np.zeros(8)]).astype(np.float32)
         obs_high = np.concatenate([high, [np.inf, np.inf], np.ones(8)]).astype(np.float32)
         self.observation_space = gym.spaces.Box(obs_low, obs_high, dtype=np.float32)
@@ -247,18 +197,12 @@ class PointMaze:
 
     def close(self) -> None:
         """Stop the rollout pool's threads (also done when the task is collected)."""
-        pool, self._pool = self._pool, None
-        if pool is not None:
-            pool.close()
+        self._sim.close()
 
     # -- geometry -------------------------------------------------------------------------
     def is_feasible(self, states: np.ndarray) -> np.ndarray:
         """True where (x, y) keeps at least 1.5 per axis from every block centre."""
-        states = np.asarray(states, dtype=np.float64).reshape(-1, 2)
-        ok = np.ones(states.shape[0], dtype=bool)
-        for centre in self._block_centres:  # a few dozen blocks, vectorized over states
-            ok &= np.abs(states - centre).max(axis=1) >= START_MARGIN
-        return ok
+        return chebyshev_clear(states, self._block_centres, START_MARGIN)
 
     def wall_flags(self, positions: np.ndarray) -> np.ndarray:
         """(N, 8) float32: 1 where a block lies within 0.75 of (x, y) along each of the 8
@@ -285,12 +229,9 @@ class PointMaze:
         return (side_x | side_y | diagonal).astype(np.float32)
 
     # -- state ----------------------------------------------------------------------------
-    def _allocate(self, n: int) -> None:
-        self._state = np.zeros((n, self._nstate))
-        self._next = np.zeros((n, SUBSTEPS, self._nstate))
-        self._control = np.zeros((n, SUBSTEPS, self.model.nu))
-        self._warmstart = np.zeros((n, self.model.nv))
-        self._models = [self.model] * n
+    @property
+    def _state(self) -> np.ndarray:
+        return self._sim.state
 
     @property
     def default_start(self) -> np.ndarray | None:
@@ -300,7 +241,7 @@ class PointMaze:
 
     @property
     def num_envs(self) -> int:
-        return int(self._state.shape[0])
+        return self._sim.num_envs
 
     @property
     def controllable(self) -> np.ndarray:
@@ -329,10 +270,7 @@ class PointMaze:
         ok = self.start_space.contains(starts)
         if not ok.all():
             self.start_space.check_start(starts[~ok][0])  # not finite / outside the box
-        clearance = np.full(starts.shape[0], np.inf)
-        for centre in self._block_centres:
-            gap = np.maximum(np.abs(starts - centre) - BLOCK_SIZE / 2, 0.0)
-            np.minimum(clearance, np.hypot(gap[:, 0], gap[:, 1]), out=clearance)
+        clearance = block_clearance(starts, self._block_centres, BLOCK_SIZE / 2)
         ok = clearance >= BALL_RADIUS - CONTACT_TOLERANCE
         if not ok.all():
             bad = starts[~ok][0]
@@ -355,7 +293,7 @@ class PointMaze:
         """Begin one episode per row of ``starts`` (N, 2), velocity 0; observations (N, 12)."""
         starts = self._checked(starts)
         if starts.shape[0] != self.num_envs:
-            self._allocate(starts.shape[0])
+            self._sim.allocate(starts.shape[0])
         self._state.fill(0.0)
         self._state[:, self._qpos : self._qpos + 2] = starts
         return self._observation(self._state)
@@ -364,7 +302,7 @@ class PointMaze:
         """Restart the episodes ``index`` from ``starts`` (velocity 0); their observations."""
         starts = self._checked(starts)
         index = np.asarray(index, dtype=np.int64)
-        fresh = np.zeros((index.shape[0], self._nstate))
+        fresh = np.zeros((index.shape[0], self._sim.nstate))
         fresh[:, self._qpos : self._qpos + 2] = starts
         self._state[index] = fresh
         return self._observation(fresh)
@@ -377,7 +315,7 @@ class PointMaze:
         """Observations at positions (N, 2) with velocity 0, for probing value functions;
         a position inside a wall block is a :class:`UserError`."""
         states = self._checked(states)
-        full = np.zeros((states.shape[0], self._nstate))
+        full = np.zeros((states.shape[0], self._sim.nstate))
         full[:, self._qpos : self._qpos + 2] = states
         return self._observation(full)
 
@@ -391,22 +329,8 @@ class PointMaze:
             raise ValueError(f"actions must have shape {(n, 2)}, got {actions.shape}")
         if np.isnan(actions).any():
             raise ValueError("actions contain NaN")
-        if self._pool is None:
-            raise RuntimeError("the task was closed")
-        np.clip(actions[:, None, :], -CONTROL_RANGE, CONTROL_RANGE, out=self._control)
-        if n:
-            self._pool.rollout(
-                self._models,
-                self._datas,
-                self._state,
-                self._control,
-                control_spec=self._control_spec,
-                skip_checks=True,
-                nstep=SUBSTEPS,
-                initial_warmstart=self._warmstart,
-                state=self._next,
-            )
-        self._state[:] = self._next[:, -1]
+        np.clip(actions[:, None, :], -CONTROL_RANGE, CONTROL_RANGE, out=self._sim.control)
+        self._sim.advance()
         pos = self._state[:, self._qpos : self._qpos + 2]
         offset = pos - self._goal
         success = np.einsum("ij,ij->i", offset, offset) <= GOAL_TOLERANCE**2
@@ -463,9 +387,9 @@ class PointMazeSettings:
     )
 
     def __post_init__(self) -> None:
-        _positive("horizon", self.horizon, int)
-        _positive("mass", self.mass)
-        _positive("threads", self.threads, int)
+        positive("horizon", self.horizon, int)
+        positive("mass", self.mass)
+        positive("threads", self.threads, int)
         if self.threads > (os.cpu_count() or 1) * 4:
             raise UserError(f"threads {self.threads} is far more than this machine's cores")
 

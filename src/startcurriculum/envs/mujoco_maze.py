@@ -1,0 +1,156 @@
+"""What the MuJoCo mazes share: option checks, the maze's blocks in an ``MjSpec``, and a batch
+of episodes stepped in C by :class:`mujoco.rollout.Rollout`.
+
+Batched stepping: every episode's state is a row of an (n, nstate) array of MuJoCo
+full-physics states, and one ``Rollout`` call advances all of them by the substeps of a policy
+step, in C (``threads`` worker threads, or the calling thread with 1). The solver's warm start
+is zero at the start of every policy step, so an episode's trajectory depends on its own state
+and actions alone: stepping a batch equals stepping each episode by itself.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from startcurriculum.errors import UserError
+
+
+def require_mujoco() -> Any:
+    """The ``mujoco`` module (with ``mujoco.rollout``), or the user-facing error."""
+    try:
+        import mujoco
+        import mujoco.rollout
+    except ImportError:
+        raise UserError(
+            "the MuJoCo tasks need the mujoco package: pip install 'startcurriculum[mujoco]'"
+        ) from None
+    return mujoco
+
+
+def positive(name: str, value: Any, kind: type = float) -> Any:
+    """``value`` as a positive ``kind``, else a :class:`UserError` naming the option."""
+    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+    if kind is int:
+        ok = ok and float(value).is_integer()
+    if not ok or not math.isfinite(float(value)) or value <= 0:
+        raise UserError(f"{name} must be a positive {kind.__name__}, got {value!r}")
+    return kind(value)
+
+
+def merged_rows(blocked: np.ndarray, block_size: float) -> list[tuple[float, float, float]]:
+    """Boxes (centre x, centre y, half-length x) covering the blocked cells [x, y] of a lattice
+    of ``block_size`` squares (cell (x, y) centred at block_size·(x, y)), one per maximal run
+    of blocked cells along x; every box is one cell high."""
+    boxes = []
+    nx, ny = blocked.shape
+    for y in range(ny):
+        x = 0
+        while x < nx:
+            if not blocked[x, y]:
+                x += 1
+                continue
+            end = x
+            while end + 1 < nx and blocked[end + 1, y]:
+                end += 1
+            centre = block_size * (x + end) / 2
+            boxes.append((centre, block_size * y, block_size * (end - x + 1) / 2))
+            x = end + 1
+    return boxes
+
+
+def add_blocks(spec: Any, blocked: np.ndarray, block_size: float, height: float) -> None:
+    """The maze's blocks as boxes of the world body of ``spec`` (``mujoco.MjSpec``): contiguous
+    blocks of a row merged into one box (the same solid, fewer geoms for the collision pass),
+    standing on z = 0. They collide with the agent, not with each other (contype 0)."""
+    mujoco = require_mujoco()
+    for x, y, half_x in merged_rows(blocked, block_size):
+        box = spec.worldbody.add_geom(
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[half_x, block_size / 2, height / 2],
+            pos=[x, y, height / 2],
+            rgba=[0.4, 0.4, 0.4, 1.0],
+        )
+        box.contype, box.conaffinity = 0, 1
+
+
+def chebyshev_clear(states: np.ndarray, centres: np.ndarray, margin: float) -> np.ndarray:
+    """True where a point (x, y) keeps at least ``margin`` per axis from every block centre."""
+    states = np.asarray(states, dtype=np.float64).reshape(-1, 2)
+    ok = np.ones(states.shape[0], dtype=bool)
+    for centre in centres:  # a few dozen blocks, vectorized over states
+        ok &= np.abs(states - centre).max(axis=1) >= margin
+    return ok
+
+
+def block_clearance(points: np.ndarray, centres: np.ndarray, half_size: float) -> np.ndarray:
+    """Euclidean distance from each point (x, y) to the nearest block (squares of half-side
+    ``half_size`` at ``centres``); 0 inside one."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    clearance = np.full(points.shape[0], np.inf)
+    for centre in centres:
+        gap = np.maximum(np.abs(points - centre) - half_size, 0.0)
+        np.minimum(clearance, np.hypot(gap[:, 0], gap[:, 1]), out=clearance)
+    return clearance
+
+
+class BatchedRollout:
+    """n episodes of one model, their full-physics states the rows of :attr:`state`, advanced
+    together by ``substeps`` simulator steps per :meth:`advance` (see the module docstring).
+
+    ``qpos`` and ``qvel`` are the column offsets of qpos and qvel within a state row.
+    """
+
+    def __init__(self, model: Any, substeps: int, threads: int):
+        mujoco = require_mujoco()
+        self.model = model
+        self.substeps = substeps
+        kind = mujoco.mjtState
+        self._state_spec = int(kind.mjSTATE_FULLPHYSICS)
+        self._control_spec = int(kind.mjSTATE_CTRL)
+        self.nstate = mujoco.mj_stateSize(model, self._state_spec)
+        self.qpos = mujoco.mj_stateSize(model, int(kind.mjSTATE_TIME))
+        self.qvel = self.qpos + model.nq
+        # nthread=0: the rollouts run on the calling thread, no pool.
+        self._pool = mujoco.rollout.Rollout(nthread=0 if threads == 1 else threads)
+        self._datas = [mujoco.MjData(model) for _ in range(threads)]
+        self.allocate(0)
+
+    def allocate(self, n: int) -> None:
+        """Room for ``n`` episodes; every state zero."""
+        self.state = np.zeros((n, self.nstate))
+        self._next = np.zeros((n, self.substeps, self.nstate))
+        self.control = np.zeros((n, self.substeps, self.model.nu))
+        self._warmstart = np.zeros((n, self.model.nv))
+        self._models = [self.model] * n
+
+    @property
+    def num_envs(self) -> int:
+        return int(self.state.shape[0])
+
+    def advance(self) -> None:
+        """Step every episode by ``substeps`` under :attr:`control` (n, substeps, nu), set by
+        the caller (clipped there: the models may run without control clamping)."""
+        if self._pool is None:
+            raise RuntimeError("the task was closed")
+        if self.num_envs:
+            self._pool.rollout(
+                self._models,
+                self._datas,
+                self.state,
+                self.control,
+                control_spec=self._control_spec,
+                skip_checks=True,
+                nstep=self.substeps,
+                initial_warmstart=self._warmstart,
+                state=self._next,
+            )
+        self.state[:] = self._next[:, -1]
+
+    def close(self) -> None:
+        """Stop the rollout pool's threads (also done when collected)."""
+        pool, self._pool = self._pool, None
+        if pool is not None:
+            pool.close()
