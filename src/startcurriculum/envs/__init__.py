@@ -1,16 +1,18 @@
 """Vectorized tasks, the task protocol and registry, and Gymnasium faces."""
 
+from startcurriculum.envs.ant_maze import AntMaze
 from startcurriculum.envs.base import StepResult, TaskEnv, VectorTask, check_task, start_space_of
 from startcurriculum.envs.continuous_maze import ContinuousMaze
 from startcurriculum.envs.discrete_maze import DiscreteMaze
 from startcurriculum.envs.layout import MazeLayout, load_layout, paper_layout, parse_layout
 
-# The point maze imports mujoco only when one is built: registering it needs numpy alone.
+# The MuJoCo mazes import mujoco only when one is built: registering them needs numpy alone.
 from startcurriculum.envs.point_maze import PointMaze
 from startcurriculum.envs.registry import TASKS, get_task, make_task, register_task
 
 __all__ = [
     "TASKS",
+    "AntMaze",
     "ContinuousMaze",
     "DiscreteMaze",
     "MazeLayout",

@@ -9,6 +9,7 @@ ENV_IDS = {
     "startcurriculum/ContinuousMaze-v0": "startcurriculum.envs.gym_envs:ContinuousMazeEnv",
     # needs the mujoco extra; the entry point is imported only by gymnasium.make
     "startcurriculum/PointGMaze-v0": "startcurriculum.envs.point_maze:PointGMazeEnv",
+    "startcurriculum/AntUMaze-v0": "startcurriculum.envs.ant_maze:AntUMazeEnv",
 }
 
 
