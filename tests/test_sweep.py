@@ -186,10 +186,12 @@ def test_time_estimates_match_the_committed_runs():
         for run in find_runs(sweep):
             seconds = float(run.metrics["wall_time"][-1]) / float(run.metrics["iteration"][-1])
             per_task.setdefault(run.task, []).append(seconds)
-    # maze-point's figure comes from one measured run (presets.py says which): no sweep yet
-    assert set(per_task) | {"maze-point"} == set(SECONDS_PER_ITERATION)
+    # maze-point's and maze-ant's figures come from one measurement each (presets.py says
+    # which): no sweep of theirs yet
+    measured = {"maze-point", "maze-ant"}
+    assert set(per_task) | measured == set(SECONDS_PER_ITERATION)
     for task, values in per_task.items():
-        if task == "maze-point":
+        if task in measured:
             continue
         assert np.mean(values) == pytest.approx(SECONDS_PER_ITERATION[task], abs=0.01), task
     # the estimate of a sweep is runs × iterations × that figure over the workers

@@ -23,7 +23,16 @@ from startcurriculum.errors import UserError
 #: on the 2-core machine while another session's two processes used it, 17.9 s of wall time
 #: (iterations 1.0–1.5 s: rollout 0.45–0.63, update 0.58–0.84; evaluation over the 528 free
 #: cells, one rollout each, 2.6–2.7 s every 5 iterations).
-SECONDS_PER_ITERATION = {"maze-discrete": 0.12, "maze-continuous": 0.23, "maze-point": 1.8}
+#: maze-ant (batch 80,000, T = 2000): benchmarks/bench_ant_maze.py --iteration, one iteration
+#: after a warm-up, on the 2-core machine while a sweep used the other core: 25.5 s (rollout
+#: 21.6 s at ~3,700 steps/s with 64 parallel episodes, update 3.8 s); fig6b's evaluation (20
+#: uniform starts, one rollout each, at most 40,000 steps every 5 iterations) adds up to ~2 s.
+SECONDS_PER_ITERATION = {
+    "maze-discrete": 0.12,
+    "maze-continuous": 0.23,
+    "maze-point": 1.8,
+    "maze-ant": 28.0,
+}
 
 
 @dataclass(frozen=True)
@@ -191,6 +200,33 @@ PRESETS: dict[str, Preset] = {
         # 9 methods × 2 seeds × 500 iterations ≈ 2.3 h with 2 workers at 1.8 s per iteration
         default_seeds=2,
         default_iterations=500,
+    ),
+    "fig6b": Preset(
+        name="fig6b",
+        description="Paper Fig. 6b (§5.2.6): the MuJoCo ant in the U-maze — UST and the "
+        "PM-based curricula with the PMM (TPG at η = 1.0), and RC (its ant constants come with "
+        "the task: N_new 200, N_old 100, T_B 50, M 10000). Evaluation: 20 uniform starts, one "
+        "rollout each (every free cell would cost up to 936,000 steps per evaluation).",
+        methods={
+            "ust": {"curriculum": "ust", "performance": "pmm"},
+            "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
+            "tpg-pmm": {"curriculum": "tpg", "performance": "pmm", "tpg_temperature": 1.0},
+            "spcrl-pmm": {"curriculum": "spcrl", "performance": "pmm"},
+            "rc": {"curriculum": "rc", "performance": "pmm"},
+        },
+        common={
+            "task": "maze-ant",
+            "eval_protocol": "paper",
+            "eval_starts": 20,
+            "trpo": {"batch_size": 80000, "discount": 0.998, "max_kl": 1e-2, "damping": 1e-3},
+        },
+        paper_seeds=10,
+        paper_iterations=2500,
+        # The paper's budget is 2500 × 28 s ≈ 19.4 h per run on one core here (50 runs: about
+        # 490 h with 2 workers): a cluster's job. The default, 5 methods × 2 seeds × 150
+        # iterations, is ≈ 5.8 h with 2 workers at 28 s per iteration.
+        default_seeds=2,
+        default_iterations=150,
     ),
     "goal-cell": Preset(
         name="goal-cell",
