@@ -231,7 +231,7 @@ def test_wall_start_is_refused(maze):
 
 
 def test_registered_task_and_baseline_constants():
-    task = make_task("maze-ant", {"horizon": 50, "seed": 3})
+    task = make_task("maze-ant", {"horizon": 50, "noise_seed": 3})
     assert isinstance(task, AntMaze) and task.horizon == 50
     assert task.horizon_is_terminal and not task.walk_resets_state
     assert AntMazeSettings().horizon == 2000

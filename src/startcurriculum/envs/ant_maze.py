@@ -420,7 +420,9 @@ class AntMazeSettings:
         metadata={"help": "ASCII layout file of 3 × 3 blocks (default: the paper's U-maze)"},
     )
     horizon: int = field(default=2000, metadata={"help": "episode length T"})
-    seed: int = field(default=0, metadata={"help": "seed of the reset noise (joints, velocities)"})
+    noise_seed: int = field(
+        default=0, metadata={"help": "seed of the reset noise (joint angles, velocities)"}
+    )
     fall_terminates: bool = field(
         default=True,
         metadata={"help": "a torso height out of [healthy_z_min, healthy_z_max] ends the episode"},
@@ -457,7 +459,7 @@ def make_ant_maze(settings: AntMazeSettings) -> AntMaze:
     return AntMaze(
         layout=settings.layout,
         horizon=settings.horizon,
-        seed=settings.seed,
+        seed=settings.noise_seed,
         threads=settings.threads,
         fall_terminates=settings.fall_terminates,
         healthy_z=(settings.healthy_z_min, settings.healthy_z_max),
