@@ -305,3 +305,26 @@ def test_train_smoke_through_the_cli(tmp_path):
     assert config["task"] == "maze-ant" and config["task_options"]["horizon"] == 100
     rows = (out / "metrics.csv").read_text().splitlines()
     assert len(rows) >= 3
+
+
+def test_train_seeds_the_reset_noise_from_the_run_seed(tmp_path):
+    pytest.importorskip("mujoco")
+    import numpy as np
+
+    from startcurriculum.experiments.config import TrainConfig
+    from startcurriculum.experiments.rundir import RunDirectory
+    from startcurriculum.experiments.train import Trainer
+
+    def first_reset(seed: int, name: str) -> np.ndarray:
+        trainer = Trainer(TrainConfig(task="maze-ant", seed=seed), RunDirectory(tmp_path / name))
+        starts = trainer.space.sample_initial(2, np.random.default_rng(0))
+        return trainer.env.reset(starts), trainer.eval_env.reset(starts)
+
+    (a_train, a_eval), (b_train, _), (c_train, _) = (
+        first_reset(0, "x0"),
+        first_reset(0, "x1"),
+        first_reset(1, "x2"),
+    )
+    np.testing.assert_array_equal(a_train, b_train)  # the same run seed: the same noise
+    assert not np.array_equal(a_train, c_train)  # another seed: other noise
+    assert not np.array_equal(a_train, a_eval)  # training and evaluation: their own streams

@@ -235,8 +235,9 @@ class AntMaze:
         """Stop the rollout pool's threads (also done when the task is collected)."""
         self._sim.close()
 
-    def seed(self, seed: int | None) -> None:
-        """Restart the reset noise's generator from ``seed``."""
+    def seed(self, seed: int | list[int] | None) -> None:
+        """Restart the reset noise's generator from ``seed`` (``train`` calls it with a stream
+        of the run's seed, so every run and its evaluation get their own noise)."""
         self.rng = np.random.default_rng(seed)
 
     # -- geometry -------------------------------------------------------------------------
@@ -421,7 +422,11 @@ class AntMazeSettings:
     )
     horizon: int = field(default=2000, metadata={"help": "episode length T"})
     noise_seed: int = field(
-        default=0, metadata={"help": "seed of the reset noise (joint angles, velocities)"}
+        default=0,
+        metadata={
+            "help": "seed of the reset noise (joint angles, velocities) when the task is used "
+            "on its own; train seeds it from the run's --seed"
+        },
     )
     fall_terminates: bool = field(
         default=True,

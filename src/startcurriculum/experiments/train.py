@@ -38,7 +38,15 @@ from startcurriculum.spaces import StartSpace
 # Streams of the run's randomness, each derived from the seed so that one never perturbs
 # another: training draws from a checkpointed generator, evaluation and ground-truth maps
 # from generators keyed by the iteration (nothing to checkpoint, identical on resume).
-_EVAL_STREAM, _TRUTH_STREAM, _PROPOSAL_STREAM, _SNAPSHOT_STREAM = 1, 2, 3, 4
+_EVAL_STREAM, _TRUTH_STREAM, _PROPOSAL_STREAM, _SNAPSHOT_STREAM, _TASK_STREAM = 1, 2, 3, 4, 5
+
+
+def _seed_task(task: Any, seed: list[int]) -> None:
+    """Seed a task whose resets are random (the ant's joint noise: it has ``seed(seed)``) from
+    the run's seed, one stream per task instance; tasks with deterministic resets have none."""
+    reseed = getattr(task, "seed", None)
+    if callable(reseed):
+        reseed(seed)
 
 
 @dataclass
@@ -75,6 +83,8 @@ class Trainer:
         torch.set_num_threads(1)
         self.env = make_env(config)
         self.eval_env = make_env(config)
+        _seed_task(self.env, [config.seed, _TASK_STREAM, 0])
+        _seed_task(self.eval_env, [config.seed, _TASK_STREAM, 1])
         self.space = self.env.start_space
         hidden = config.trpo.hidden
         self.policy = make_policy(self.env, hidden=hidden)
