@@ -1,4 +1,4 @@
-"""The ``startcurriculum`` command line: train, report, maps, bench."""
+"""The ``startcurriculum`` command line: train, report, maps, reproduce, bench, maze."""
 
 from __future__ import annotations
 
@@ -264,6 +264,42 @@ def build_parser() -> argparse.ArgumentParser:
     )
     bench.add_argument("--repeats", type=_positive_int, default=10)
     bench.add_argument("--only", action="append", default=None, help="benchmark name(s)")
+
+    from startcurriculum.envs.generate import GOAL_RULES, KINDS
+
+    maze = sub.add_parser(
+        "maze",
+        help="generate maze layouts (perfect, braided, rooms, open) and print their statistics",
+        description="Generate a maze layout file for --layout, or print a layout's statistics "
+        "(free cells, mean and maximum path distance to the goal, dead-end fraction, mean "
+        "corridor width) as one JSON line. The kinds and goal rules are described in "
+        "src/startcurriculum/envs/generate.py.",
+    )
+    maze_sub = maze.add_subparsers(dest="maze_command", required=True, parser_class=_Parser)
+    generate = maze_sub.add_parser(
+        "generate",
+        help="write a generated layout and print its statistics",
+        description="Write a generated maze layout (deterministic from --seed) and print its "
+        "statistics as one JSON line. perfect, braided and rooms need odd sides.",
+    )
+    generate.add_argument("--kind", choices=KINDS, required=True)
+    generate.add_argument("--size", required=True, metavar="WxH", help="layout cells, e.g. 29x19")
+    generate.add_argument("--seed", type=_seed, default=0)
+    generate.add_argument(
+        "--goal",
+        choices=GOAL_RULES,
+        default=None,
+        help="goal placement rule; default: corner (the free cell nearest the bottom-right "
+        "corner) for every kind",
+    )
+    generate.add_argument("--out", type=Path, required=True, help="layout file to write")
+    generate.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
+    stats = maze_sub.add_parser(
+        "stats",
+        help="print a layout file's statistics",
+        description="Print the statistics of any layout file as one JSON line.",
+    )
+    stats.add_argument("file", type=Path, help="an ASCII layout file")
     return parser
 
 
@@ -384,12 +420,39 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_maze(args: argparse.Namespace) -> int:
+    from startcurriculum.envs.generate import (
+        DEFAULT_GOAL,
+        generate_maze,
+        maze_stats,
+        parse_size,
+    )
+    from startcurriculum.envs.layout import load_layout
+
+    if args.maze_command == "stats":
+        print(json.dumps({"file": str(args.file), **maze_stats(load_layout(args.file))}))
+        return 0
+    width, height = parse_size(args.size)
+    layout = generate_maze(args.kind, width, height, args.seed, goal=args.goal)
+    if args.out.is_dir():
+        raise UserError(f"{args.out} is a directory; --out names the layout file to write")
+    if args.out.exists() and not args.overwrite:
+        raise UserError(f"{args.out} exists; pass --overwrite to replace it")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(layout.to_ascii(), encoding="utf-8")
+    rule = args.goal or DEFAULT_GOAL[args.kind]
+    info = {"file": str(args.out), "kind": args.kind, "seed": args.seed, "goal_rule": rule}
+    print(json.dumps({**info, **maze_stats(layout)}))
+    return 0
+
+
 COMMANDS = {
     "train": _cmd_train,
     "report": _cmd_report,
     "maps": _cmd_maps,
     "reproduce": _cmd_reproduce,
     "bench": _cmd_bench,
+    "maze": _cmd_maze,
 }
 
 
