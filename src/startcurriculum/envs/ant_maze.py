@@ -48,8 +48,8 @@ from startcurriculum.envs.layout import MazeLayout, load_layout, parse_layout
 from startcurriculum.envs.mujoco_maze import (
     BatchedRollout,
     add_blocks,
-    block_clearance,
     chebyshev_clear,
+    checked_positions,
     positive,
     require_mujoco,
 )
@@ -268,29 +268,17 @@ class AntMaze:
         return self._sim.state[:, self._qpos : self._qpos + self.model.nq].copy()
 
     def _checked(self, starts: np.ndarray) -> np.ndarray:
-        """Starts as an (N, 2) float array of torso positions, else the user-facing error.
-
-        Sampled starts keep 2.25 per axis from every block centre, but the task also restarts
-        from states its own dynamics reached (RC's walks): an ant's torso can press against a
-        wall. A reset accepts every position whose torso sphere overlaps no block by more than
-        :data:`CONTACT_TOLERANCE`, and refuses one inside a wall block.
-        """
-        starts = np.asarray(starts, dtype=np.float64)
-        if starts.ndim != 2 or starts.shape[1] != 2:
-            raise UserError(f"starts must be an array of (x, y) rows, got shape {starts.shape}")
-        ok = self.start_space.contains(starts)
-        if not ok.all():
-            self.start_space.check_start(starts[~ok][0])  # not finite / outside the box
-        clearance = block_clearance(starts, self._block_centres, BLOCK_SIZE / 2)
-        ok = clearance >= TORSO_RADIUS - CONTACT_TOLERANCE
-        if not ok.all():
-            bad = starts[~ok][0]
-            raise UserError(
-                f"start {tuple(bad.tolist())} lies inside a wall block (the ant's torso of "
-                f"radius {TORSO_RADIUS} would overlap it); sampled starts keep {START_MARGIN} "
-                "per axis from every block centre"
-            )
-        return starts
+        """Starts the task may reset to (see :func:`~.mujoco_maze.checked_positions`)."""
+        return checked_positions(
+            starts,
+            self.start_space,
+            self._block_centres,
+            BLOCK_SIZE / 2,
+            TORSO_RADIUS,
+            CONTACT_TOLERANCE,
+            START_MARGIN,
+            "the ant's torso",
+        )
 
     def _fresh(self, starts: np.ndarray, noise: bool) -> np.ndarray:
         """Full-physics states at the rest pose with the torso at ``starts``, with the reset

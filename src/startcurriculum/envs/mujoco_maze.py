@@ -96,6 +96,42 @@ def block_clearance(points: np.ndarray, centres: np.ndarray, half_size: float) -
     return clearance
 
 
+def checked_positions(
+    starts: np.ndarray,
+    space: Any,
+    centres: np.ndarray,
+    half_size: float,
+    radius: float,
+    tolerance: float,
+    margin: float,
+    body: str,
+) -> np.ndarray:
+    """Starts as an (N, 2) float array of positions the agent's body (a disc of ``radius``,
+    described as ``body`` in the error) can occupy, else the user-facing error.
+
+    Sampled starts keep ``margin`` per axis from every block centre, but a task also restarts
+    from states its own dynamics reached (ASP's Alice stopping against a wall, RC's walks): a
+    body pressed into a wall sinks a hair into it (soft contacts), or rounds a block's corner
+    closer than the margin. So a reset accepts every position whose body overlaps no block by
+    more than ``tolerance``, and refuses one inside a wall block.
+    """
+    starts = np.asarray(starts, dtype=np.float64)
+    if starts.ndim != 2 or starts.shape[1] != 2:
+        raise UserError(f"starts must be an array of (x, y) rows, got shape {starts.shape}")
+    ok = space.contains(starts)
+    if not ok.all():
+        space.check_start(starts[~ok][0])  # not finite / outside the box
+    ok = block_clearance(starts, centres, half_size) >= radius - tolerance
+    if not ok.all():
+        bad = starts[~ok][0]
+        raise UserError(
+            f"start {tuple(bad.tolist())} lies inside a wall block ({body} of radius "
+            f"{radius} would overlap it); sampled starts keep {margin} per axis from every "
+            "block centre"
+        )
+    return starts
+
+
 class BatchedRollout:
     """n episodes of one model, their full-physics states the rows of :attr:`state`, advanced
     together by ``substeps`` simulator steps per :meth:`advance` (see the module docstring).

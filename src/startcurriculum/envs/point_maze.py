@@ -51,8 +51,8 @@ from startcurriculum.envs.layout import MazeLayout, load_layout, parse_layout
 from startcurriculum.envs.mujoco_maze import (
     BatchedRollout,
     add_blocks,
-    block_clearance,
     chebyshev_clear,
+    checked_positions,
     positive,
     require_mujoco,
 )
@@ -254,32 +254,17 @@ class PointMaze:
         return self._state[:, self._qvel : self._qvel + 2].copy()
 
     def _checked(self, starts: np.ndarray) -> np.ndarray:
-        """Starts as an (N, 2) float array of positions the ball can occupy, else the
-        user-facing error.
-
-        Sampled starts follow the start space's rule (1.5 per axis from every block centre),
-        but the task also restarts from states its own dynamics reached (ASP's Alice stops
-        against a wall; RC walks): a ball pressed into a wall sinks a hair into the margin
-        (soft contacts), and one rolling round a block's corner comes closer than 1.5 per
-        axis. So a reset accepts every position whose ball overlaps no block by more than
-        :data:`CONTACT_TOLERANCE`, and refuses one inside a wall block.
-        """
-        starts = np.asarray(starts, dtype=np.float64)
-        if starts.ndim != 2 or starts.shape[1] != 2:
-            raise UserError(f"starts must be an array of (x, y) rows, got shape {starts.shape}")
-        ok = self.start_space.contains(starts)
-        if not ok.all():
-            self.start_space.check_start(starts[~ok][0])  # not finite / outside the box
-        clearance = block_clearance(starts, self._block_centres, BLOCK_SIZE / 2)
-        ok = clearance >= BALL_RADIUS - CONTACT_TOLERANCE
-        if not ok.all():
-            bad = starts[~ok][0]
-            raise UserError(
-                f"start {tuple(bad.tolist())} lies inside a wall block (the ball of radius "
-                f"{BALL_RADIUS} would overlap it); sampled starts keep {START_MARGIN} per axis "
-                "from every block centre"
-            )
-        return starts
+        """Starts the task may reset to (see :func:`~.mujoco_maze.checked_positions`)."""
+        return checked_positions(
+            starts,
+            self.start_space,
+            self._block_centres,
+            BLOCK_SIZE / 2,
+            BALL_RADIUS,
+            CONTACT_TOLERANCE,
+            START_MARGIN,
+            "the ball",
+        )
 
     def _observation(self, states: np.ndarray) -> np.ndarray:
         pos = states[:, self._qpos : self._qpos + 2]
