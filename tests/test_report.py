@@ -639,3 +639,13 @@ def test_a_variant_is_compared_with_ust_under_the_same_variant() -> None:
     assert reference_for("UST", labels) is None
     assert reference_for("RC (asym)", {"UST", "RC (asym)"}) == "UST"
     assert reference_for("RC", {"RC"}) is None
+
+
+def test_a_tpg_temperature_other_than_the_default_names_a_variant():
+    from startcurriculum.report.curves import _base_method
+    from startcurriculum.report.runs import method_label
+
+    base = {"curriculum": "tpg", "performance": "pmm", "tpg_temperature": 0.2}
+    assert method_label(base) == "TPG PMM"
+    hot = method_label({**base, "tpg_temperature": 1.0})
+    assert hot == "TPG PMM (η=1)" and _base_method(hot) == "TPG PMM"

@@ -70,6 +70,10 @@ class Run:
         return method_label(self.config)
 
 
+#: TPG's default temperature (grids, docs/paper-settings.md §6); other values name a variant
+_TPG_TEMPERATURE = 0.2
+
+
 def method_label(config: dict) -> str:
     """The paper's name for a run's method, e.g. ``"UST"``, ``"SG"``, ``"SG PMM"``, ``"RC"``;
     runs under the asymmetric dynamics of Fig. 5b get `` (asym)``."""
@@ -108,6 +112,9 @@ def _base_label(config: dict) -> str:
         suffix += f" (goal={goal:g})"
     if curriculum == "tpg" and _setting(config, "tpg_positive_only") is False:
         suffix += " (all gains)"
+    temperature = _setting(config, "tpg_temperature")
+    if curriculum == "tpg" and temperature is not None and temperature != _TPG_TEMPERATURE:
+        suffix += f" (η={temperature:g})"  # a variant of TPG at the default η (Fig. 6a)
     return name + suffix
 
 
