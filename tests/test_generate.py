@@ -184,3 +184,41 @@ def test_the_discrete_maze_trains_on_a_generated_layout(tmp_path):
     assert result.returncode == 0, result.stderr
     assert (run / "done.json").exists()
     assert json.loads((run / "config.json").read_text())["task_options"]["layout"] == str(layout)
+
+
+def test_a_gen_spec_is_the_generated_maze_wherever_a_layout_is_read():
+    spec = "gen:perfect:15x11:4:dead-end"
+    layout = load_layout(spec)
+    made = generate_maze("perfect", 15, 11, 4, goal="dead-end")
+    assert np.array_equal(layout.free, made.free) and layout.goal == made.goal
+    assert layout.name == spec
+    default = load_layout("gen:open:9x7:2")  # the goal rule may be left out
+    assert default.goal == generate_maze("open", 9, 7, 2).goal
+
+
+@pytest.mark.parametrize(
+    "spec, words",
+    [
+        ("gen:perfect:15x11", "gen:KIND:WxH:SEED"),
+        ("gen:spiral:15x11:1", "unknown maze kind"),
+        ("gen:perfect:15by11:1", "is not WxH"),
+        ("gen:perfect:15x11:one", "not an integer"),
+        ("gen:perfect:15x11:-1", "0 or more"),
+        ("gen:perfect:14x11:1", "odd sides"),
+        ("gen:perfect:15x11:1:middle", "unknown goal rule"),
+    ],
+)
+def test_a_malformed_gen_spec_is_one_clear_error(spec, words):
+    with pytest.raises(UserError, match=words):
+        load_layout(spec)
+
+
+def test_train_reads_a_gen_spec(tmp_path):
+    run = tmp_path / "run"
+    result = cli(
+        "train", "--layout", "gen:rooms:11x9:1:room", "--iterations", "2", "--batch-size", "200",
+        "--out", str(run), "--no-progress",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    config = json.loads((run / "config.json").read_text())
+    assert config["task_options"]["layout"] == "gen:rooms:11x9:1:room"

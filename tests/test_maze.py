@@ -150,3 +150,23 @@ def test_bumping_at_the_goal_is_not_success():
     _, reward, terminated, _ = maze.step(np.array([1, 2]))  # the second walks back in
     np.testing.assert_array_equal(terminated, [False, True])
     np.testing.assert_array_equal(reward, [0, 1])
+
+
+def test_success_rule_stay_counts_a_bump_on_the_goal():
+    maze = DiscreteMaze(layout=parse_layout("...\n..G\n"), success_rule="stay")
+    maze.reset(np.array([[2, 0], [2, 0], [1, 0]]))
+    # right: the edge, it stays on the goal; up: it leaves; the third walks in
+    _, reward, terminated, success = maze.step(np.array([1, 0, 1]))
+    np.testing.assert_array_equal(terminated, [True, False, True])
+    np.testing.assert_array_equal(success, terminated)
+    np.testing.assert_array_equal(reward, [1, 0, 1])
+
+
+def test_success_rule_is_checked_and_reaches_the_task_through_the_registry():
+    from startcurriculum.envs.registry import make_task
+
+    with pytest.raises(UserError, match="unknown success rule 'always'; valid are enter, stay"):
+        DiscreteMaze(success_rule="always")
+    task = make_task("maze-discrete", {"success_rule": "stay"})
+    assert task.success_rule == "stay"
+    assert make_task("maze-discrete", {}).success_rule == "enter"

@@ -407,7 +407,13 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         if executor is not None:
             executor.shutdown()
     print(f"{len(jobs)} runs of {preset.name} finished in {args.out}")
-    for path in write_report(args.out):
+    if preset.report == "mazes":
+        from startcurriculum.report.mazes import write_maze_report
+
+        paths = write_maze_report([args.out], args.out / "report")
+    else:
+        paths = write_report(args.out)
+    for path in paths:
         print(path)
     return 0
 

@@ -57,7 +57,7 @@ import gymnasium as gym
 import numpy as np
 
 from startcurriculum.envs.base import StepResult
-from startcurriculum.envs.discrete_maze import DiscreteMazeSettings, neighbour_bits
+from startcurriculum.envs.discrete_maze import MazeSettings, neighbour_bits
 from startcurriculum.envs.layout import MazeLayout, resolve_layout
 from startcurriculum.envs.registry import register_task
 from startcurriculum.errors import UserError
@@ -325,7 +325,7 @@ class ContinuousMaze:
 
 
 @dataclass
-class ContinuousMazeSettings(DiscreteMazeSettings):
+class ContinuousMazeSettings(MazeSettings):
     """The continuous maze's options (a run's ``task_options``): the maze's, plus the
     asymmetric dynamics."""
 

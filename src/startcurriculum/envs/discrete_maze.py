@@ -2,7 +2,9 @@
 
 State: the agent's cell. Actions: 0 up (y+1), 1 right (x+1), 2 down (y-1), 3 left (x-1); a
 move into a wall or off the grid leaves the agent in place. Reward 1 when a step moves the agent
-into the goal cell, which ends the episode. Observation (10-D): x, y, then 8 bits, 1 where the
+into the goal cell, which ends the episode (``success_rule="enter"``, the paper's; with ``"stay"`` a
+step that leaves an agent standing on the goal — a bump into a wall from a start on it — counts
+too). Observation (10-D): x, y, then 8 bits, 1 where the
 neighbouring cell is a wall or outside the grid, in the order (x-1,y+1) (x,y+1) (x+1,y+1)
 (x-1,y) (x+1,y) (x-1,y-1) (x,y-1) (x+1,y-1). Everything is a table look-up on flat cell
 indices, so a step of any number of episodes is three numpy indexing operations.
@@ -23,6 +25,9 @@ from startcurriculum.errors import UserError
 from startcurriculum.spaces import GridStartSpace
 
 # (dx, dy) per action: up, right, down, left.
+#: "enter": a step must move the agent into the goal (the paper's rule); "stay": ending a step
+#: on the goal is enough, so a start on the goal next to a wall succeeds by bumping into it.
+SUCCESS_RULES = ("enter", "stay")
 ACTION_MOVES = np.array([(0, 1), (1, 0), (0, -1), (-1, 0)], dtype=np.int64)
 # Neighbour offsets of the 8 observation bits, in the order of docs/paper-settings.md §1.
 NEIGHBOUR_OFFSETS = np.array(
@@ -53,9 +58,19 @@ class DiscreteMaze:
     horizon_is_terminal = True
     walk_resets_state = True
 
-    def __init__(self, layout: str | Path | MazeLayout | None = None, horizon: int = 100):
+    def __init__(
+        self,
+        layout: str | Path | MazeLayout | None = None,
+        horizon: int = 100,
+        success_rule: str = "enter",
+    ):
         if horizon <= 0:
             raise UserError(f"horizon must be a positive number of steps, got {horizon}")
+        if success_rule not in SUCCESS_RULES:
+            raise UserError(
+                f"unknown success rule {success_rule!r}; valid are {', '.join(SUCCESS_RULES)}"
+            )
+        self.success_rule = success_rule
         self.layout = resolve_layout(layout)
         self.horizon = int(horizon)
         self.start_space = GridStartSpace(free=self.layout.free, goal=self.layout.goal)
@@ -120,10 +135,11 @@ class DiscreteMaze:
         """Advance every episode one step; reaching the goal is a success and terminal."""
         before = self.cells
         self.cells = self._next[before, np.asarray(actions, dtype=np.int64)]
-        # Success means moving into the goal cell (docs/paper-settings.md §9): an agent that starts
-        # in the
-        # goal and bumps into a wall stays put and has not reached it.
-        terminated = (self.cells == self._goal) & (before != self._goal)
+        terminated = self.cells == self._goal
+        if self.success_rule == "enter":
+            # Success means moving into the goal cell (docs/paper-settings.md §9): an agent that
+            # starts in the goal and bumps into a wall stays put and has not reached it.
+            terminated &= before != self._goal
         return StepResult(
             self._obs_table[self.cells], terminated.astype(np.float32), terminated, terminated
         )
@@ -138,8 +154,8 @@ class DiscreteMaze:
 
 
 @dataclass
-class DiscreteMazeSettings:
-    """The discrete maze's options (a run's ``task_options``)."""
+class MazeSettings:
+    """The options every layout maze has (a run's ``task_options``)."""
 
     layout: str | None = field(
         default=None,
@@ -148,10 +164,27 @@ class DiscreteMazeSettings:
     horizon: int = field(default=100, metadata={"help": "episode length T"})
 
 
+@dataclass
+class DiscreteMazeSettings(MazeSettings):
+    """The discrete maze's options (a run's ``task_options``)."""
+
+    success_rule: str = field(
+        default="enter",
+        metadata={
+            "help": "success at the goal: 'enter' (a step must move into the goal, the paper's "
+            "rule) or 'stay' (ending a step on it counts, e.g. a bump into a wall from a start "
+            "on the goal)",
+            "choices": SUCCESS_RULES,
+        },
+    )
+
+
 @register_task(
     "maze-discrete",
     DiscreteMazeSettings,
     "the paper's discrete maze (§5.1): 4 moves, goal (25, 1), T = 100",
 )
 def make_discrete_maze(settings: DiscreteMazeSettings) -> DiscreteMaze:
-    return DiscreteMaze(layout=settings.layout, horizon=settings.horizon)
+    return DiscreteMaze(
+        layout=settings.layout, horizon=settings.horizon, success_rule=settings.success_rule
+    )

@@ -33,10 +33,15 @@ Goal rules (``goal=``), each defined for every kind:
 
 Ties always go to the cell nearest the layout's centre (squared Euclidean), then smallest x,
 then smallest y.
+
+A generated maze needs no file: ``--layout gen:KIND:WxH:SEED[:GOAL]`` (e.g.
+``gen:perfect:21x15:3:dead-end``) builds it wherever a layout file is read, so a run's
+``config.json`` names its maze exactly and the ``generality`` preset ships no layout files.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections import deque
 
 import numpy as np
@@ -52,6 +57,7 @@ BRAID = 0.8
 ROOM_MAX = 7
 OBSTACLE_FRACTION = 0.2
 MIN_SIDE = 3
+SPEC_PREFIX = "gen:"
 
 _STEPS = ((1, 0), (-1, 0), (0, 1), (0, -1))
 
@@ -101,9 +107,37 @@ def generate_maze(
     else:
         free = _open(width, height, rng)
     cell = _place_goal(free, rule)
-    name = f"{kind}-{width}x{height}-seed{seed}"
+    name = f"{kind}-{width}x{height}-seed{seed}-{rule}"
     layout = MazeLayout(free=free, goal=cell, name=name)
     return parse_layout(layout.to_ascii(), name=name)  # the layout checks, once more
+
+
+def layout_spec(kind: str, width: int, height: int, seed: int, goal: str | None = None) -> str:
+    """The ``gen:`` text that :func:`maze_from_spec` turns back into this maze."""
+    text = f"{SPEC_PREFIX}{kind}:{width}x{height}:{seed}"
+    return text if goal is None else f"{text}:{goal}"
+
+
+def maze_from_spec(text: str) -> MazeLayout:
+    """The maze that a ``gen:KIND:WxH:SEED[:GOAL]`` text names; a malformed one is a UserError."""
+    parts = text[len(SPEC_PREFIX) :].split(":") if text.startswith(SPEC_PREFIX) else []
+    if len(parts) not in (3, 4):
+        raise UserError(
+            f"generated layout {text!r} is not gen:KIND:WxH:SEED[:GOAL] "
+            f"(e.g. gen:perfect:21x15:3:corner; kinds {', '.join(KINDS)}, "
+            f"goals {', '.join(GOAL_RULES)})"
+        )
+    kind, size, seed_text = parts[:3]
+    width, height = parse_size(size)
+    try:
+        seed = int(seed_text)
+    except ValueError:
+        message = f"generated layout {text!r}: seed {seed_text!r} is not an integer"
+        raise UserError(message) from None
+    if seed < 0:
+        raise UserError(f"generated layout {text!r}: the seed must be 0 or more")
+    layout = generate_maze(kind, width, height, seed, goal=parts[3] if len(parts) == 4 else None)
+    return dataclasses.replace(layout, name=text)
 
 
 # --- kinds -------------------------------------------------------------------------------

@@ -117,7 +117,13 @@ def _cells_unreachable_from(free: np.ndarray, goal: tuple[int, int]) -> np.ndarr
 
 
 def load_layout(path: str | Path) -> MazeLayout:
-    """Read a layout file; a missing or unreadable file is a :class:`UserError`."""
+    """Read a layout file, or build a generated maze from its ``gen:KIND:WxH:SEED[:GOAL]`` text
+    (:mod:`startcurriculum.envs.generate`); a missing or unreadable file is a
+    :class:`UserError`."""
+    if str(path).startswith("gen:"):
+        from startcurriculum.envs.generate import maze_from_spec
+
+        return maze_from_spec(str(path))
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")

@@ -123,7 +123,10 @@ def train_options() -> list[Option]:
                 flag = _flag(f.name) if not default else "--no-" + f.name.replace("_", "-")
                 seen[f.name] = Option(flag, "task", f.name, text, constant=not default)
             else:
-                seen[f.name] = Option(_flag(f.name), "task", f.name, text)
+                choices = f.metadata.get("choices") if f.metadata else None
+                seen[f.name] = Option(
+                    _flag(f.name), "task", f.name, text, tuple(choices) if choices else None
+                )
     return options + list(seen.values())
 
 

@@ -48,6 +48,9 @@ class Preset:
     paper_iterations: int = 5000
     default_seeds: int = 5
     default_iterations: int = 2000
+    #: what ``reproduce`` writes at the end: "curves" (``report``: one curve per method and
+    #: task) or "mazes" (``maze report``: per generated maze, and across them)
+    report: str = "curves"
 
     @property
     def tasks(self) -> list[str]:
@@ -83,6 +86,13 @@ def format_duration(seconds: float) -> str:
     return f"{seconds / 3600:.1f} h"
 
 
+def _method_list(preset: Preset, most: int = 12) -> str:
+    names = list(preset.methods)
+    if len(names) <= most:
+        return ", ".join(names)
+    return f"{len(names)} method × setting variants ({', '.join(names[:3])}, …)"
+
+
 def describe_presets(workers: int = 2) -> str:
     """One entry per preset for ``reproduce --help``: what it reproduces, its methods, its
     default budget next to the paper's, and how long it takes by :data:`SECONDS_PER_ITERATION`.
@@ -98,7 +108,7 @@ def describe_presets(workers: int = 2) -> str:
         duration = "unknown" if estimate is None else f"about {format_duration(estimate)}"
         entries.append(
             f"  {preset.name}: {preset.description}\n"
-            f"    methods: {', '.join(preset.methods)}\n"
+            f"    methods: {_method_list(preset)}\n"
             f"    default: {preset.default_seeds} seeds × {preset.default_iterations} iterations "
             f"({paper}) on {', '.join(preset.tasks)}; {duration} with {workers} workers"
         )
@@ -265,6 +275,72 @@ PRESETS: dict[str, Preset] = {
         default_iterations=5000,
     ),
 }
+
+
+#: The generated mazes of the ``generality`` preset: (kind, size, maze seed, goal rule), three
+#: per kind, each maze from its own seed so that instances vary within a kind. Goal placement is
+#: a factor: a corner, a corridor's dead end and the deepest open space ("room"; in a one-cell
+#: corridor maze the cell nearest the centre); the rooms kind has no dead ends, so it takes a
+#: second corner instead. Sizes keep every free cell within the horizon T = 100 of the goal
+#: (largest path distance 67–92 steps); a perfect maze of 21 × 15 would put cells 144 steps
+#: away, where no start can ever succeed.
+GENERALITY_MAZES = (
+    ("perfect", "17x13", 1, "corner"),
+    ("perfect", "17x13", 2, "dead-end"),
+    ("perfect", "17x13", 3, "room"),
+    ("braided", "21x15", 1, "corner"),
+    ("braided", "21x15", 2, "dead-end"),
+    ("braided", "21x15", 3, "room"),
+    ("rooms", "21x15", 1, "corner"),
+    ("rooms", "21x15", 2, "corner"),
+    ("rooms", "21x15", 3, "room"),
+    ("open", "21x15", 1, "corner"),
+    ("open", "21x15", 2, "dead-end"),
+    ("open", "21x15", 3, "room"),
+)
+#: The curricula every generated maze is trained with.
+GENERALITY_METHODS = {
+    "ust": {"curriculum": "ust", "performance": "pmm"},
+    "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
+    "tpg-pmm-all": {"curriculum": "tpg", "performance": "pmm", "tpg_positive_only": False},
+    "gs-pmm": {"curriculum": "gs", "performance": "pmm"},
+}
+#: The success-rule factor: UST and SG PMM again on the corner-goal mazes with the rule
+#: ``stay`` (a bump into a wall while on the goal succeeds), the rule that changed SG's gain on
+#: a one-cell corridor maze before (issue 15).
+GENERALITY_STAY_METHODS = ("ust", "sg-pmm")
+
+
+def _generality_methods() -> dict[str, dict[str, Any]]:
+    methods: dict[str, dict[str, Any]] = {}
+    for kind, size, seed, goal in GENERALITY_MAZES:
+        spec = f"gen:{kind}:{size}:{seed}:{goal}"
+        for rule in ("enter", "stay"):
+            if rule == "stay" and goal != "corner":
+                continue
+            names = GENERALITY_METHODS if rule == "enter" else GENERALITY_STAY_METHODS
+            for name in names:
+                settings = dict(GENERALITY_METHODS[name])
+                settings["task_options"] = {"layout": spec, "success_rule": rule}
+                suffix = "" if rule == "enter" else "-stay"
+                methods[f"{kind}-{seed}-{goal}{suffix}.{name}"] = settings
+    return methods
+
+
+PRESETS["generality"] = Preset(
+    name="generality",
+    description="Study (ours, beyond the paper): UST, SG PMM, TPG PMM over all gains and GS PMM "
+    "on 12 generated discrete mazes (perfect, braided, rooms, open; goals in a corner, at a "
+    "dead end, in open space), plus UST and SG PMM with the success rule 'stay' on the "
+    "corner-goal mazes. Report per maze with 'startcurriculum maze report'.",
+    methods=_generality_methods(),
+    common={"task": "maze-discrete"},
+    paper_seeds=0,
+    paper_iterations=0,
+    default_seeds=3,
+    default_iterations=1000,
+    report="mazes",
+)
 
 
 def get_preset(name: str) -> Preset:
