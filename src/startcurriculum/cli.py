@@ -299,7 +299,18 @@ def build_parser() -> argparse.ArgumentParser:
         help="print a layout file's statistics",
         description="Print the statistics of any layout file as one JSON line.",
     )
-    stats.add_argument("file", type=Path, help="an ASCII layout file")
+    stats.add_argument("file", type=Path, help="an ASCII layout file, or a gen:KIND:WxH:SEED spec")
+    study = maze_sub.add_parser(
+        "report",
+        help="per-maze and across-maze tables of runs on many mazes (the generality preset)",
+        description="Tables and a figure over the finished maze-discrete runs under DIR, grouped "
+        "by layout and success rule: each method's final success and AUC per maze with 95% "
+        "intervals and its change against UST, IQM and P(> UST) across mazes (per kind and goal "
+        "rule too), the success-rule factor, and where the start distributions sat (from the "
+        "map snapshots). See src/startcurriculum/report/mazes.py.",
+    )
+    study.add_argument("dir", type=Path, nargs="+")
+    study.add_argument("--out", type=Path, default=None, help="default: DIR/report")
     return parser
 
 
@@ -435,6 +446,17 @@ def _cmd_maze(args: argparse.Namespace) -> int:
     )
     from startcurriculum.envs.layout import load_layout
 
+    if args.maze_command == "report":
+        from startcurriculum.report.mazes import write_maze_report
+
+        for directory in args.dir:
+            if not directory.is_dir():
+                raise UserError(f"{directory} is not a directory")
+        if args.out is None and len(args.dir) > 1:
+            raise UserError("several DIRs need --out, the directory to write the report into")
+        for path in write_maze_report(args.dir, args.out or args.dir[0] / "report"):
+            print(path)
+        return 0
     if args.maze_command == "stats":
         print(json.dumps({"file": str(args.file), **maze_stats(load_layout(args.file))}))
         return 0

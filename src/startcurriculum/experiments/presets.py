@@ -295,7 +295,7 @@ GENERALITY_MAZES = (
     ("rooms", "21x15", 2, "corner"),
     ("rooms", "21x15", 3, "room"),
     ("open", "21x15", 1, "corner"),
-    ("open", "21x15", 2, "dead-end"),
+    ("open", "21x15", 4, "dead-end"),  # seed 2 makes an open field without dead ends
     ("open", "21x15", 3, "room"),
 )
 #: The curricula every generated maze is trained with.

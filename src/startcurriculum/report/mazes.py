@@ -1,0 +1,478 @@
+"""The study over many discrete mazes (the ``generality`` preset): where each curriculum helps.
+
+A *maze* here is one layout under one success rule: runs are grouped by the config's
+``task_options.layout`` (a ``gen:`` spec of :mod:`startcurriculum.envs.generate` or a layout
+file) and ``task_options.success_rule``, and within a maze by method (:func:`method_label`).
+Only finished runs (``done.json``) count, so every method of a maze is compared over the same
+iterations.
+
+``write_maze_report`` writes into ``out``:
+
+- ``mazes.md`` / ``mazes.csv``: each maze's statistics (:func:`maze_stats`) and, per method, its
+  final success and AUC with 95 % bootstrap intervals and the change against UST on the same
+  maze (the difference of means, with a 95 % bootstrap interval over the two sets of runs);
+- ``across.md`` / ``across.csv``: over the mazes of the ``enter`` rule, each method's IQM and
+  P(> UST) with stratified-bootstrap intervals (:mod:`startcurriculum.report.aggregate`; each
+  maze a stratum), over all mazes and per maze kind and goal rule; and the success-rule factor:
+  each method's AUC gain over UST under ``enter`` and under ``stay`` on the mazes run with both;
+- ``diagnostics.md`` / ``diagnostics.csv``: from the runs' map snapshots (iterations ≥ 100),
+  where the start distribution put its mass: on cells the agent already solves (Ĵ ≥ 0.9), on
+  cells never reached (Ĵ = 0), on dead ends (against their share of the free cells), and how
+  many cells it spreads over (the perplexity exp(H(p)) as a fraction of the free cells);
+- ``gain_vs_stats.png``: each method's AUC gain over UST per maze against the maze statistics.
+"""
+
+from __future__ import annotations
+
+import csv
+import re
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from startcurriculum.envs.generate import _dead_ends, maze_stats
+from startcurriculum.envs.layout import load_layout, paper_layout
+from startcurriculum.errors import UserError
+from startcurriculum.report.aggregate import REFERENCE, aggregate_rows
+from startcurriculum.report.curves import (
+    AlignedGroup,
+    _final,
+    align_group,
+    method_colours,
+    new_figure,
+)
+from startcurriculum.report.maps import load_snapshot, map_snapshots
+from startcurriculum.report.runs import Run, find_runs
+from startcurriculum.report.stats import area_under_curve, bootstrap_ci, bootstrap_difference_ci
+
+#: map snapshots before this iteration say more about the initialisation than the curriculum
+DIAGNOSTIC_FROM = 100
+#: Ĵ at or above this counts as a cell the agent already solves
+SOLVED = 0.9
+STAT_KEYS = ("free_cells", "mean_distance", "dead_end_fraction", "mean_corridor_width")
+_GEN = re.compile(r"^gen:(?P<kind>[^:]+):(?P<size>[^:]+):(?P<seed>[^:]+)(?::(?P<goal>[^:]+))?$")
+
+
+def maze_key(run: Run) -> tuple[str, str]:
+    """(layout, success rule) of a run; the paper's maze is ``"paper"``."""
+    options = run.config.get("task_options") or {}
+    return str(options.get("layout") or "paper"), str(options.get("success_rule") or "enter")
+
+
+def maze_name(layout: str, rule: str) -> str:
+    """``gen:perfect:17x13:2:dead-end`` → ``perfect-2-dead-end``; a file → its stem; `` (stay)``
+    appended under the ``stay`` rule."""
+    match = _GEN.match(layout)
+    if match:
+        name = f"{match['kind']}-{match['seed']}-{match['goal'] or 'corner'}"
+    else:
+        name = Path(layout).stem
+    return name if rule == "enter" else f"{name} (stay)"
+
+
+def maze_facts(layout: str) -> dict[str, Any]:
+    """Kind, goal rule and :func:`maze_stats` of a maze (kind ``file`` for a layout file)."""
+    maze = paper_layout() if layout == "paper" else load_layout(layout)
+    match = _GEN.match(layout)
+    facts: dict[str, Any] = {
+        "kind": match["kind"] if match else "file",
+        "goal_rule": (match["goal"] or "corner") if match else "file",
+    }
+    facts |= maze_stats(maze)
+    facts["free"] = maze.free
+    facts["goal_cell"] = maze.goal
+    return facts
+
+
+def study_groups(runs: Sequence[Run]) -> dict[tuple[str, str], dict[str, AlignedGroup]]:
+    """Finished discrete-maze runs: maze key → method label → their aligned group."""
+    members: dict[tuple[str, str], dict[str, list[Run]]] = {}
+    for run in runs:
+        if run.task != "maze-discrete" or not (run.path / "done.json").exists():
+            continue
+        members.setdefault(maze_key(run), {}).setdefault(run.label, []).append(run)
+    groups: dict[tuple[str, str], dict[str, AlignedGroup]] = {}
+    for key in sorted(members):
+        name = maze_name(*key)
+        for label in sorted(members[key], key=lambda label: (label != REFERENCE, label)):
+            group = align_group(name, label, sorted(members[key][label], key=lambda r: r.path))
+            if group is not None:
+                groups.setdefault(key, {})[label] = group
+    return groups
+
+
+def _scores(group: AlignedGroup) -> tuple[np.ndarray, np.ndarray]:
+    final = _final(group.success)
+    auc = np.array([area_under_curve(group.iterations, curve) for curve in group.success])
+    return final, auc
+
+
+def _interval(values: np.ndarray) -> tuple[float, float, float]:
+    low, high = bootstrap_ci(values)
+    return float(values.mean()), low, high
+
+
+def _difference(a: np.ndarray, b: np.ndarray) -> tuple[float, float, float]:
+    low, high = bootstrap_difference_ci(a, b)
+    return float(a.mean() - b.mean()), low, high
+
+
+def per_maze_rows(
+    groups: dict[tuple[str, str], dict[str, AlignedGroup]], facts: dict[str, dict[str, Any]]
+) -> list[dict[str, Any]]:
+    """One row per maze and method: scores, intervals and the change against UST."""
+    rows = []
+    for (layout, rule), methods in groups.items():
+        reference = methods.get(REFERENCE)
+        ref_final, ref_auc = _scores(reference) if reference is not None else (None, None)
+        for label, group in methods.items():
+            final, auc = _scores(group)
+            row: dict[str, Any] = {
+                "maze": maze_name(layout, rule),
+                "layout": layout,
+                "success_rule": rule,
+                "kind": facts[layout]["kind"],
+                "goal_rule": facts[layout]["goal_rule"],
+                **{key: facts[layout][key] for key in STAT_KEYS},
+                "method": label,
+                "seeds": len(group.runs),
+                "iterations": int(group.iterations[-1]),
+            }
+            for name, values, ref in (("final", final, ref_final), ("auc", auc, ref_auc)):
+                row[f"{name}_mean"], row[f"{name}_ci_low"], row[f"{name}_ci_high"] = _interval(
+                    values
+                )
+                if ref is not None and label != REFERENCE:
+                    delta = _difference(values, ref)
+                else:
+                    delta = (float("nan"),) * 3
+                row[f"{name}_gain"], row[f"{name}_gain_ci_low"], row[f"{name}_gain_ci_high"] = delta
+            rows.append(row)
+    return rows
+
+
+def across_rows(
+    groups: dict[tuple[str, str], dict[str, AlignedGroup]], facts: dict[str, dict[str, Any]]
+) -> list[dict[str, Any]]:
+    """IQM and P(> UST) over the ``enter`` mazes: all of them, then per kind and per goal rule."""
+    enter = {key: methods for key, methods in groups.items() if key[1] == "enter"}
+    subsets: list[tuple[str, list[tuple[str, str]]]] = [("all mazes", list(enter))]
+    for field in ("kind", "goal_rule"):
+        values = sorted({facts[layout][field] for layout, _ in enter})
+        for value in values:
+            keys = [key for key in enter if facts[key[0]][field] == value]
+            subsets.append((f"{field.replace('_', ' ')} = {value}", keys))
+    rows = []
+    for subset, keys in subsets:
+        flat = [group for key in keys for group in enter[key].values()]
+        if not flat:
+            continue
+        for row in aggregate_rows(flat):
+            rows.append({"mazes": subset, **row})
+    return rows
+
+
+def rule_rows(groups: dict[tuple[str, str], dict[str, AlignedGroup]]) -> list[dict[str, Any]]:
+    """Per maze run under both success rules: each method's AUC gain over UST under each."""
+    rows = []
+    for (layout, rule), methods in groups.items():
+        if rule != "stay" or (layout, "enter") not in groups:
+            continue
+        enter = groups[layout, "enter"]
+        for label in methods:
+            if label == REFERENCE or label not in enter:
+                continue
+            row: dict[str, Any] = {"maze": maze_name(layout, "enter"), "method": label}
+            for name, pair in (("enter", enter), ("stay", methods)):
+                if REFERENCE not in pair:
+                    row[f"{name}_gain"] = row[f"{name}_ci_low"] = row[f"{name}_ci_high"] = np.nan
+                    continue
+                gain = _difference(_scores(pair[label])[1], _scores(pair[REFERENCE])[1])
+                row[f"{name}_gain"], row[f"{name}_ci_low"], row[f"{name}_ci_high"] = gain
+                row[f"{name}_ust_auc"] = float(_scores(pair[REFERENCE])[1].mean())
+            rows.append(row)
+    return rows
+
+
+def diagnostics(run: Run, free: np.ndarray) -> dict[str, float] | None:
+    """Where a run's start distribution sat, averaged over its snapshots from
+    :data:`DIAGNOSTIC_FROM` on; None without such snapshots."""
+    dead = _dead_ends(free)
+    values: list[list[float]] = []
+    for iteration, path in sorted(map_snapshots(run.path).items()):
+        if iteration < DIAGNOSTIC_FROM:
+            continue
+        snapshot = load_snapshot(path)
+        p = np.where(free, np.nan_to_num(snapshot["probabilities"]), 0.0)
+        total = p.sum()
+        if total <= 0:
+            continue
+        p = p / total
+        j = np.nan_to_num(snapshot["performance"])
+        support = p[p > 0]
+        perplexity = float(np.exp(-(support * np.log(support)).sum()))
+        values.append(
+            [
+                float(p[free & (j >= SOLVED)].sum()),
+                float(p[free & (j <= 0)].sum()),
+                float(p[dead].sum()),
+                perplexity / int(free.sum()),
+            ]
+        )
+    if not values:
+        return None
+    mean = np.mean(values, axis=0)
+    return {
+        "solved_mass": float(mean[0]),
+        "unreached_mass": float(mean[1]),
+        "dead_end_mass": float(mean[2]),
+        "spread": float(mean[3]),
+    }
+
+
+def diagnostic_rows(
+    groups: dict[tuple[str, str], dict[str, AlignedGroup]], facts: dict[str, dict[str, Any]]
+) -> list[dict[str, Any]]:
+    rows = []
+    for (layout, rule), methods in groups.items():
+        free = facts[layout]["free"]
+        dead_share = float(_dead_ends(free).sum() / free.sum())
+        for label, group in methods.items():
+            found = [d for d in (diagnostics(run, free) for run in group.runs) if d is not None]
+            if not found:
+                continue
+            row: dict[str, Any] = {
+                "maze": maze_name(layout, rule),
+                "method": label,
+                "runs": len(found),
+                "dead_end_share": dead_share,
+            }
+            for key in found[0]:
+                row[key] = float(np.mean([d[key] for d in found]))
+            rows.append(row)
+    return rows
+
+
+def write_maze_report(roots: Sequence[Path | str], out: Path | str) -> list[Path]:
+    """The study's tables and figure (see the module's text) over the runs under ``roots``."""
+    runs = [run for root in roots for run in find_runs(root)]
+    groups = study_groups(runs)
+    if not groups:
+        raise UserError(
+            f"no finished maze-discrete runs under {', '.join(map(str, roots))}; "
+            "a maze report needs runs with done.json"
+        )
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    facts = {layout: maze_facts(layout) for layout, _ in groups}
+    maze_rows = per_maze_rows(groups, facts)
+    written = [
+        _write_csv(maze_rows, out / "mazes.csv"),
+        _write_mazes_md(maze_rows, facts, groups, out / "mazes.md"),
+    ]
+    across = across_rows(groups, facts)
+    rules = rule_rows(groups)
+    written += [_write_csv(across, out / "across.csv"), _write_across_md(across, rules, out)]
+    if rules:
+        written.append(_write_csv(rules, out / "success_rule.csv"))
+    diag = diagnostic_rows(groups, facts)
+    if diag:
+        written += [_write_csv(diag, out / "diagnostics.csv"), _write_diag_md(diag, out)]
+    written.append(_plot_gains(maze_rows, out / "gain_vs_stats.png"))
+    return written
+
+
+def _write_csv(rows: list[dict[str, Any]], path: Path) -> Path:
+    fields = list(dict.fromkeys(key for row in rows for key in row))
+    with path.open("w", newline="", encoding="utf-8") as file:
+        writer = csv.DictWriter(file, fieldnames=fields)
+        writer.writeheader()
+        writer.writerows(rows)
+    return path
+
+
+def _pm(row: dict[str, Any], name: str, signed: bool = False) -> str:
+    """``point [low, high]`` of ``name`` (a ``_mean`` score, or a gain when ``signed``)."""
+    point = float(row[name if signed else f"{name}_mean"])
+    if np.isnan(point):
+        return "–"
+    low, high = float(row[f"{name}_ci_low"]), float(row[f"{name}_ci_high"])
+    form = "+.3f" if signed else ".3f"
+    return f"{point:{form}} [{low:{form}}, {high:{form}}]"
+
+
+def _aggregate_cell(row: dict[str, Any], name: str, digits: int = 3) -> str:
+    point = float(row[f"{name}_point"])
+    if np.isnan(point):
+        return "–"
+    low, high = float(row[f"{name}_ci_low"]), float(row[f"{name}_ci_high"])
+    return f"{point:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
+
+
+def _table(header: Sequence[str], lines: Sequence[Sequence[str]]) -> str:
+    rows = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    rows += ["| " + " | ".join(line) + " |" for line in lines]
+    return "\n".join(rows) + "\n"
+
+
+def _write_mazes_md(
+    rows: list[dict[str, Any]],
+    facts: dict[str, dict[str, Any]],
+    groups: dict[tuple[str, str], dict[str, AlignedGroup]],
+    path: Path,
+) -> Path:
+    stats = _table(
+        ("maze", "layout", "kind", "goal", "free cells", "mean / max distance", "dead ends",
+         "corridor width"),
+        [
+            (
+                maze_name(layout, "enter"),
+                f"`{layout}`",
+                facts[layout]["kind"],
+                facts[layout]["goal_rule"],
+                str(facts[layout]["free_cells"]),
+                f"{facts[layout]['mean_distance']:.1f} / {facts[layout]['max_distance']}",
+                f"{facts[layout]['dead_end_fraction']:.3f}",
+                f"{facts[layout]['mean_corridor_width']:.2f}",
+            )
+            for layout in dict.fromkeys(layout for layout, _ in groups)
+        ],
+    )  # fmt: skip
+    scores = _table(
+        ("maze", "method", "seeds", "final success [95% CI]", "Δ final vs UST",
+         "AUC [95% CI]", "Δ AUC vs UST"),
+        [
+            (
+                row["maze"], row["method"], str(row["seeds"]), _pm(row, "final"),
+                _pm(row, "final_gain", signed=True), _pm(row, "auc"),
+                _pm(row, "auc_gain", signed=True),
+            )
+            for row in rows
+        ],
+    )  # fmt: skip
+    text = (
+        "Per maze: finished runs only; final success is the mean of the last evaluations, AUC "
+        "the normalised area under the learning curve; 95% percentile bootstrap intervals "
+        "(10,000 resamples); Δ: the difference of the method's and UST's means on the same "
+        "maze, its interval from resampling both sets of runs.\n\n## The mazes\n\n"
+        + stats
+        + "\n## Scores\n\n"
+        + scores
+    )
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _write_across_md(rows: list[dict[str, Any]], rules: list[dict[str, Any]], out: Path) -> Path:
+    lines = [
+        (
+            row["mazes"], row["method"], str(row["tasks"]), str(row["runs"]),
+            _aggregate_cell(row, "iqm_auc"), _aggregate_cell(row, "p_auc", 2),
+            _aggregate_cell(row, "p_final", 2),
+        )
+        for row in rows
+    ]  # fmt: skip
+    text = (
+        "Across mazes (success rule 'enter'): each maze is a stratum. IQM: interquartile mean "
+        "of the runs pooled over the mazes; P(> UST): the probability that a run of the method "
+        "beats a run of UST on the same maze, averaged over the mazes; 95% stratified-bootstrap "
+        "intervals (runs resampled within each maze).\n\n"
+        + _table(
+            ("mazes", "method", "mazes (n)", "runs", "IQM AUC [95% CI]", "P(> UST) AUC",
+             "P(> UST) final"),
+            lines,
+        )
+    )  # fmt: skip
+    if rules:
+        text += (
+            "\n## The success rule at the goal\n\nAUC gain over UST on the same maze and rule "
+            "(95% bootstrap interval), and UST's own AUC, under 'enter' (the paper's rule) and "
+            "'stay' (a bump into a wall while on the goal succeeds).\n\n"
+            + _table(
+                ("maze", "method", "UST AUC (enter)", "gain (enter)", "UST AUC (stay)",
+                 "gain (stay)"),
+                [
+                    (
+                        row["maze"], row["method"], f"{row.get('enter_ust_auc', np.nan):.3f}",
+                        _rule_cell(row, "enter"),
+                        f"{row.get('stay_ust_auc', np.nan):.3f}", _rule_cell(row, "stay"),
+                    )
+                    for row in rules
+                ],
+            )
+        )  # fmt: skip
+    path = out / "across.md"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _rule_cell(row: dict[str, Any], rule: str) -> str:
+    point = float(row[f"{rule}_gain"])
+    if np.isnan(point):
+        return "–"
+    return f"{point:+.3f} [{row[f'{rule}_ci_low']:+.3f}, {row[f'{rule}_ci_high']:+.3f}]"
+
+
+def _write_diag_md(rows: list[dict[str, Any]], out: Path) -> Path:
+    text = (
+        f"Where the start distribution sat (mean over map snapshots from iteration "
+        f"{DIAGNOSTIC_FROM} on, then over runs): its mass on cells already solved (Ĵ ≥ "
+        f"{SOLVED}), on cells never reached (Ĵ = 0) and on dead ends (next to the dead ends' "
+        "share of the free cells), and its spread exp(H(p)) / free cells (1: uniform over "
+        "every free cell).\n\n"
+        + _table(
+            ("maze", "method", "runs", "on solved", "on unreached", "on dead ends",
+             "dead-end share", "spread"),
+            [
+                (
+                    row["maze"], row["method"], str(row["runs"]), f"{row['solved_mass']:.3f}",
+                    f"{row['unreached_mass']:.3f}", f"{row['dead_end_mass']:.3f}",
+                    f"{row['dead_end_share']:.3f}", f"{row['spread']:.3f}",
+                )
+                for row in rows
+            ],
+        )
+    )  # fmt: skip
+    path = out / "diagnostics.md"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _plot_gains(rows: list[dict[str, Any]], path: Path) -> Path:
+    """AUC gain over UST per maze ('enter' rule) against each maze statistic."""
+    enter = [row for row in rows if row["success_rule"] == "enter" and row["method"] != REFERENCE]
+    labels = list(dict.fromkeys(row["method"] for row in enter))
+    colours = method_colours([REFERENCE, *labels])
+    markers = {"perfect": "o", "braided": "s", "rooms": "^", "open": "D", "file": "x"}
+    fig = new_figure(4 * len(STAT_KEYS), 3.6)
+    axes = fig.subplots(1, len(STAT_KEYS), sharey=True)
+    for ax, key in zip(np.atleast_1d(axes), STAT_KEYS, strict=True):
+        for label in labels:
+            mine = [row for row in enter if row["method"] == label]
+            for row in mine:
+                ax.errorbar(
+                    row[key],
+                    row["auc_gain"],
+                    yerr=[
+                        [max(0.0, row["auc_gain"] - row["auc_gain_ci_low"])],
+                        [max(0.0, row["auc_gain_ci_high"] - row["auc_gain"])],
+                    ],
+                    fmt=markers.get(row["kind"], "o"),
+                    color=colours[label],
+                    alpha=0.8,
+                    markersize=5,
+                    capsize=2,
+                    label=label if row is mine[0] else None,
+                )
+        ax.axhline(0.0, color="grey", linewidth=0.8)
+        ax.set_xlabel(key.replace("_", " "))
+    np.atleast_1d(axes)[0].set_ylabel("AUC gain over UST")
+    np.atleast_1d(axes)[0].legend(fontsize=7, loc="best")
+    fig.suptitle(
+        "Gain over UST per maze (markers: ○ perfect, □ braided, △ rooms, ◇ open)", fontsize=9
+    )
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    return path

@@ -1,0 +1,170 @@
+"""The study over generated mazes (report/mazes.py, ``maze report``) on synthetic run
+directories whose scores and start distributions are known."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from startcurriculum.cli import main
+from startcurriculum.envs.generate import _dead_ends
+from startcurriculum.envs.layout import load_layout
+from startcurriculum.errors import UserError
+from startcurriculum.experiments.presets import GENERALITY_MAZES, PRESETS
+from startcurriculum.report.mazes import maze_name, write_maze_report
+
+PERFECT = "gen:perfect:9x7:1:corner"
+OPEN = "gen:open:9x7:2:room"
+ITERATIONS = (0, 50, 100)
+
+
+def write_run(
+    root: Path,
+    layout: str,
+    curriculum: str,
+    seed: int,
+    success: tuple[float, ...],
+    rule: str = "enter",
+    done: bool = True,
+) -> Path:
+    """A finished run as the trainer writes it, with success ``success`` at ITERATIONS."""
+    directory = root / f"{maze_name(layout, rule)}.{curriculum}" / f"seed_{seed}"
+    directory.mkdir(parents=True)
+    config = {
+        "task": "maze-discrete",
+        "curriculum": curriculum,
+        "performance": "pmm",
+        "seed": seed,
+        "task_options": {"layout": layout, "horizon": 100, "success_rule": rule},
+    }
+    (directory / "config.json").write_text(json.dumps(config))
+    lines = ["iteration,env_steps,extra_steps,success_rate"]
+    lines += [f"{t},{t * 100},0,{s}" for t, s in zip(ITERATIONS, success, strict=True)]
+    (directory / "metrics.csv").write_text("\n".join(lines) + "\n")
+    if done:
+        (directory / "done.json").write_text("{}")
+    return directory
+
+
+def write_snapshot(run: Path, iteration: int, layout: str, on_dead_ends: bool) -> None:
+    """A map snapshot whose start distribution sits wholly on the dead ends (or off them), with
+    Ĵ = 1 on the dead ends and 0 elsewhere."""
+    free = load_layout(layout).free
+    dead = _dead_ends(free)
+    performance = np.where(dead, 1.0, 0.0)
+    probabilities = np.where(dead if on_dead_ends else free & ~dead, 1.0, 0.0)
+    probabilities /= probabilities.sum()
+    (run / "maps").mkdir(exist_ok=True)
+    np.savez(
+        run / "maps" / f"iter_{iteration:06d}.npz",
+        iteration=np.int64(iteration),
+        performance=performance,
+        score=performance,
+        probabilities=probabilities,
+        free=free,
+        goal=np.array(load_layout(layout).goal),
+    )
+
+
+def rows_of(path: Path) -> list[dict[str, str]]:
+    with path.open(encoding="utf-8") as file:
+        return list(csv.DictReader(file))
+
+
+@pytest.fixture
+def study(tmp_path: Path) -> Path:
+    root = tmp_path / "study"
+    for seed in range(3):
+        # SG beats UST by 0.2 everywhere on the perfect maze, loses 0.1 on the open one
+        write_run(root, PERFECT, "ust", seed, (0.0, 0.2, 0.4))
+        write_run(root, PERFECT, "sg", seed, (0.2, 0.4, 0.6))
+        write_run(root, OPEN, "ust", seed, (0.3, 0.5, 0.7))
+        write_run(root, OPEN, "sg", seed, (0.2, 0.4, 0.6))
+        write_run(root, PERFECT, "ust", seed, (0.5, 0.5, 0.5), rule="stay")
+        write_run(root, PERFECT, "sg", seed, (0.5, 0.6, 0.7), rule="stay")
+    sg = root / f"{maze_name(PERFECT, 'enter')}.sg"
+    for seed in range(3):
+        write_snapshot(sg / f"seed_{seed}", 0, PERFECT, on_dead_ends=False)  # before 100: left out
+        write_snapshot(sg / f"seed_{seed}", 100, PERFECT, on_dead_ends=True)
+    write_run(root, OPEN, "gs", 0, (0.9, 0.9, 0.9), done=False)  # unfinished: left out
+    return root
+
+
+def test_per_maze_scores_and_gains(study: Path, tmp_path: Path):
+    write_maze_report([study], tmp_path / "out")
+    rows = {(row["maze"], row["method"]): row for row in rows_of(tmp_path / "out" / "mazes.csv")}
+    assert set(rows) == {
+        ("open-2-room", "UST"),
+        ("open-2-room", "SG PMM"),
+        ("perfect-1-corner", "UST"),
+        ("perfect-1-corner", "SG PMM"),
+        ("perfect-1-corner (stay)", "UST"),
+        ("perfect-1-corner (stay)", "SG PMM"),
+    }
+    sg = rows["perfect-1-corner", "SG PMM"]
+    # AUC of (0.2, 0.4, 0.6) over equal steps: the trapezoid's mean, 0.4; UST's is 0.2
+    assert float(sg["auc_mean"]) == pytest.approx(0.4)
+    assert float(sg["auc_gain"]) == pytest.approx(0.2)
+    assert float(rows["open-2-room", "SG PMM"]["auc_gain"]) == pytest.approx(-0.1)
+    assert rows["perfect-1-corner", "UST"]["auc_gain"] == "nan"
+    assert sg["kind"] == "perfect" and sg["goal_rule"] == "corner" and sg["seeds"] == "3"
+    assert int(sg["free_cells"]) == int(load_layout(PERFECT).free.sum())
+    text = (tmp_path / "out" / "mazes.md").read_text()
+    assert "| perfect-1-corner | SG PMM | 3 |" in text and "+0.200" in text
+
+
+def test_across_mazes_kinds_and_the_success_rule(study: Path, tmp_path: Path):
+    write_maze_report([study], tmp_path / "out")
+    across = {(row["mazes"], row["method"]): row for row in rows_of(tmp_path / "out" / "across.csv")}
+    # SG wins every pair on the perfect maze and loses every pair on the open one
+    assert float(across["all mazes", "SG PMM"]["p_auc_point"]) == pytest.approx(0.5)
+    assert int(across["all mazes", "SG PMM"]["tasks"]) == 2  # the 'stay' maze is not pooled
+    assert float(across["kind = perfect", "SG PMM"]["p_auc_point"]) == pytest.approx(1.0)
+    assert float(across["kind = open", "SG PMM"]["p_auc_point"]) == pytest.approx(0.0)
+    assert float(across["goal rule = room", "SG PMM"]["p_auc_point"]) == pytest.approx(0.0)
+    (rule,) = rows_of(tmp_path / "out" / "success_rule.csv")
+    assert rule["maze"] == "perfect-1-corner" and rule["method"] == "SG PMM"
+    assert float(rule["enter_gain"]) == pytest.approx(0.2)
+    assert float(rule["stay_gain"]) == pytest.approx(0.1)
+    assert float(rule["stay_ust_auc"]) == pytest.approx(0.5)
+
+
+def test_diagnostics_read_the_map_snapshots(study: Path, tmp_path: Path):
+    write_maze_report([study], tmp_path / "out")
+    (row,) = rows_of(tmp_path / "out" / "diagnostics.csv")
+    assert row["maze"] == "perfect-1-corner" and row["method"] == "SG PMM"
+    free = load_layout(PERFECT).free
+    dead = _dead_ends(free)
+    # only the snapshot at iteration 100 counts: all mass on the dead ends, which are solved
+    assert float(row["dead_end_mass"]) == pytest.approx(1.0)
+    assert float(row["solved_mass"]) == pytest.approx(1.0)
+    assert float(row["unreached_mass"]) == pytest.approx(0.0)
+    assert float(row["dead_end_share"]) == pytest.approx(dead.sum() / free.sum())
+    assert float(row["spread"]) == pytest.approx(dead.sum() / free.sum())
+
+
+def test_the_cli_writes_the_figure_and_refuses_an_empty_study(study: Path, tmp_path, capsys):
+    assert main(["maze", "report", str(study), "--out", str(tmp_path / "out")]) == 0
+    assert (tmp_path / "out" / "gain_vs_stats.png").read_bytes()[:4] == b"\x89PNG"
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(UserError, match="no finished maze-discrete runs"):
+        write_maze_report([empty], tmp_path / "nothing")
+
+
+def test_the_generality_preset_covers_every_maze_and_rule():
+    preset = PRESETS["generality"]
+    assert preset.report == "mazes" and preset.default_iterations == 1000
+    layouts = {m["task_options"]["layout"] for m in preset.methods.values()}
+    assert len(layouts) == len(GENERALITY_MAZES) == 12
+    for layout in layouts:  # every maze builds, and the horizon reaches all of it
+        from startcurriculum.envs.generate import maze_stats
+
+        assert maze_stats(load_layout(layout))["max_distance"] <= 100
+    stay = [m for m in preset.methods.values() if m["task_options"]["success_rule"] == "stay"]
+    assert {m["curriculum"] for m in stay} == {"ust", "sg"}
+    assert all(m["task_options"]["layout"].endswith(":corner") for m in stay)
