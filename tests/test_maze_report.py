@@ -119,7 +119,8 @@ def test_per_maze_scores_and_gains(study: Path, tmp_path: Path):
 
 def test_across_mazes_kinds_and_the_success_rule(study: Path, tmp_path: Path):
     write_maze_report([study], tmp_path / "out")
-    across = {(row["mazes"], row["method"]): row for row in rows_of(tmp_path / "out" / "across.csv")}
+    rows = rows_of(tmp_path / "out" / "across.csv")
+    across = {(row["mazes"], row["method"]): row for row in rows}
     # SG wins every pair on the perfect maze and loses every pair on the open one
     assert float(across["all mazes", "SG PMM"]["p_auc_point"]) == pytest.approx(0.5)
     assert int(across["all mazes", "SG PMM"]["tasks"]) == 2  # the 'stay' maze is not pooled

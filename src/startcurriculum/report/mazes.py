@@ -473,6 +473,5 @@ def _plot_gains(rows: list[dict[str, Any]], path: Path) -> Path:
     fig.suptitle(
         "Gain over UST per maze (markers: ○ perfect, □ braided, △ rooms, ◇ open)", fontsize=9
     )
-    fig.tight_layout()
     fig.savefig(path, dpi=120)
     return path
