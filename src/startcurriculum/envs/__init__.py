@@ -4,6 +4,7 @@ from startcurriculum.envs.ant_maze import AntMaze
 from startcurriculum.envs.base import StepResult, TaskEnv, VectorTask, check_task, start_space_of
 from startcurriculum.envs.continuous_maze import ContinuousMaze
 from startcurriculum.envs.discrete_maze import DiscreteMaze
+from startcurriculum.envs.key_insertion import KeyInsertion
 from startcurriculum.envs.layout import MazeLayout, load_layout, paper_layout, parse_layout
 
 # The MuJoCo mazes import mujoco only when one is built: registering them needs numpy alone.
@@ -15,6 +16,7 @@ __all__ = [
     "AntMaze",
     "ContinuousMaze",
     "DiscreteMaze",
+    "KeyInsertion",
     "MazeLayout",
     "PointMaze",
     "StepResult",

@@ -166,6 +166,14 @@ class BatchedRollout:
     def num_envs(self) -> int:
         return int(self.state.shape[0])
 
+    @property
+    def substates(self) -> np.ndarray:
+        """(n, substeps, nstate): the state after each substep of the last :meth:`advance`
+        (read-only; the last substep's is :attr:`state`)."""
+        view = self._next.view()
+        view.flags.writeable = False
+        return view
+
     def advance(self) -> None:
         """Step every episode by ``substeps`` under :attr:`control` (n, substeps, nu), set by
         the caller (clipped there: the models may run without control clamping)."""

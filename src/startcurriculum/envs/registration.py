@@ -10,6 +10,7 @@ ENV_IDS = {
     # needs the mujoco extra; the entry point is imported only by gymnasium.make
     "startcurriculum/PointGMaze-v0": "startcurriculum.envs.point_maze:PointGMazeEnv",
     "startcurriculum/AntUMaze-v0": "startcurriculum.envs.ant_maze:AntUMazeEnv",
+    "startcurriculum/KeyInsertion-v0": "startcurriculum.envs.key_insertion:KeyInsertionEnv",
 }
 
 

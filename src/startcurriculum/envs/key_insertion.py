@@ -1,0 +1,640 @@
+"""The MuJoCo 7-DoF key insertion of the paper's §5.3 (Fig. 7, Fig. 8), batched.
+
+Settings: docs/paper-settings.md §5; our choices where they are silent: docs/settings.md §5.3.
+The model is built in code with ``mujoco.MjSpec``:
+
+- **Arm**: the 7-DoF arm of Gymnasium's Pusher, read at run time from the ``pusher_v5.xml``
+  that ships inside the installed ``gymnasium`` package (:func:`pusher_xml`; nothing is copied
+  into this repository). Its puck, goal marker, table and fingertip spheres are removed; its
+  base moves to (0, −0.188, 0) and its joints get the key task's ranges, damping and armature
+  (:data:`JOINT_LOW`, :data:`JOINT_HIGH`, :data:`DAMPING`, :data:`ARMATURE`). Zero gravity,
+  timestep 0.01 with the file's Euler integrator, one simulator step per policy step.
+- **Actions are joint torques**: 7 motors, control range ±1, gear 1, as in the authors'
+  released model; the paper's "joint accelerations" is not what that model did, and a policy
+  trained on torques faces the arm's inertia, damping and contacts as the paper's runs did.
+  Actions outside ±1 are clipped.
+- **Key**: a rigid body on the gripper, its frame 0.18 beyond the wrist-roll origin (the
+  palm): a cylinder of radius 0.028 from −0.25 to +0.05 along the tool z axis and two bits
+  (radius 0.028, 2.5 cm long, at the tip) beside it towards −y, with the three sites tip
+  (0, 0, −0.25), top (0, 0, 0.05) and side (0.15, 0, −0.1).
+- **Lock**: :data:`LOCK_BOXES` around the keyhole centre (0, 0.3, −0.55): two plate layers
+  with a slot (the second also with a pocket towards +x in which the bits turn), a ledge under
+  the second layer, a block beside the floor, and the floor. Only the key and the gripper
+  collide, and only with the lock (the arm's other links, as in Pusher, collide with nothing).
+- **Success**: the L2 norm of the 9-D vector (tip, top, side) − targets below 0.03; reward 1
+  on that step and the episode terminates. T = 500.
+- **Failure**: the key tip more than 0.4 from the keyhole centre terminates the episode
+  (terminated, not a success, reward 0).
+- **Observation** (23-D float32): qpos (7), qvel (7), the world positions of tip, top, side.
+- **Starts** (:class:`~startcurriculum.spaces.FiniteStartSet`): joint angles with velocity 0,
+  feasible states of the random walks from the goal (:mod:`startcurriculum.envs.key_starts`).
+  A state that is not a row of the set (a start given by hand, RC's walks, SG's probes) is
+  feasible when it lies within the joint ranges, its tip inside the 0.4 sphere, and the key
+  and gripper penetrate the lock by at most :data:`PENETRATION_TOLERANCE`.
+
+Batched stepping: :class:`~startcurriculum.envs.mujoco_maze.BatchedRollout` (one
+:class:`mujoco.rollout.Rollout` call per policy step for the whole batch, in C). The site
+positions, success and the sphere test are computed in numpy from qpos by the arm's forward
+kinematics (:func:`tool_poses`), which the tests check against MuJoCo's own.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+
+from startcurriculum.envs.base import StepResult, TaskEnv
+from startcurriculum.envs.mujoco_maze import BatchedRollout, positive, require_mujoco
+from startcurriculum.envs.registry import register_task
+from startcurriculum.errors import UserError
+from startcurriculum.spaces import FiniteStartSet
+
+JOINT_NAMES = (
+    "r_shoulder_pan_joint",
+    "r_shoulder_lift_joint",
+    "r_upper_arm_roll_joint",
+    "r_elbow_flex_joint",
+    "r_forearm_roll_joint",
+    "r_wrist_flex_joint",
+    "r_wrist_roll_joint",
+)
+#: joint ranges, damping and armature of the key task (docs/paper-settings.md §5)
+JOINT_LOW = np.array([-2.2854, -0.5236, -3.9, -2.3213, -3.15, -2.094, -3.15])
+JOINT_HIGH = np.array([1.7146, 1.3963, 0.8, 0.0, 3.15, 0.0, 3.15])
+DAMPING = np.array([10.0, 10.0, 0.1, 1.0, 0.1, 0.1, 0.1])
+ARMATURE = 0.04
+CONTROL_RANGE = 1.0
+TIMESTEP = 0.01
+#: the arm's base (the shoulder-pan body) in the key task's world
+BASE = np.array([0.0, -0.188, 0.0])
+#: the key's frame (the tool frame) beyond the wrist-roll origin, along its x axis
+TOOL_OFFSET = 0.18
+KEY_RADIUS = 0.028
+KEYHOLE_CENTRE = np.array([0.0, 0.3, -0.55])
+#: site positions in the tool frame (tip, top, side) and their targets in the world frame
+SITES = np.array([[0.0, 0.0, -0.25], [0.0, 0.0, 0.05], [0.15, 0.0, -0.1]])
+TARGETS = np.array([[0.0, 0.3, -0.70], [0.0, 0.3, -0.40], [-0.15, 0.3, -0.55]])
+SITE_NAMES = ("tip", "top", "side")
+SUCCESS_DISTANCE = 0.03
+KILL_RADIUS = 0.4
+#: the paper's goal configuration; its 9-D distance is 0.0282
+GOAL_QPOS = np.array([1.55, 0.4, -3.75, -1.15, 1.81, -2.09, 0.05])
+#: how far the key or the gripper of a start may sink into the lock (soft contacts: a key
+#: pressed against a plate rests a few millimetres inside it)
+PENETRATION_TOLERANCE = 0.01
+#: the lock's boxes (centre, half-sizes), world frame (docs/paper-settings.md §5)
+LOCK_BOXES = (
+    # first plate layer, z = -0.55 ± 0.025: slot x ∈ [-0.032, 0.032], y ∈ [0.274, 0.403]
+    ((0.216, 0.3, -0.55), (0.183, 0.469, 0.025)),
+    ((-0.216, 0.3, -0.55), (0.183, 0.469, 0.025)),
+    ((0.0, 0.586, -0.55), (0.032, 0.183, 0.025)),
+    ((0.0, 0.084, -0.55), (0.032, 0.19, 0.025)),
+    # second layer, z = -0.62 ± 0.025: the same slot plus the pocket x ∈ [0.032, 0.113]
+    ((0.256, 0.3, -0.62), (0.143, 0.469, 0.025)),
+    ((-0.216, 0.3, -0.62), (0.183, 0.469, 0.025)),
+    ((0.0, 0.586, -0.62), (0.032, 0.183, 0.025)),
+    ((0.0, 0.084, -0.62), (0.032, 0.19, 0.025)),
+    # a ledge under the second layer, the block beside the floor, the floor
+    ((0.0, 0.38, -0.648), (0.183, 0.025, 0.002)),
+    ((-0.216, 0.3, -0.6715), (0.183, 0.469, 0.0205)),
+    ((0.0, 0.38, -0.695), (0.183, 0.15, 0.002)),
+)
+#: the key's cylinders in the tool frame: (centre, half-length); all of radius KEY_RADIUS
+KEY_CYLINDERS = (
+    ((0.0, 0.0, -0.1), 0.15),
+    ((0.0, -0.028, -0.2375), 0.0125),
+    ((0.0, -0.056, -0.2375), 0.0125),
+)
+OBS_DIM = 23
+
+
+def pusher_xml() -> str:
+    """The path of the Pusher model inside the installed ``gymnasium`` package."""
+    try:
+        assets = importlib.resources.files("gymnasium.envs.mujoco") / "assets"
+    except ModuleNotFoundError as error:
+        raise UserError(f"the key insertion needs gymnasium's MuJoCo assets: {error}") from None
+    for name in ("pusher_v5.xml", "pusher.xml"):
+        path = assets / name
+        if path.is_file():
+            return str(path)
+    raise UserError(
+        "the key insertion needs gymnasium's Pusher model (gymnasium/envs/mujoco/assets/"
+        "pusher_v5.xml), which this gymnasium does not ship"
+    )
+
+
+def build_spec() -> Any:
+    """The key task's ``mujoco.MjSpec``: Pusher's arm, the key on its gripper, the lock."""
+    mujoco = require_mujoco()
+    spec = mujoco.MjSpec.from_file(pusher_xml())
+    spec.modelname = "key-insertion"
+    for name in ("object", "goal", "tips_arm"):
+        spec.delete(spec.body(name))
+    spec.delete(spec.geom("table"))
+    spec.option.timestep = TIMESTEP
+    spec.option.gravity = [0.0, 0.0, 0.0]
+    spec.body("r_shoulder_pan_link").pos = BASE.tolist()
+    for joint_name, damping in zip(JOINT_NAMES, DAMPING, strict=True):
+        joint = spec.joint(joint_name)
+        index = JOINT_NAMES.index(joint_name)
+        joint.range = [JOINT_LOW[index], JOINT_HIGH[index]]
+        joint.damping = [float(damping), 0.0, 0.0]
+        joint.armature = ARMATURE
+    for actuator in spec.actuators:
+        actuator.ctrlrange = [-CONTROL_RANGE, CONTROL_RANGE]
+        actuator.gear = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    # Moving geoms collide with the lock only (contype 1, conaffinity 0; the lock 0 and 1).
+    wrist = spec.body("r_wrist_roll_link")
+    for geom in wrist.geoms:
+        geom.contype, geom.conaffinity = 1, 0
+    key = wrist.add_body(name="key", pos=[TOOL_OFFSET, 0.0, 0.0])
+    brown = [0.545, 0.271, 0.075, 1.0]
+    for centre, half in KEY_CYLINDERS:
+        geom = key.add_geom(
+            type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+            size=[KEY_RADIUS, half, 0.0],
+            pos=list(centre),
+            density=2000.0,
+            friction=[0.5, 0.1, 0.1],
+            rgba=brown,
+        )
+        geom.contype, geom.conaffinity = 1, 0
+    for name, position in zip(SITE_NAMES, SITES, strict=True):
+        key.add_site(name=name, pos=position.tolist(), size=[0.01, 0.0, 0.0])
+    lock = spec.worldbody.add_body(name="lock")
+    for index, (centre, half) in enumerate(LOCK_BOXES):
+        geom = lock.add_geom(
+            name=f"lock{index}",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=list(half),
+            pos=list(centre),
+            friction=[0.5, 0.1, 0.1],
+            rgba=[0.2, 0.2, 0.8, 0.6] if index < 8 else [0.2, 0.6, 0.2, 0.6],
+        )
+        geom.contype, geom.conaffinity = 0, 1
+    for name, target in zip(SITE_NAMES, TARGETS, strict=True):
+        marker = spec.worldbody.add_geom(
+            name=f"target_{name}",
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[0.01, 0.0, 0.0],
+            pos=target.tolist(),
+            rgba=[1.0, 0.0, 0.0, 1.0],
+        )
+        marker.contype, marker.conaffinity = 0, 0
+    return spec
+
+
+def build_model() -> Any:
+    """The MuJoCo model of the key task (``mujoco.MjModel``)."""
+    return build_spec().compile()
+
+
+def build_contact_model() -> Any:
+    """A copy of the model for penetration checks: two contact sensors (the key against the
+    lock, the gripper against the lock), each the smallest contact distance, and as little
+    else as MuJoCo allows."""
+    mujoco = require_mujoco()
+    spec = build_spec()
+    fields = mujoco.mjtConDataField
+    for name, body in (("key_contact", "key"), ("gripper_contact", "r_wrist_roll_link")):
+        sensor = spec.add_sensor(
+            name=name,
+            type=mujoco.mjtSensor.mjSENS_CONTACT,
+            objtype=mujoco.mjtObj.mjOBJ_BODY,
+            objname=body,
+            reftype=mujoco.mjtObj.mjOBJ_BODY,
+            refname="lock",
+        )
+        sensor.intprm[0] = (1 << int(fields.mjCONDATA_FOUND)) | (1 << int(fields.mjCONDATA_DIST))
+        sensor.intprm[1] = 1  # reduce: the contact of least distance
+        sensor.intprm[2] = 1
+    # Collision detection runs only with the constraint pipeline on (disabling it skips
+    # collisions too); one solver iteration keeps its cost small, the forces are not used.
+    off = mujoco.mjtDisableBit
+    spec.option.disableflags = int(
+        off.mjDSBL_ACTUATION
+        | off.mjDSBL_SPRING
+        | off.mjDSBL_DAMPER
+        | off.mjDSBL_LIMIT
+        | off.mjDSBL_WARMSTART
+    )
+    spec.option.iterations = 1
+    spec.option.ls_iterations = 1
+    return spec.compile()
+
+
+# -- forward kinematics in numpy ------------------------------------------------------------
+def _rotations(axis: str, angles: np.ndarray) -> np.ndarray:
+    c, s = np.cos(angles), np.sin(angles)
+    out = np.zeros((*angles.shape, 3, 3))
+    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
+    k = 3 - i - j
+    out[..., k, k] = 1.0
+    out[..., i, i] = c
+    out[..., j, j] = c
+    out[..., i, j] = -s
+    out[..., j, i] = s
+    return out
+
+
+#: the chain below the base: (joint axis, offset of the next body in this joint's frame)
+_CHAIN = (
+    ("z", (0.1, 0.0, 0.0)),  # shoulder pan → shoulder lift
+    ("y", (0.0, 0.0, 0.0)),  # shoulder lift → upper-arm roll
+    ("x", (0.4, 0.0, 0.0)),  # upper-arm roll → elbow flex
+    ("y", (0.0, 0.0, 0.0)),  # elbow flex → forearm roll
+    ("x", (0.321, 0.0, 0.0)),  # forearm roll → wrist flex
+    ("y", (0.0, 0.0, 0.0)),  # wrist flex → wrist roll
+    ("x", (TOOL_OFFSET, 0.0, 0.0)),  # wrist roll → the key's frame
+)
+
+
+def tool_poses(qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World position (N, 3) and rotation (N, 3, 3) of the key's frame at joint angles
+    (N, 7): the product of the 7 joint rotations along Pusher's chain (every body of which
+    has the world's orientation at zero angles)."""
+    qpos = np.asarray(qpos, dtype=np.float64).reshape(-1, 7)
+    n = qpos.shape[0]
+    position = np.broadcast_to(BASE, (n, 3)).copy()
+    rotation = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
+    for k, (axis, offset) in enumerate(_CHAIN):
+        rotation = rotation @ _rotations(axis, qpos[:, k])
+        position += rotation @ np.asarray(offset)
+    return position, rotation
+
+
+def site_positions(qpos: np.ndarray) -> np.ndarray:
+    """World positions (N, 3, 3) of the sites tip, top, side at joint angles (N, 7)."""
+    position, rotation = tool_poses(qpos)
+    return position[:, None, :] + np.einsum("nij,sj->nsi", rotation, SITES)
+
+
+def site_distance(sites: np.ndarray) -> np.ndarray:
+    """The 9-D distance ‖sites − targets‖ (N,) of site positions (N, 3, 3)."""
+    return np.sqrt(((sites - TARGETS) ** 2).sum(axis=(1, 2)))
+
+
+def tip_in_sphere(sites: np.ndarray) -> np.ndarray:
+    """True where the tip lies within the kill sphere (0.4 around the keyhole centre)."""
+    offset = sites[:, 0, :] - KEYHOLE_CENTRE
+    return np.einsum("ij,ij->i", offset, offset) <= KILL_RADIUS**2
+
+
+class ContactCheck:
+    """How deep the key and the gripper sink into the lock at many joint configurations,
+    by MuJoCo's own collision detection, in C: one :class:`mujoco.rollout.Rollout` call of
+    one step of :func:`build_contact_model` (whose sensors are computed at the state the
+    step starts from) per batch."""
+
+    def __init__(self) -> None:
+        mujoco = require_mujoco()
+        self.model = build_contact_model()
+        self._data = mujoco.MjData(self.model)
+        self._pool = mujoco.rollout.Rollout(nthread=0)
+        self._qpos = mujoco.mj_stateSize(self.model, int(mujoco.mjtState.mjSTATE_TIME))
+        self._nstate = mujoco.mj_stateSize(self.model, int(mujoco.mjtState.mjSTATE_FULLPHYSICS))
+        # A geom of the key comes no nearer to the lock's boxes than this when the key's
+        # frame is this far above the top plate: such configurations skip the check.
+        self._reach = 0.25 + 2 * KEY_RADIUS + 0.05
+
+    def penetration(self, qpos: np.ndarray) -> np.ndarray:
+        """(N,) the deepest penetration of the key or the gripper into the lock, ≥ 0 (0 when
+        nothing touches)."""
+        qpos = np.asarray(qpos, dtype=np.float64).reshape(-1, 7)
+        depth = np.zeros(qpos.shape[0])
+        position, _ = tool_poses(qpos)
+        near = position[:, 2] < -0.525 + self._reach
+        if not near.any():
+            return depth
+        state = np.zeros((int(near.sum()), self._nstate))
+        state[:, self._qpos : self._qpos + 7] = qpos[near]
+        n = state.shape[0]
+        sensors = np.zeros((n, 1, self.model.nsensordata))
+        self._pool.rollout(
+            [self.model] * n,
+            [self._data],
+            state,
+            np.zeros((n, 1, self.model.nu)),
+            nstep=1,
+            skip_checks=True,
+            state=np.zeros((n, 1, self._nstate)),
+            sensordata=sensors,
+        )
+        sensors = sensors[:, 0, :].reshape(-1, 2, 2)  # (found, distance) per sensor
+        distance = np.where(sensors[..., 0] > 0, sensors[..., 1], 0.0)
+        depth[near] = np.maximum(-distance.min(axis=1), 0.0)
+        return depth
+
+    def close(self) -> None:
+        pool, self._pool = self._pool, None
+        if pool is not None:
+            pool.close()
+
+
+def feasible_configurations(
+    qpos: np.ndarray, contacts: ContactCheck, tolerance: float = PENETRATION_TOLERANCE
+) -> np.ndarray:
+    """True where joint angles (N, 7) are a feasible start: inside the joint ranges, the tip
+    inside the 0.4 sphere, no penetration of the lock deeper than ``tolerance``."""
+    qpos = np.asarray(qpos, dtype=np.float64).reshape(-1, 7)
+    ok = np.all((qpos >= JOINT_LOW) & (qpos <= JOINT_HIGH), axis=1) & np.isfinite(qpos).all(1)
+    if ok.any():
+        ok[ok] = tip_in_sphere(site_positions(qpos[ok]))
+    if ok.any():
+        ok[ok] = contacts.penetration(qpos[ok]) <= tolerance
+    return ok
+
+
+class KeyInsertion:
+    """A batch of key-insertion episodes, a :class:`~startcurriculum.envs.base.VectorTask`.
+
+    Parameters
+    ----------
+    starts:
+        The feasible starts (joint angles, n × 7), e.g. from
+        :func:`~startcurriculum.envs.key_starts.load_starts`; their first row must be the
+        goal configuration.
+    initial:
+        Indices of the rows the first iterations start from (states near the goal).
+    horizon:
+        Episode length T (paper: 500).
+    threads:
+        Worker threads of the rollout pool; 1 steps on the calling thread.
+    evaluation_size:
+        Size of the fixed evaluation subset of the starts (paper: 100).
+    """
+
+    #: rllab, which the authors' released implementation trains with, ends every path at the
+    #: horizon and bootstraps with 0 there: the time limit is part of the task
+    horizon_is_terminal = True
+    #: RC's walks run the arm's dynamics from their seed (joint speeds carry over)
+    walk_resets_state = False
+
+    def __init__(
+        self,
+        starts: np.ndarray,
+        initial: np.ndarray,
+        horizon: int = 500,
+        threads: int = 1,
+        evaluation_size: int = 100,
+    ):
+        require_mujoco()
+        self.horizon = positive("horizon", horizon, int)
+        self.threads = positive("threads", threads, int)
+        starts = np.asarray(starts, dtype=np.float64)
+        if starts.ndim != 2 or starts.shape[1] != 7 or starts.shape[0] == 0:
+            raise UserError(f"key-insertion starts must be an (n, 7) array, got {starts.shape}")
+        self.contacts = ContactCheck()
+        self.start_space = FiniteStartSet(
+            states=starts,
+            initial=initial,
+            goal=GOAL_QPOS,
+            low=JOINT_LOW,
+            high=JOINT_HIGH,
+            feasible=self.is_feasible,
+            evaluation_size=positive("evaluation_size", evaluation_size, int),
+        )
+        self.model = build_model()
+        self._sim = BatchedRollout(self.model, 1, self.threads)
+        self._qpos, self._qvel = self._sim.qpos, self._sim.qvel
+        high = np.full(OBS_DIM, np.inf, dtype=np.float32)
+        high[:7] = JOINT_HIGH + 0.1  # joint limits are soft: a hair beyond the range
+        low = -high
+        low[:7] = JOINT_LOW - 0.1
+        self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
+        self.action_space = gym.spaces.Box(
+            -CONTROL_RANGE, CONTROL_RANGE, shape=(7,), dtype=np.float32
+        )
+
+    def close(self) -> None:
+        """Stop the rollout pools' threads (also done when the task is collected)."""
+        self._sim.close()
+        self.contacts.close()
+
+    # -- geometry -------------------------------------------------------------------------
+    def is_feasible(self, states: np.ndarray) -> np.ndarray:
+        """True where joint angles (N, 7) are a feasible start (module docstring)."""
+        return feasible_configurations(states, self.contacts)
+
+    @property
+    def default_start(self) -> np.ndarray | None:
+        return None
+
+    @property
+    def num_envs(self) -> int:
+        return self._sim.num_envs
+
+    @property
+    def _state(self) -> np.ndarray:
+        return self._sim.state
+
+    @property
+    def controllable(self) -> np.ndarray:
+        """s̄ of every episode: the 7 joint angles, shape (n, 7), a copy."""
+        return self._state[:, self._qpos : self._qpos + 7].copy()
+
+    def _checked(self, starts: np.ndarray) -> np.ndarray:
+        starts = np.asarray(starts, dtype=np.float64)
+        if starts.ndim != 2 or starts.shape[1] != 7:
+            raise UserError(f"starts must be rows of 7 joint angles, got shape {starts.shape}")
+        ok = self.is_feasible(starts)
+        if not ok.all():
+            self._explain(starts[~ok][0])
+        return starts
+
+    def _explain(self, start: np.ndarray) -> None:
+        """The user-facing error for an infeasible start."""
+        text = f"start {tuple(np.round(start, 4).tolist())}"
+        if not np.isfinite(start).all():
+            raise UserError(f"{text} is not finite")
+        outside = (start < JOINT_LOW) | (start > JOINT_HIGH)
+        if outside.any():
+            k = int(np.argmax(outside))
+            raise UserError(
+                f"{text}: {JOINT_NAMES[k]} = {start[k]:.4f} lies outside its range "
+                f"[{JOINT_LOW[k]}, {JOINT_HIGH[k]}]"
+            )
+        tip = site_positions(start[None])[0, 0]
+        if not tip_in_sphere(site_positions(start[None]))[0]:
+            gap = float(np.linalg.norm(tip - KEYHOLE_CENTRE))
+            raise UserError(
+                f"{text} puts the key tip {gap:.3f} from the keyhole centre, outside the "
+                f"{KILL_RADIUS} sphere of feasible starts"
+            )
+        depth = float(self.contacts.penetration(start[None])[0])
+        raise UserError(
+            f"{text} sinks the key {depth:.4f} into the lock (at most {PENETRATION_TOLERANCE})"
+        )
+
+    def _observation(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Observations (N, 23) and site positions (N, 3, 3) of full-physics states."""
+        qpos = states[:, self._qpos : self._qpos + 7]
+        sites = site_positions(qpos)
+        obs = np.empty((states.shape[0], OBS_DIM), dtype=np.float32)
+        obs[:, 0:7] = qpos
+        obs[:, 7:14] = states[:, self._qvel : self._qvel + 7]
+        obs[:, 14:] = sites.reshape(-1, 9)
+        return obs, sites
+
+    def _fresh(self, starts: np.ndarray) -> np.ndarray:
+        fresh = np.zeros((starts.shape[0], self._sim.nstate))
+        fresh[:, self._qpos : self._qpos + 7] = starts
+        return fresh
+
+    def reset(self, starts: np.ndarray) -> np.ndarray:
+        """Begin one episode per row of ``starts`` (N, 7), velocity 0; observations (N, 23)."""
+        starts = self._checked(starts)
+        if starts.shape[0] != self.num_envs:
+            self._sim.allocate(starts.shape[0])
+        self._state[:] = self._fresh(starts)
+        return self._observation(self._state)[0]
+
+    def reset_some(self, index: np.ndarray, starts: np.ndarray) -> np.ndarray:
+        """Restart the episodes ``index`` from ``starts`` (velocity 0); their observations."""
+        fresh = self._fresh(self._checked(starts))
+        self._state[np.asarray(index, dtype=np.int64)] = fresh
+        return self._observation(fresh)[0]
+
+    def start_coordinates(self, obs: np.ndarray) -> np.ndarray:
+        """s̄ = the joint angles of observations: their first 7 entries (float32 there)."""
+        return np.asarray(obs, dtype=np.float64)[:, :7].copy()
+
+    def observe(self, states: np.ndarray) -> np.ndarray:
+        """Observations at joint angles (N, 7) with velocity 0, for probing value functions."""
+        return self._observation(self._fresh(self._checked(states)))[0]
+
+    # -- dynamics -------------------------------------------------------------------------
+    def step(self, actions: np.ndarray) -> StepResult:
+        """Advance every episode by one step of 0.01 under the torques ``actions`` (N, 7),
+        clipped to ±1. Success (9-D distance < 0.03) and a tip outside the 0.4 sphere (a
+        failure) terminate."""
+        actions = np.asarray(actions, dtype=np.float64)
+        n = self.num_envs
+        if actions.shape != (n, 7):
+            raise ValueError(f"actions must have shape {(n, 7)}, got {actions.shape}")
+        if np.isnan(actions).any():
+            raise ValueError("actions contain NaN")
+        np.clip(actions[:, None, :], -CONTROL_RANGE, CONTROL_RANGE, out=self._sim.control)
+        self._sim.advance()
+        obs, sites = self._observation(self._state)
+        success = site_distance(sites) < SUCCESS_DISTANCE
+        failed = ~tip_in_sphere(sites) | ~np.isfinite(obs).all(axis=1)
+        terminated = success | failed
+        return StepResult(obs, success.astype(np.float32), terminated, success)
+
+
+def make_key_insertion(
+    starts: int | None = None,
+    starts_seed: int = 0,
+    cache: str | Path | None = None,
+    horizon: int = 500,
+    threads: int = 1,
+    evaluation_size: int = 100,
+) -> KeyInsertion:
+    """The task over the cached feasible starts (``starts`` of them, default the paper's
+    230 000, from ``starts_seed``; generated into ``cache`` on first use)."""
+    from startcurriculum.envs.key_starts import PAPER_STARTS, initial_indices, load_starts
+
+    count = PAPER_STARTS if starts is None else positive("starts", starts, int)
+    states, _ = load_starts(count, starts_seed, None if cache is None else Path(cache))
+    return KeyInsertion(
+        states,
+        initial_indices(states),
+        horizon=horizon,
+        threads=threads,
+        evaluation_size=evaluation_size,
+    )
+
+
+class KeyInsertionEnv(TaskEnv):
+    """The key insertion as a Gymnasium environment (``startcurriculum/KeyInsertion-v0``).
+
+    ``reset(options={"start": q})`` starts at the joint angles q with velocity 0 (an
+    infeasible q is a :class:`UserError` naming the broken rule); without a start, at a
+    feasible start drawn uniformly. Actions are torques Box(-1, 1, (7,)); episodes end on
+    success (terminated, ``info["is_success"]``), on the tip leaving the 0.4 sphere
+    (terminated, not a success) or after ``horizon`` steps (truncated).
+    """
+
+    def __init__(
+        self,
+        starts: int | None = None,
+        starts_seed: int = 0,
+        cache: str | Path | None = None,
+        horizon: int = 500,
+        render_mode: str | None = None,
+    ):
+        task = make_key_insertion(
+            starts=starts, starts_seed=starts_seed, cache=cache, horizon=horizon
+        )
+        super().__init__(task, render_mode)
+
+    def close(self) -> None:
+        self.task.close()
+        super().close()
+
+
+@dataclass
+class KeyInsertionSettings:
+    """The key insertion's options (a run's ``task_options``) and its baselines' constants."""
+
+    #: keyword arguments of the baselines' constructors on this task (docs/paper-settings.md
+    #: §7): RC's N_new, N_old, T_B and M for the key
+    baselines: ClassVar[dict[str, dict[str, Any]]] = {
+        "rc": {"n_new": 600, "n_old": 300, "walk_steps": 50, "walk_states": 10000},
+        "asp-rc": {"n_new": 600, "n_old": 300, "walk_steps": 50, "walk_states": 10000},
+    }
+
+    horizon: int = field(default=500, metadata={"help": "episode length T"})
+    starts: int = field(
+        default=230_000,
+        metadata={"help": "feasible starts of the random walks from the goal (paper: ~230k)"},
+    )
+    starts_seed: int = field(default=0, metadata={"help": "seed of the random walks"})
+    cache: str | None = field(
+        default=None,
+        metadata={
+            "help": "directory of the cached starts (default: $STARTCURRICULUM_CACHE or "
+            "~/.cache/startcurriculum)"
+        },
+    )
+    evaluation_size: int = field(
+        default=100, metadata={"help": "size of the fixed evaluation subset of the starts"}
+    )
+    threads: int = field(
+        default=1, metadata={"help": "MuJoCo rollout threads per task (1: no pool)"}
+    )
+
+    def __post_init__(self) -> None:
+        positive("horizon", self.horizon, int)
+        positive("starts", self.starts, int)
+        positive("evaluation_size", self.evaluation_size, int)
+        positive("threads", self.threads, int)
+        if self.starts_seed < 0:
+            raise UserError(f"starts_seed must be a non-negative integer, got {self.starts_seed}")
+        if self.threads > (os.cpu_count() or 1) * 4:
+            raise UserError(f"threads {self.threads} is far more than this machine's cores")
+
+
+@register_task(
+    "key-insertion",
+    KeyInsertionSettings,
+    "the paper's MuJoCo 7-DoF key insertion (§5.3): torques ±1, 9-D site distance < 0.03, "
+    "T = 500, starts from random walks out of the lock",
+)
+def make_key_insertion_task(settings: KeyInsertionSettings) -> KeyInsertion:
+    return make_key_insertion(
+        starts=settings.starts,
+        starts_seed=settings.starts_seed,
+        cache=settings.cache,
+        horizon=settings.horizon,
+        threads=settings.threads,
+        evaluation_size=settings.evaluation_size,
+    )

@@ -1,0 +1,304 @@
+"""The key insertion's feasible starts: random walks of the arm from the goal, cached on disk.
+
+The authors' released implementation ships about 230 000 joint configurations found by
+random walks from the goal with the key tip kept inside the 0.4 sphere (docs/paper-settings.md
+§5). :func:`generate_starts` makes such a set, deterministically from a seed:
+
+- The set begins with :func:`extraction_path` (row 0 the goal): the insertion of paper §5.3
+  backwards, out of the lock by inverse kinematics. Random walks alone stay inside the lock
+  (20 000 states of walks from the goal never lift the tip above the second layer): leaving
+  it takes a turn of the key that random torques do not find, just as inserting it does.
+- ``walks`` walks step together (one :class:`mujoco.rollout.Rollout` call per ``stride``
+  simulator steps) under random torques 𝒩(0, ``torque_scale``²) per joint, clipped to ±1 and
+  held for the ``stride`` (white noise per 0.01 s step barely moves the heavily damped
+  shoulder), through the arm's own dynamics with the lock's contacts. The first walks start
+  at rows of the path.
+- After every ``stride`` steps each walk's joint angles (velocity dropped; clipped into the
+  joint ranges, which MuJoCo's soft limits overshoot by a hair) join the set when they are a
+  feasible start (:func:`~startcurriculum.envs.key_insertion.feasible_configurations`: the
+  tip inside the sphere, no penetration of the lock deeper than the tolerance) and the tip
+  stayed inside the sphere on every step since the last record.
+- A walk that broke either rule, or ran ``walk_length`` steps, restarts at rest from a state
+  of the set drawn uniformly: every state is reachable from the goal through the chain of
+  states its walk recorded (``parents``: the row each state's walk recorded before it, −1
+  for the goal).
+
+:func:`load_starts` caches a set under :func:`cache_dir` as an ``.npz`` with a SHA-256 of its
+arrays and of everything that made them (the model's constants, the generator's options); a
+file that is unreadable, altered, or made otherwise is regenerated, never trusted.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from startcurriculum.envs.key_insertion import (
+    GOAL_QPOS,
+    JOINT_HIGH,
+    JOINT_LOW,
+    KILL_RADIUS,
+    LOCK_BOXES,
+    PENETRATION_TOLERANCE,
+    SITES,
+    ContactCheck,
+    build_model,
+    feasible_configurations,
+    site_positions,
+    tip_in_sphere,
+    tool_poses,
+)
+from startcurriculum.envs.mujoco_maze import BatchedRollout, require_mujoco
+
+#: the size of the authors' released set
+PAPER_STARTS = 230_000
+#: bump when the generator changes what it makes from the same options
+GENERATOR_VERSION = 1
+CACHE_ENV = "STARTCURRICULUM_CACHE"
+
+
+def cache_dir() -> Path:
+    """``$STARTCURRICULUM_CACHE``, else ``$XDG_CACHE_HOME/startcurriculum``, else
+    ``~/.cache/startcurriculum``."""
+    if os.environ.get(CACHE_ENV):
+        return Path(os.environ[CACHE_ENV])
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "startcurriculum"
+
+
+def _tip_and_frame(qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    position, rotation = tool_poses(qpos)
+    return position + rotation @ SITES[0], rotation
+
+
+def _yaw(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _axis_angle(rotation: np.ndarray) -> np.ndarray:
+    """The (small-angle) rotation vector of rotation matrices (..., 3, 3)."""
+    r = rotation
+    return 0.5 * np.stack(
+        [r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]],
+        axis=-1,
+    )
+
+
+def _solve_pose(q: np.ndarray, tip: np.ndarray, frame: np.ndarray, iterations: int = 30):
+    """Joint angles near ``q`` that put the key tip at ``tip`` with the key's frame at
+    ``frame``: damped least squares on the 6-D pose error, finite-difference Jacobian."""
+    eps = 1e-6
+    error = np.zeros(6)
+    for _ in range(iterations):
+        probes = q + np.vstack([np.zeros(7), eps * np.eye(7)])
+        tips, frames = _tip_and_frame(probes)
+        error = np.concatenate([tip - tips[0], _axis_angle(frame @ frames[0].T)])
+        if np.linalg.norm(error) < 1e-7:
+            break
+        jacobian = (
+            np.concatenate([(tips[1:] - tips[0]).T, _axis_angle(frames[1:] @ frames[0].T).T]) / eps
+        )
+        step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + 1e-4 * np.eye(6), error)
+        q = np.clip(q + step, JOINT_LOW, JOINT_HIGH)
+    return q, float(np.linalg.norm(error))
+
+
+def extraction_path(resolution: float = 0.002) -> np.ndarray:
+    """A joint path (P, 7) from the goal out of the lock, the insertion of paper §5.3
+    backwards: with the key upright above (0, 0.3), turn it 90° (bits from +y to +x, clear
+    of the ledge), lift the bits into the second layer, turn back (bits along the slot),
+    lift the key out through the first layer until its tip is at z = −0.4. Waypoints every
+    ``resolution`` of tip travel or degree of turn, each solved by inverse kinematics from the
+    previous one; row 0 is the goal."""
+    q = GOAL_QPOS.copy()
+    tip, frame = _tip_and_frame(q[None])
+    tip, frame = tip[0], frame[0]
+    x_axis = frame[:, 0].copy()
+    x_axis[2] = 0.0
+    x_axis /= np.linalg.norm(x_axis)
+    upright = np.stack([x_axis, np.cross([0.0, 0.0, 1.0], x_axis), [0.0, 0.0, 1.0]], axis=1)
+    bottom = np.array([0.0, 0.3, tip[2] + 0.004])
+    in_layer = np.array([0.0, 0.3, -0.628])
+    plan = [
+        (bottom, 0.0),
+        (bottom, -np.pi / 2),
+        (in_layer, -np.pi / 2),
+        (in_layer, 0.0),
+        (np.array([0.0, 0.3, -0.40]), 0.0),
+    ]
+    path = [q]
+    here, yaw = tip, 0.0
+    for target, target_yaw in plan:
+        n = int(
+            max(
+                np.linalg.norm(target - here) / resolution,
+                abs(target_yaw - yaw) / np.radians(1.0),
+                1,
+            )
+        )
+        for s in np.linspace(0.0, 1.0, n + 1)[1:]:
+            q, _ = _solve_pose(
+                q, here + s * (target - here), _yaw(yaw + s * (target_yaw - yaw)) @ upright
+            )
+            path.append(q)
+        here, yaw = target, target_yaw
+    return np.array(path)
+
+
+def generate_starts(
+    count: int,
+    seed: int = 0,
+    walks: int = 500,
+    stride: int = 10,
+    walk_length: int = 1000,
+    torque_scale: float = 1.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``count`` feasible starts (count, 7), row 0 the goal, and each row's parent row (see
+    the module docstring)."""
+    require_mujoco()
+    if count < 1 or walks < 1 or stride < 1 or walk_length < stride:
+        raise ValueError("count, walks and stride must be positive and walk_length >= stride")
+    rng = np.random.default_rng([seed, 11])
+    model = build_model()
+    sim = BatchedRollout(model, stride, threads=1)
+    contacts = ContactCheck()
+    qpos = sim.qpos
+    states = np.empty((count, 7))
+    parents = np.empty(count, dtype=np.int64)
+    path = extraction_path()[:count]
+    found = path.shape[0]
+    states[:found], parents[:found] = path, np.arange(found) - 1
+    sim.allocate(walks)
+    last = rng.integers(found, size=walks)  # the row each walk recorded last
+    sim.state[:, qpos : qpos + 7] = states[last]
+    age = np.zeros(walks, dtype=np.int64)
+    try:
+        while found < count:
+            torques = rng.standard_normal((walks, 1, model.nu)) * torque_scale
+            np.clip(torques, -1.0, 1.0, out=sim.control)  # held for the stride
+            sim.advance()
+            age += stride
+            path = sim.substates[:, :, qpos : qpos + 7].reshape(-1, 7)
+            stayed = tip_in_sphere(site_positions(path)).reshape(walks, stride).all(axis=1)
+            q = np.clip(sim.state[:, qpos : qpos + 7], JOINT_LOW, JOINT_HIGH)
+            ok = stayed.copy()
+            ok[ok] = feasible_configurations(q[ok], contacts)
+            keep = np.flatnonzero(ok)[: count - found]
+            rows = found + np.arange(keep.shape[0])
+            states[rows], parents[rows] = q[keep], last[keep]
+            last[keep] = rows
+            found += keep.shape[0]
+            restart = np.flatnonzero(~ok | (age >= walk_length))
+            if restart.shape[0]:
+                picks = rng.integers(found, size=restart.shape[0])
+                sim.state[restart] = 0.0
+                sim.state[restart, qpos : qpos + 7] = states[picks]
+                last[restart], age[restart] = picks, 0
+    finally:
+        sim.close()
+        contacts.close()
+    return states, parents
+
+
+def fingerprint(count: int, seed: int) -> str:
+    """Everything a cached set depends on, as one string."""
+    import mujoco
+
+    return json.dumps(
+        {
+            "generator": GENERATOR_VERSION,
+            "count": count,
+            "seed": seed,
+            "mujoco": mujoco.__version__,
+            "goal": GOAL_QPOS.tolist(),
+            "low": JOINT_LOW.tolist(),
+            "high": JOINT_HIGH.tolist(),
+            "kill_radius": KILL_RADIUS,
+            "tolerance": PENETRATION_TOLERANCE,
+            "lock": LOCK_BOXES,
+        },
+        sort_keys=True,
+    )
+
+
+def _checksum(states: np.ndarray, parents: np.ndarray, stamp: str) -> str:
+    digest = hashlib.sha256()
+    digest.update(np.ascontiguousarray(states, dtype="<f8").tobytes())
+    digest.update(np.ascontiguousarray(parents, dtype="<i8").tobytes())
+    digest.update(stamp.encode())
+    return digest.hexdigest()
+
+
+def cache_path(count: int, seed: int, directory: Path | None = None) -> Path:
+    directory = cache_dir() if directory is None else Path(directory)
+    return directory / f"key-insertion-starts-v{GENERATOR_VERSION}-seed{seed}-{count}.npz"
+
+
+def read_cached(path: Path, count: int, seed: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """The set stored at ``path``, or None when it is missing, unreadable, or fails its
+    checksum or fingerprint."""
+    stamp = fingerprint(count, seed)
+    try:
+        with np.load(path, allow_pickle=False) as archive:
+            states = np.asarray(archive["states"], dtype=np.float64)
+            parents = np.asarray(archive["parents"], dtype=np.int64)
+            stored_stamp = str(archive["fingerprint"])
+            stored_sum = str(archive["sha256"])
+    except (OSError, KeyError, ValueError, EOFError):
+        return None
+    if states.shape != (count, 7) or parents.shape != (count,) or stored_stamp != stamp:
+        return None
+    if _checksum(states, parents, stamp) != stored_sum:
+        return None
+    return states, parents
+
+
+def write_cached(path: Path, states: np.ndarray, parents: np.ndarray, seed: int) -> None:
+    """Store a set atomically (a temporary file renamed into place)."""
+    stamp = fingerprint(states.shape[0], seed)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, suffix=".npz.part")
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            np.savez(
+                stream,
+                states=states,
+                parents=parents,
+                fingerprint=np.array(stamp),
+                sha256=np.array(_checksum(states, parents, stamp)),
+            )
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+
+
+def load_starts(
+    count: int = PAPER_STARTS, seed: int = 0, directory: Path | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The set of ``count`` starts from ``seed``: read from the cache, else generated and
+    cached (minutes for the paper's 230 000 on one core)."""
+    path = cache_path(count, seed, directory)
+    cached = read_cached(path, count, seed)
+    if cached is not None:
+        return cached
+    states, parents = generate_starts(count, seed)
+    # An unwritable cache costs a regeneration next time, nothing else.
+    with contextlib.suppress(OSError):
+        write_cached(path, states, parents, seed)
+    return states, parents
+
+
+def initial_indices(states: np.ndarray, k: int = 100) -> np.ndarray:
+    """The ``k`` rows nearest the goal (Euclidean in joint angles), the goal's own first:
+    the first curriculum iterations start there."""
+    distance = np.linalg.norm(np.asarray(states) - GOAL_QPOS, axis=1)
+    k = min(k, distance.shape[0])
+    return np.sort(np.argpartition(distance, k - 1)[:k])
