@@ -61,6 +61,8 @@ PAPER_STARTS = 230_000
 #: bump when the generator changes what it makes from the same options
 GENERATOR_VERSION = 1
 CACHE_ENV = "STARTCURRICULUM_CACHE"
+#: y of the key's axis on the way through the slot
+SLOT_Y = 0.31
 
 
 def cache_dir() -> Path:
@@ -112,7 +114,7 @@ def _solve_pose(q: np.ndarray, tip: np.ndarray, frame: np.ndarray, iterations: i
 
 def extraction_path(resolution: float = 0.002) -> np.ndarray:
     """A joint path (P, 7) from the goal out of the lock, the insertion of paper §5.3
-    backwards: with the key upright above (0, 0.3), turn it 90° (bits from +y to +x, clear
+    backwards: with the key upright above (0, 0.31), turn it 90° (bits from +y to +x, clear
     of the ledge), lift the bits into the second layer, turn back (bits along the slot),
     lift the key out through the first layer until its tip is at z = −0.4. Waypoints every
     ``resolution`` of tip travel or degree of turn, each solved by inverse kinematics from the
@@ -124,14 +126,16 @@ def extraction_path(resolution: float = 0.002) -> np.ndarray:
     x_axis[2] = 0.0
     x_axis /= np.linalg.norm(x_axis)
     upright = np.stack([x_axis, np.cross([0.0, 0.0, 1.0], x_axis), [0.0, 0.0, 1.0]], axis=1)
-    bottom = np.array([0.0, 0.3, tip[2] + 0.004])
-    in_layer = np.array([0.0, 0.3, -0.628])
+    # The key and its bits span 0.112 along y, the slot 0.129 from y = 0.274: the axis
+    # passes where it lies at y ∈ [0.302, 0.319].
+    bottom = np.array([0.0, SLOT_Y, tip[2] + 0.004])
+    in_layer = np.array([0.0, SLOT_Y, -0.628])
     plan = [
         (bottom, 0.0),
         (bottom, -np.pi / 2),
         (in_layer, -np.pi / 2),
         (in_layer, 0.0),
-        (np.array([0.0, 0.3, -0.40]), 0.0),
+        (np.array([0.0, SLOT_Y, -0.40]), 0.0),
     ]
     path = [q]
     here, yaw = tip, 0.0

@@ -93,8 +93,10 @@ class StartValueNetwork:
             return self.net(self._inputs(states)).squeeze(-1).double().numpy()
 
     def snapshot(self) -> StartValueNetwork:
-        """A copy of the model as it is now, unaffected by later fits (TPG's J_{i-l})."""
-        return copy.deepcopy(self)
+        """A copy of the model as it is now, unaffected by later fits (TPG's J_{i-l}); it
+        shares the start space, which fits do not change (and which may hold a task's
+        simulator, as the key insertion's feasibility check does)."""
+        return copy.deepcopy(self, memo={id(self.space): self.space})
 
     def state_dict(self) -> dict[str, Any]:
         return {"net": copy.deepcopy(self.net.state_dict())}
