@@ -69,6 +69,9 @@ JOINT_LOW = np.array([-2.2854, -0.5236, -3.9, -2.3213, -3.15, -2.094, -3.15])
 JOINT_HIGH = np.array([1.7146, 1.3963, 0.8, 0.0, 3.15, 0.0, 3.15])
 DAMPING = np.array([10.0, 10.0, 0.1, 1.0, 0.1, 0.1, 0.1])
 ARMATURE = 0.04
+#: MuJoCo's joint limits are soft: an arm pushed against one overshoots it by a hair, so
+#: trajectory states live within the ranges widened by this much (starts within the ranges)
+LIMIT_SLACK = 0.1
 CONTROL_RANGE = 1.0
 TIMESTEP = 0.01
 #: the arm's base (the shoulder-pan body) in the key task's world
@@ -396,8 +399,8 @@ class KeyInsertion:
             states=starts,
             initial=initial,
             goal=GOAL_QPOS,
-            low=JOINT_LOW,
-            high=JOINT_HIGH,
+            low=JOINT_LOW - LIMIT_SLACK,
+            high=JOINT_HIGH + LIMIT_SLACK,
             feasible=self.is_feasible,
             evaluation_size=positive("evaluation_size", evaluation_size, int),
         )
@@ -405,9 +408,9 @@ class KeyInsertion:
         self._sim = BatchedRollout(self.model, 1, self.threads)
         self._qpos, self._qvel = self._sim.qpos, self._sim.qvel
         high = np.full(OBS_DIM, np.inf, dtype=np.float32)
-        high[:7] = JOINT_HIGH + 0.1  # joint limits are soft: a hair beyond the range
+        high[:7] = JOINT_HIGH + LIMIT_SLACK
         low = -high
-        low[:7] = JOINT_LOW - 0.1
+        low[:7] = JOINT_LOW - LIMIT_SLACK
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
         self.action_space = gym.spaces.Box(
             -CONTROL_RANGE, CONTROL_RANGE, shape=(7,), dtype=np.float32
