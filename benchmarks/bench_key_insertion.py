@@ -1,0 +1,200 @@
+"""The key insertion (``key-insertion``): arm steps per second with the policy in the loop
+next to Gymnasium's ``Pusher-v5`` one env at a time, the feasible starts' generation and cache
+load, one curriculum update, and one TRPO iteration at the paper's batch.
+
+``run(repeats)`` returns medians over ``repeats``:
+
+- ``key_policy_steps_per_second``: 256 episodes from uniform feasible starts, each step one
+  ``GaussianPolicy.act`` on all 256 observations (an untrained 3 × 64 policy, torch on one
+  thread) and one ``KeyInsertion.step`` (one simulator step of 0.01); terminated episodes
+  keep stepping. ``key_env_steps_per_second``: the same with actions drawn beforehand.
+- ``pusher_v5_*``: ``gymnasium.make("Pusher-v5")`` stepped one env at a time with actions
+  drawn beforehand (no policy: the ratio is conservative); one of its env steps is 5
+  simulator steps (frame skip 5), so both its env steps and its simulator steps per second
+  are given, and the ratio is taken on simulator steps (the same arm, the same timestep).
+- ``starts_generation_time``: :func:`~startcurriculum.envs.key_starts.generate_starts` of the
+  paper's 230 000 (once); ``starts_cache_load_time``: reading them back, checksum included.
+- ``curriculum_update_time``: ``StartCurriculum.update`` with a (fresh) ``StartValueNetwork``
+  on the 230 000 starts: 1000 proposals drawn, J at them, SG by central differences with
+  Δ = 0.03 (14 probes each through the feasibility check and the network). The PMN's fit is
+  not part of it (it happens in ``observe``).
+- ``key_iteration_time`` (``_rollout_time``, ``_update_time``; with ``iteration=True``):
+  ``collect`` of at least 50,000 steps (T = 500, uniform starts, 64 parallel episodes) plus
+  one ``TRPO.update`` with the paper's key settings (γ 0.998, max KL 5e-4, damping 5e-3),
+  after one warm-up iteration.
+
+Run it directly with ``PYTHONPATH=src python benchmarks/bench_key_insertion.py [--iteration]``.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+N_EPISODES = 256
+STEPS_PER_REPEAT = 200
+PUSHER_STEPS = 2000
+PARALLEL_EPISODES = 64
+
+
+def _stepping(task: Any, repeats: int) -> tuple[float, float]:
+    import torch
+
+    from startcurriculum.rl import make_policy
+
+    torch.manual_seed(0)
+    rng = np.random.default_rng(0)
+    starts = task.start_space.sample_uniform(N_EPISODES, rng)
+    policy = make_policy(task)
+    actions = rng.normal(0.0, 1.0, size=(STEPS_PER_REPEAT, N_EPISODES, 7))
+    with_policy, env_only = [], []
+    for _ in range(repeats):
+        obs = task.reset(starts)
+        t0 = time.perf_counter()
+        for _ in range(STEPS_PER_REPEAT):
+            obs = task.step(policy.act(obs, rng)).obs
+        with_policy.append(N_EPISODES * STEPS_PER_REPEAT / (time.perf_counter() - t0))
+        task.reset(starts)
+        t0 = time.perf_counter()
+        for action in actions:
+            task.step(action)
+        env_only.append(N_EPISODES * STEPS_PER_REPEAT / (time.perf_counter() - t0))
+    return statistics.median(with_policy), statistics.median(env_only)
+
+
+def _pusher(repeats: int) -> dict[str, Any]:
+    import gymnasium as gym
+
+    env = gym.make("Pusher-v5")
+    frame_skip = int(env.unwrapped.frame_skip)
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-2.0, 2.0, size=(PUSHER_STEPS, 7)).astype(np.float32)
+    rates = []
+    for repeat in range(repeats):
+        env.reset(seed=repeat)
+        t0 = time.perf_counter()
+        for action in actions:
+            _, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                env.reset()
+        rates.append(PUSHER_STEPS / (time.perf_counter() - t0))
+    env.close()
+    rate = statistics.median(rates)
+    return {
+        "pusher_v5_env_steps_per_second": rate,
+        "pusher_v5_frame_skip": frame_skip,
+        "pusher_v5_simulator_steps_per_second": rate * frame_skip,
+    }
+
+
+def _curriculum_update(task: Any, repeats: int) -> float:
+    from startcurriculum.curriculum import StartCurriculum
+    from startcurriculum.performance.network import StartValueNetwork
+    from startcurriculum.selection import SpatialGradient
+
+    space = task.start_space
+    curriculum = StartCurriculum(
+        space,
+        StartValueNetwork(space),
+        SpatialGradient(delta=0.03),
+        update_every=2,
+        proposals=1000,
+        rng=np.random.default_rng(0),
+    )
+    times = []
+    for _ in range(repeats + 1):
+        t0 = time.perf_counter()
+        curriculum.update()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times[1:])
+
+
+def _iteration_times(task: Any) -> dict[str, float]:
+    import torch
+
+    from startcurriculum.rl import TRPO, TRPOConfig, ValueFunction, collect, make_policy
+
+    torch.manual_seed(0)
+    rng = np.random.default_rng(0)
+    config = TRPOConfig(batch_size=50000, discount=0.998, max_kl=5e-4, damping=5e-3)
+    policy = make_policy(task, hidden=config.hidden)
+    trpo = TRPO(policy, ValueFunction(23, hidden=config.hidden), config)
+    space = task.start_space
+    rollouts, updates = [], []
+    for _ in range(2):  # the first is a warm-up
+        t0 = time.perf_counter()
+        batch = collect(
+            task, policy, lambda n: space.sample_uniform(n, rng), 50000, rng, PARALLEL_EPISODES
+        )
+        t1 = time.perf_counter()
+        trpo.update(batch)
+        rollouts.append(t1 - t0)
+        updates.append(time.perf_counter() - t1)
+    return {
+        "key_iteration_time": rollouts[-1] + updates[-1],
+        "key_iteration_rollout_time": rollouts[-1],
+        "key_iteration_update_time": updates[-1],
+    }
+
+
+def run(repeats: int = 5, iteration: bool = False) -> dict[str, Any]:
+    import torch
+
+    from startcurriculum.envs import key_starts
+    from startcurriculum.envs.key_insertion import KeyInsertion
+
+    repeats = max(1, int(repeats))
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        with tempfile.TemporaryDirectory() as directory:
+            count = key_starts.PAPER_STARTS
+            t0 = time.perf_counter()
+            states, parents = key_starts.generate_starts(count, 0)
+            generation = time.perf_counter() - t0
+            path = key_starts.cache_path(count, 0, Path(directory))
+            key_starts.write_cached(path, states, parents, 0)
+            loads = []
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                assert key_starts.read_cached(path, count, 0) is not None
+                loads.append(time.perf_counter() - t0)
+        task = KeyInsertion(states, key_starts.initial_indices(states))
+        with_policy, env_only = _stepping(task, repeats)
+        result: dict[str, Any] = {
+            "key_policy_steps_per_second": with_policy,
+            "key_env_steps_per_second": env_only,
+            "key_episodes": N_EPISODES,
+            **_pusher(repeats),
+            "starts": count,
+            "starts_generation_time": generation,
+            "starts_cache_load_time": statistics.median(loads),
+            "curriculum_update_time": _curriculum_update(task, repeats),
+        }
+        if iteration:
+            result.update(_iteration_times(task))
+        task.close()
+    finally:
+        torch.set_num_threads(threads)
+    result["ratio_policy_loop_to_pusher_simulator_steps"] = (
+        with_policy / result["pusher_v5_simulator_steps_per_second"]
+    )
+    result["ratio_policy_loop_to_pusher_env_steps"] = (
+        with_policy / result["pusher_v5_env_steps_per_second"]
+    )
+    result["target_ratio"] = 3.0
+    result["target_starts_generation_time"] = 120.0
+    result["target_starts_cache_load_time"] = 1.0
+    result["target_curriculum_update_time"] = 0.05
+    return result
+
+
+if __name__ == "__main__":
+    print(json.dumps(run(3, iteration="--iteration" in sys.argv[1:]), indent=2))
