@@ -339,6 +339,27 @@ def test_registered_task_and_gymnasium_face(cache):
     env.close()
 
 
+def test_fig8_presets(tmp_path):
+    from startcurriculum.experiments.presets import get_preset
+    from startcurriculum.experiments.sweep import plan
+
+    preset = get_preset("fig8")
+    assert list(preset.methods) == ["ust", "sg-pmn", "tpg-pmn", "spcrl-pmn", "rc"]
+    assert (preset.paper_seeds, preset.paper_iterations) == (10, 4000)
+    assert (preset.default_seeds, preset.default_iterations) == (10, 4000)
+    jobs = {job.method: job.config for job in plan(preset, 1, 3, tmp_path)}
+    for method, config in jobs.items():
+        assert config.task == "key-insertion" and config.task_options["horizon"] == 500
+        assert config.trpo.batch_size == 50000 and config.trpo.discount == 0.998
+        assert (config.trpo.max_kl, config.trpo.damping) == (5e-4, 5e-3)
+        assert (config.update_every, config.proposals, config.sg_delta) == (2, 1000, 0.03)
+        expected = "pmm" if method in ("ust", "rc") else "pmn"
+        assert config.performance == expected
+    reduced = get_preset("fig8-reduced")
+    assert list(reduced.methods) == ["ust", "sg-pmn"] and reduced.default_seeds == 2
+    assert reduced.estimated_seconds(workers=2) <= 6 * 3600
+
+
 @pytest.mark.slow
 def test_train_smoke_sg_pmn_through_the_cli(tmp_path, cache):
     out = tmp_path / "key"

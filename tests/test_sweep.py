@@ -186,9 +186,9 @@ def test_time_estimates_match_the_committed_runs():
         for run in find_runs(sweep):
             seconds = float(run.metrics["wall_time"][-1]) / float(run.metrics["iteration"][-1])
             per_task.setdefault(run.task, []).append(seconds)
-    # maze-point's and maze-ant's figures come from one measurement each (presets.py says
-    # which): no sweep of theirs yet
-    measured = {"maze-point", "maze-ant"}
+    # maze-point's, maze-ant's and key-insertion's figures come from one measurement each
+    # (presets.py says which): no sweep of theirs yet
+    measured = {"maze-point", "maze-ant", "key-insertion"}
     assert set(per_task) | measured == set(SECONDS_PER_ITERATION)
     for task, values in per_task.items():
         if task in measured:

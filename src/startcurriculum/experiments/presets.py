@@ -27,11 +27,29 @@ from startcurriculum.errors import UserError
 #: after a warm-up, on the 2-core machine while a sweep used the other core: 25.5 s (rollout
 #: 21.6 s at ~3,700 steps/s with 64 parallel episodes, update 3.8 s); fig6b's evaluation (20
 #: uniform starts, one rollout each, at most 40,000 steps every 5 iterations) adds up to ~2 s.
+#: key-insertion (batch 50,000, T = 500): one 4-iteration SG PMN run of fig8's settings
+#: (``train --task key-insertion --curriculum sg --performance pmn --iterations 4
+#: --update-every 2 --proposals 1000 --sg-delta 0.03 --batch-size 50000 --discount 0.998
+#: --eval-rollouts 1``) on the 2-core machine while a sweep used both cores: 9.9 s of wall time
+#: per iteration after the first two (rollout 2.4, TRPO update 3.8, PMN fit and curriculum
+#: update 3.0, evaluation of the 100 fixed starts 1.3 every 2 iterations); UST skips the PMN.
 SECONDS_PER_ITERATION = {
     "maze-discrete": 0.12,
     "maze-continuous": 0.23,
     "maze-point": 1.8,
     "maze-ant": 28.0,
+    "key-insertion": 10.0,
+}
+
+
+#: what every fig8 run shares: the paper's key settings (docs/paper-settings.md §6, §8)
+_KEY_COMMON: dict[str, Any] = {
+    "task": "key-insertion",
+    "update_every": 2,
+    "proposals": 1000,
+    "sg_delta": 0.03,
+    "eval_rollouts": 1,
+    "trpo": {"batch_size": 50000, "discount": 0.998, "max_kl": 5e-4, "damping": 5e-3},
 }
 
 
@@ -227,6 +245,43 @@ PRESETS: dict[str, Preset] = {
         # iterations, is ≈ 5.8 h with 2 workers at 28 s per iteration.
         default_seeds=2,
         default_iterations=150,
+    ),
+    "fig8": Preset(
+        name="fig8",
+        description="Paper Fig. 8 (§5.3): the MuJoCo 7-DoF key insertion — UST, the PM-based "
+        "curricula with a separate 7-input PMN (SG by central differences with Δ = 0.03 rad, "
+        "1000 proposals every l = 2 iterations; TPG at η = 1.0) and RC (its key constants come "
+        "with the task: N_new 600, N_old 300, T_B 50, M 10000). Evaluation: the fixed 100 "
+        "evaluation starts, one rollout each.",
+        methods={
+            "ust": {"curriculum": "ust", "performance": "pmm"},
+            "sg-pmn": {"curriculum": "sg", "performance": "pmn"},
+            "tpg-pmn": {"curriculum": "tpg", "performance": "pmn", "tpg_temperature": 1.0},
+            "spcrl-pmn": {"curriculum": "spcrl", "performance": "pmn"},
+            "rc": {"curriculum": "rc", "performance": "pmm"},
+        },
+        common=_KEY_COMMON,
+        paper_seeds=10,
+        paper_iterations=4000,
+        # The paper's budget: 4000 iterations × 10 s ≈ 11 h per run on one core here, 50 runs
+        # ≈ 280 h with 2 workers: a cluster's job (fig8-reduced fits in an afternoon).
+        default_seeds=10,
+        default_iterations=4000,
+    ),
+    "fig8-reduced": Preset(
+        name="fig8-reduced",
+        description="Paper Fig. 8 (§5.3) within a few hours on two cores: UST against SG PMN "
+        "on the key insertion, fig8's settings, 2 seeds and a short run.",
+        methods={
+            "ust": {"curriculum": "ust", "performance": "pmm"},
+            "sg-pmn": {"curriculum": "sg", "performance": "pmn"},
+        },
+        common=_KEY_COMMON,
+        paper_seeds=10,
+        paper_iterations=4000,
+        default_seeds=2,
+        # 2 methods × 2 seeds × 1000 iterations ≈ 5.6 h with 2 workers at 10 s per iteration
+        default_iterations=1000,
     ),
     "goal-cell": Preset(
         name="goal-cell",
