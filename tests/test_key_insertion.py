@@ -174,6 +174,58 @@ def test_the_insertion_sequence_exists(path):
     contacts.close()
 
 
+def states_around_the_lock(path, count, seed):
+    """Joint angles near the insertion path (the key in, at and above the lock), about
+    half of them sinking it deeper than the tolerance."""
+    rng = np.random.default_rng(seed)
+    base = path[rng.integers(path.shape[0], size=count)]
+    q = base + rng.normal(0.0, 0.04, size=base.shape) * rng.uniform(0.0, 1.5, size=(count, 1))
+    q = np.clip(q, K.JOINT_LOW, K.JOINT_HIGH)
+    return q[K.tip_in_sphere(K.site_positions(q))]
+
+
+def test_penetration_bounds_of_a_key_pressed_into_a_plate(path):
+    # the key upright, its flat tip 5 mm below the first plate's top, well off the slot: the
+    # cylinder's end face is in the plate, the nearest way out is straight up
+    sunk = move_tip(path[-1], np.array([0.15, 0.3, PLATE_TOP - 0.005]))
+    _, frame = K.tool_poses(sunk[None])
+    assert abs(frame[0, 2, 2]) > 0.99
+    geometry = K.ContactCheck().geometry
+    lower, upper = geometry.bounds(*K.tool_poses(sunk[None]))
+    assert lower[0] == pytest.approx(0.005, abs=2e-4) and upper[0] == pytest.approx(0.005, abs=2e-4)
+    above = move_tip(path[-1], np.array([0.15, 0.3, PLATE_TOP + 0.005]))
+    assert geometry.bounds(*K.tool_poses(above[None]))[1][0] == 0.0
+
+
+def test_numpy_penetration_check_agrees_with_mujoco(path):
+    from startcurriculum.envs.key_geometry import BEYOND, UNDECIDED, WITHIN
+
+    q = states_around_the_lock(path, 3000, seed=0)
+    contacts = K.ContactCheck()
+    mujoco_depth = contacts.penetration(q)
+    poses = K.tool_poses(q)
+    tolerance = K.PENETRATION_TOLERANCE
+    lower, upper = contacts.geometry.bounds(*poses)
+    verdict = contacts.geometry.classify(*poses, tolerance)
+    # both kinds of states are there, and the verdicts follow the bounds
+    assert 0.2 < (mujoco_depth > tolerance).mean() < 0.8
+    assert np.all(lower <= upper)
+    np.testing.assert_array_equal(verdict == WITHIN, upper <= tolerance)
+    np.testing.assert_array_equal(verdict == BEYOND, lower > tolerance)
+    assert (verdict == UNDECIDED).mean() < 0.03  # those go to MuJoCo
+    # MuJoCo's depth lies within the bounds (its cylinder-box contacts sometimes report a
+    # face's overlap, not the shortest way out: a few states lie above the upper bound)
+    outside = (mujoco_depth < lower - 1e-4) | (mujoco_depth > upper + 1e-4)
+    assert outside.mean() < 0.05
+    # the check (numpy, MuJoCo for the undecided) disagrees with MuJoCo on a handful of
+    # states, and only where MuJoCo's depth lies outside the bounds
+    ours = contacts.within(q, tolerance, poses)
+    disagree = ours != (mujoco_depth <= tolerance)
+    assert disagree.mean() < 0.005
+    assert np.all(outside[disagree])
+    contacts.close()
+
+
 def test_cached_starts_satisfy_every_constraint(task, cache):
     states = task.start_space.states
     assert states.shape == (COUNT, 7)

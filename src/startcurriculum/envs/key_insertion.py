@@ -30,7 +30,9 @@ The model is built in code with ``mujoco.MjSpec``:
   feasible states of the random walks from the goal (:mod:`startcurriculum.envs.key_starts`).
   A state that is not a row of the set (a start given by hand, RC's walks, SG's probes) is
   feasible when it lies within the joint ranges, its tip inside the 0.4 sphere, and the key
-  and gripper penetrate the lock by at most :data:`PENETRATION_TOLERANCE`.
+  and gripper penetrate the lock by at most :data:`PENETRATION_TOLERANCE` (decided in numpy
+  from the shapes by :mod:`startcurriculum.envs.key_geometry`, by MuJoCo's contacts where
+  the numpy bounds straddle the tolerance: :class:`ContactCheck`).
 
 Batched stepping: :class:`~startcurriculum.envs.mujoco_maze.BatchedRollout` (one
 :class:`mujoco.rollout.Rollout` call per policy step for the whole batch, in C). The site
@@ -50,6 +52,7 @@ import gymnasium as gym
 import numpy as np
 
 from startcurriculum.envs.base import StepResult, TaskEnv
+from startcurriculum.envs.key_geometry import UNDECIDED, WITHIN, LockGeometry
 from startcurriculum.envs.mujoco_maze import BatchedRollout, positive, require_mujoco
 from startcurriculum.envs.registry import register_task
 from startcurriculum.errors import UserError
@@ -291,10 +294,14 @@ def tip_in_sphere(sites: np.ndarray) -> np.ndarray:
 
 
 class ContactCheck:
-    """How deep the key and the gripper sink into the lock at many joint configurations,
-    by MuJoCo's own collision detection, in C: one :class:`mujoco.rollout.Rollout` call of
-    one step of :func:`build_contact_model` (whose sensors are computed at the state the
-    step starts from) per batch."""
+    """How deep the key and the gripper sink into the lock at many joint configurations.
+
+    :meth:`within` decides it in numpy where it can (:class:`~startcurriculum.envs.
+    key_geometry.LockGeometry`: bounds on every geom–box pair's penetration depth from the
+    shapes themselves) and asks MuJoCo for the rest, the configurations whose bounds straddle
+    the tolerance. :meth:`penetration` is MuJoCo's own collision detection, in C: one
+    :class:`mujoco.rollout.Rollout` call of one step of :func:`build_contact_model` (whose
+    sensors are computed at the state the step starts from) per batch."""
 
     def __init__(self) -> None:
         mujoco = require_mujoco()
@@ -306,6 +313,24 @@ class ContactCheck:
         # A geom of the key comes no nearer to the lock's boxes than this when the key's
         # frame is this far above the top plate: such configurations skip the check.
         self._reach = 0.25 + 2 * KEY_RADIUS + 0.05
+        self.geometry = LockGeometry(self.model)
+
+    def within(
+        self,
+        qpos: np.ndarray,
+        tolerance: float = PENETRATION_TOLERANCE,
+        poses: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> np.ndarray:
+        """True where no geom of the key or the gripper sinks deeper than ``tolerance`` into
+        the lock, at joint angles (N, 7) (``poses``: their :func:`tool_poses`, if at hand)."""
+        qpos = np.asarray(qpos, dtype=np.float64).reshape(-1, 7)
+        position, rotation = tool_poses(qpos) if poses is None else poses
+        verdict = self.geometry.classify(position, rotation, tolerance)
+        ok = verdict == WITHIN
+        undecided = np.flatnonzero(verdict == UNDECIDED)
+        if undecided.shape[0]:
+            ok[undecided] = self.penetration(qpos[undecided]) <= tolerance
+        return ok
 
     def penetration(self, qpos: np.ndarray) -> np.ndarray:
         """(N,) the deepest penetration of the key or the gripper into the lock, ≥ 0 (0 when
@@ -348,10 +373,14 @@ def feasible_configurations(
     inside the 0.4 sphere, no penetration of the lock deeper than ``tolerance``."""
     qpos = np.asarray(qpos, dtype=np.float64).reshape(-1, 7)
     ok = np.all((qpos >= JOINT_LOW) & (qpos <= JOINT_HIGH), axis=1) & np.isfinite(qpos).all(1)
-    if ok.any():
-        ok[ok] = tip_in_sphere(site_positions(qpos[ok]))
-    if ok.any():
-        ok[ok] = contacts.penetration(qpos[ok]) <= tolerance
+    if not ok.any():
+        return ok
+    position, rotation = tool_poses(qpos[ok])
+    tip = position + rotation @ SITES[0]
+    inside = np.einsum("ij,ij->i", tip - KEYHOLE_CENTRE, tip - KEYHOLE_CENTRE) <= KILL_RADIUS**2
+    ok[ok] = inside
+    if inside.any():
+        ok[ok] = contacts.within(qpos[ok], tolerance, (position[inside], rotation[inside]))
     return ok
 
 
