@@ -9,9 +9,9 @@ Writes ``docs/results/fig7_key_insertion.png`` (or ``--out``), two panels side b
   start set), the key upright over the slot with its bits along it.
 
 The model is the task's own (:func:`~startcurriculum.envs.key_insertion.build_model`), only
-the headlight brightened and the lock's boxes made more
-transparent (alpha 0.35) so that the key shows through them. Rendering is offscreen with ``mujoco.Renderer``; it needs an
-OpenGL backend (see ``results/render_fig4.py``). Run from the repository root::
+the headlight brightened and the lock's boxes made more transparent (alpha 0.35) so that the
+key shows through them. Rendering is offscreen with ``mujoco.Renderer``; it needs an OpenGL
+backend (see ``results/render_fig4.py``). Run from the repository root::
 
     MUJOCO_GL=osmesa python results/render_fig7.py
 """
