@@ -143,6 +143,7 @@ def test_diagnostics_read_the_map_snapshots(study: Path, tmp_path: Path):
     # only the snapshot at iteration 100 counts: all mass on the dead ends, which are solved
     assert float(row["dead_end_mass"]) == pytest.approx(1.0)
     assert float(row["solved_mass"]) == pytest.approx(1.0)
+    assert float(row["solved_dead_end_mass"]) == pytest.approx(1.0)
     assert float(row["unreached_mass"]) == pytest.approx(0.0)
     assert float(row["dead_end_share"]) == pytest.approx(dead.sum() / free.sum())
     assert float(row["spread"]) == pytest.approx(dead.sum() / free.sum())

@@ -17,7 +17,8 @@ iterations.
   each method's AUC gain over UST under ``enter`` and under ``stay`` on the mazes run with both;
 - ``diagnostics.md`` / ``diagnostics.csv``: from the runs' map snapshots (iterations ≥ 100),
   where the start distribution put its mass: on cells the agent already solves (Ĵ ≥ 0.9), on
-  cells never reached (Ĵ = 0), on dead ends (against their share of the free cells), and how
+  cells never reached (Ĵ = 0), on dead ends (against their share of the free cells) and on
+  dead ends already solved, and how
   many cells it spreads over (the perplexity exp(H(p)) as a fraction of the free cells);
 - ``gain_vs_stats.png``: each method's AUC gain over UST per maze against the maze statistics.
 """
@@ -218,6 +219,7 @@ def diagnostics(run: Run, free: np.ndarray) -> dict[str, float] | None:
                 float(p[free & (j >= SOLVED)].sum()),
                 float(p[free & (j <= 0)].sum()),
                 float(p[dead].sum()),
+                float(p[dead & (j >= SOLVED)].sum()),
                 perplexity / int(free.sum()),
             ]
         )
@@ -228,7 +230,8 @@ def diagnostics(run: Run, free: np.ndarray) -> dict[str, float] | None:
         "solved_mass": float(mean[0]),
         "unreached_mass": float(mean[1]),
         "dead_end_mass": float(mean[2]),
-        "spread": float(mean[3]),
+        "solved_dead_end_mass": float(mean[3]),
+        "spread": float(mean[4]),
     }
 
 
@@ -419,17 +422,18 @@ def _write_diag_md(rows: list[dict[str, Any]], out: Path) -> Path:
     text = (
         f"Where the start distribution sat (mean over map snapshots from iteration "
         f"{DIAGNOSTIC_FROM} on, then over runs): its mass on cells already solved (Ĵ ≥ "
-        f"{SOLVED}), on cells never reached (Ĵ = 0) and on dead ends (next to the dead ends' "
-        "share of the free cells), and its spread exp(H(p)) / free cells (1: uniform over "
-        "every free cell).\n\n"
+        f"{SOLVED}), on cells never reached (Ĵ = 0), on dead ends (next to the dead ends' "
+        "share of the free cells) and on dead ends already solved, and its spread exp(H(p)) / "
+        "free cells (1: uniform over every free cell).\n\n"
         + _table(
             ("maze", "method", "runs", "on solved", "on unreached", "on dead ends",
-             "dead-end share", "spread"),
+             "dead-end share", "on solved dead ends", "spread"),
             [
                 (
                     row["maze"], row["method"], str(row["runs"]), f"{row['solved_mass']:.3f}",
                     f"{row['unreached_mass']:.3f}", f"{row['dead_end_mass']:.3f}",
-                    f"{row['dead_end_share']:.3f}", f"{row['spread']:.3f}",
+                    f"{row['dead_end_share']:.3f}", f"{row['solved_dead_end_mass']:.3f}",
+                    f"{row['spread']:.3f}",
                 )
                 for row in rows
             ],
