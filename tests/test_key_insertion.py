@@ -430,3 +430,21 @@ def test_train_smoke_sg_pmn_through_the_cli(tmp_path, cache):
     config = json.loads((out / "config.json").read_text())
     assert config["task"] == "key-insertion" and config["task_options"]["starts"] == COUNT
     assert (out / "metrics.csv").read_text().count("\n") >= 3
+
+
+def test_train_starts_from_the_tasks_own_defaults_and_options_win():
+    from startcurriculum.cli import build_parser
+    from startcurriculum.experiments.options import config_from_args
+
+    parser = build_parser()
+    config = config_from_args(parser.parse_args(["train", "--task", "key-insertion", "--out", "r"]))
+    assert (config.update_every, config.proposals, config.sg_delta) == (2, 1000, 0.03)
+    assert (config.trpo.batch_size, config.trpo.discount) == (50000, 0.998)
+    given = parser.parse_args(
+        ["train", "--task", "key-insertion", "--sg-delta", "0.1", "--batch-size", "500",
+         "--out", "r"]
+    )  # fmt: skip
+    config = config_from_args(given)
+    assert (config.sg_delta, config.trpo.batch_size, config.proposals) == (0.1, 500, 1000)
+    maze = config_from_args(parser.parse_args(["train", "--out", "r"]))
+    assert (maze.sg_delta, maze.proposals) != (0.03, 1000)  # other tasks keep theirs

@@ -660,6 +660,14 @@ class KeyInsertionSettings:
     KeyInsertionSettings,
     "the paper's MuJoCo 7-DoF key insertion (§5.3): torques ±1, 9-D site distance < 0.03, "
     "T = 500, starts from random walks out of the lock",
+    # docs/paper-settings.md §5, §6: a network PM model's proposals and probe step for the
+    # 7 joint angles, refitted every 2 iterations; the learner's batch and discount
+    run_defaults={
+        "update_every": 2,
+        "proposals": 1000,
+        "sg_delta": 0.03,
+        "trpo": {"batch_size": 50000, "discount": 0.998, "max_kl": 5e-4, "damping": 5e-3},
+    },
 )
 def make_key_insertion_task(settings: KeyInsertionSettings) -> KeyInsertion:
     return make_key_insertion(

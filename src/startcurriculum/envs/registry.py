@@ -42,6 +42,10 @@ class TaskSpec:
     settings: type
     factory: Callable[[Any], VectorTask]
     description: str = ""
+    #: TrainConfig fields (``trpo`` a nested block) that suit the task better than the generic
+    #: defaults, e.g. the key insertion's Δ = 0.03 rad: ``train`` starts from them, and any
+    #: option given on the command line wins; the run's config.json holds the values used
+    run_defaults: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     def fields(self) -> list[dataclasses.Field]:
         return list(dataclasses.fields(self.settings))
@@ -74,14 +78,15 @@ TASKS: dict[str, TaskSpec] = {}
 
 
 def register_task(
-    name: str, settings: type, description: str = ""
+    name: str, settings: type, description: str = "", run_defaults: dict[str, Any] | None = None
 ) -> Callable[[Callable[[Any], VectorTask]], Callable[[Any], VectorTask]]:
-    """Decorator registering ``factory(settings) -> VectorTask`` under ``name``."""
+    """Decorator registering ``factory(settings) -> VectorTask`` under ``name``, with the
+    task's own defaults of run settings (:attr:`TaskSpec.run_defaults`), if any."""
     if not dataclasses.is_dataclass(settings):
         raise TypeError(f"the settings of task {name!r} must be a dataclass")
 
     def decorate(factory: Callable[[Any], VectorTask]) -> Callable[[Any], VectorTask]:
-        TASKS[name] = TaskSpec(name, settings, factory, description)
+        TASKS[name] = TaskSpec(name, settings, factory, description, dict(run_defaults or {}))
         return factory
 
     return decorate

@@ -220,6 +220,15 @@ def config_from_args(args: argparse.Namespace, base: TrainConfig | None = None) 
     task = data["task"]
     if "run:task" in given and base is not None and given["run:task"] != base.task:
         data["task_options"] = {}  # another task: the base's options do not apply
+    if base is None and task in TASKS:
+        # the task's own defaults (e.g. the key insertion's Δ), where no option was given
+        for key, value in TASKS[task].run_defaults.items():
+            if key == "trpo":
+                for name, number in value.items():
+                    if f"trpo:{name}" not in given:
+                        data["trpo"][name] = list(number) if isinstance(number, tuple) else number
+            elif f"run:{key}" not in given:
+                data[key] = value
     if task_values:
         spec = TASKS[task]
         fields = {f.name: f for f in spec.fields()}
