@@ -14,5 +14,10 @@ if finished fig5b; then
   $SC report results/fig5b results/fig5a/{ust,sg-pmm,tpg-pmm,spcrl-pmm,rc} \
     --out docs/results/fig5b --finished-only > /dev/null
 fi
+# The generality study, per maze and across mazes. Its diagnostics table reads the runs' map
+# snapshots, which git does not keep: without them (a fresh clone) the committed one stays.
+if finished generality; then
+  $SC maze report results/generality --out docs/results/generality > /dev/null
+fi
 # Fig. 1b/1c: the SG PMM run of fig2b, seed 0, after 1000 iterations (its snapshot is committed).
 $SC maps results/fig2b/sg-pmm/seed_0 --iteration 1000 --out docs/results/fig1_maps.png
