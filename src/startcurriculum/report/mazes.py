@@ -20,7 +20,8 @@ iterations.
   cells never reached (Ĵ = 0), on dead ends (against their share of the free cells) and on
   dead ends already solved, and how
   many cells it spreads over (the perplexity exp(H(p)) as a fraction of the free cells);
-- ``gain_vs_stats.png``: each method's AUC gain over UST per maze against the maze statistics.
+- ``gain_vs_stats.png``: each method's AUC gain over UST per maze against the maze statistics
+  and against UST's own AUC there (the room a maze leaves for a curriculum).
 """
 
 from __future__ import annotations
@@ -140,6 +141,7 @@ def per_maze_rows(
                 "method": label,
                 "seeds": len(group.runs),
                 "iterations": int(group.iterations[-1]),
+                "ust_auc": float(ref_auc.mean()) if ref_auc is not None else float("nan"),
             }
             for name, values, ref in (("final", final, ref_final), ("auc", auc, ref_auc)):
                 row[f"{name}_mean"], row[f"{name}_ci_low"], row[f"{name}_ci_high"] = _interval(
@@ -450,9 +452,10 @@ def _plot_gains(rows: list[dict[str, Any]], path: Path) -> Path:
     labels = list(dict.fromkeys(row["method"] for row in enter))
     colours = method_colours([REFERENCE, *labels])
     markers = {"perfect": "o", "braided": "s", "rooms": "^", "open": "D", "file": "x"}
-    fig = new_figure(4 * len(STAT_KEYS), 3.6)
-    axes = fig.subplots(1, len(STAT_KEYS), sharey=True)
-    for ax, key in zip(np.atleast_1d(axes), STAT_KEYS, strict=True):
+    keys = (*STAT_KEYS, "ust_auc")  # the last: how much room UST leaves on the maze
+    fig = new_figure(3.6 * len(keys), 3.6)
+    axes = fig.subplots(1, len(keys), sharey=True)
+    for ax, key in zip(np.atleast_1d(axes), keys, strict=True):
         for label in labels:
             mine = [row for row in enter if row["method"] == label]
             for row in mine:
@@ -471,7 +474,7 @@ def _plot_gains(rows: list[dict[str, Any]], path: Path) -> Path:
                     label=label if row is mine[0] else None,
                 )
         ax.axhline(0.0, color="grey", linewidth=0.8)
-        ax.set_xlabel(key.replace("_", " "))
+        ax.set_xlabel("UST's AUC" if key == "ust_auc" else key.replace("_", " "))
     np.atleast_1d(axes)[0].set_ylabel("AUC gain over UST")
     np.atleast_1d(axes)[0].legend(fontsize=7, loc="best")
     fig.suptitle(
