@@ -184,16 +184,18 @@ def test_time_estimates_match_the_committed_runs():
     per_task: dict[str, list[float]] = {}
     for sweep in sweeps:
         for run in find_runs(sweep):
+            if not (run.path / "done.json").exists():  # a run still training, not committed
+                continue
             seconds = float(run.metrics["wall_time"][-1]) / float(run.metrics["iteration"][-1])
             per_task.setdefault(run.task, []).append(seconds)
-    # maze-point's, maze-ant's and key-insertion's figures come from one measurement each
-    # (presets.py says which): no sweep of theirs yet
-    measured = {"maze-point", "maze-ant", "key-insertion"}
+    # maze-ant's and key-insertion's figures come from one measurement each (presets.py says
+    # which): no sweep of theirs yet
+    measured = {"maze-ant", "key-insertion"}
     assert set(per_task) | measured == set(SECONDS_PER_ITERATION)
     for task, values in per_task.items():
         if task in measured:
             continue
-        assert np.mean(values) == pytest.approx(SECONDS_PER_ITERATION[task], abs=0.01), task
+        assert np.mean(values) == pytest.approx(SECONDS_PER_ITERATION[task], rel=0.05), task
     # the estimate of a sweep is runs × iterations × that figure over the workers
     fig3 = get_preset("fig3")
     assert fig3.estimated_seconds(seeds=2, iterations=100, workers=3) == pytest.approx(

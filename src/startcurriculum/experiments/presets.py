@@ -12,15 +12,17 @@ from typing import Any
 from startcurriculum.errors import UserError
 
 #: Wall-clock seconds per training iteration of one run, by task: the mean over the committed
-#: runs under ``results/`` (fig2a, fig2b, fig3, fig5a, fig5b, goal-cell, long, tpg-gains; 54
-#: maze-discrete and 90 maze-continuous runs) of each run's last ``wall_time`` in metrics.csv
+#: runs under ``results/`` (fig2a, fig2b, fig3, fig5a, fig5b, goal-cell, long, tpg-gains,
+#: generality, fig6a; 228 maze-discrete, 90 maze-continuous and 8 maze-point runs) of each
+#: run's last ``wall_time`` in metrics.csv
 #: divided by its iterations. ``wall_time`` covers the whole run — training, PM refits,
 #: ground-truth maps and evaluation; the ``iteration_time`` column alone (0.098 and 0.197 s)
 #: leaves evaluation out. Measured with the sweeps' 2 workers sharing a 2-core machine, at the
-#: default batch of 3200 steps; per method it ranges 0.07–0.17 s (discrete: ground-truth maps
-#: cost the most) and 0.18–0.28 s (continuous). tests/test_sweep.py recomputes the figures.
-#: maze-point (batch 20,000, T = 500): one 10-iteration SG PMM run of fig6a's settings, alone
-#: on the 2-core machine while another session's two processes used it, 17.9 s of wall time
+#: default batch of 3200 steps; per sweep it ranges 0.06 s (generality: PMM methods only, mazes
+#: of 125–250 cells) to 0.14 s (fig2a: ground-truth maps cost the most), and 0.20–0.26 s
+#: (continuous). tests/test_sweep.py recomputes the figures.
+#: maze-point (batch 20,000, T = 500): the finished fig6a runs (UST, SG PMM, TPG PMM at both
+#: η), one worker on the 2-core machine beside other work: 1.8 s per iteration of wall time
 #: (iterations 1.0–1.5 s: rollout 0.45–0.63, update 0.58–0.84; evaluation over the 528 free
 #: cells, one rollout each, 2.6–2.7 s every 5 iterations).
 #: maze-ant (batch 80,000, T = 2000): benchmarks/bench_ant_maze.py --iteration, one iteration
@@ -34,7 +36,7 @@ from startcurriculum.errors import UserError
 #: per iteration after the first two (rollout 2.4, TRPO update 3.8, PMN fit and curriculum
 #: update 3.0, evaluation of the 100 fixed starts 1.3 every 2 iterations); UST skips the PMN.
 SECONDS_PER_ITERATION = {
-    "maze-discrete": 0.12,
+    "maze-discrete": 0.075,
     "maze-continuous": 0.23,
     "maze-point": 1.8,
     "maze-ant": 28.0,
