@@ -250,6 +250,8 @@ def diagnostic_rows(
                 continue
             row: dict[str, Any] = {
                 "maze": maze_name(layout, rule),
+                "kind": facts[layout]["kind"],
+                "success_rule": rule,
                 "method": label,
                 "runs": len(found),
                 "dead_end_share": dead_share,
@@ -420,27 +422,56 @@ def _rule_cell(row: dict[str, Any], rule: str) -> str:
     return f"{point:+.3f} [{row[f'{rule}_ci_low']:+.3f}, {row[f'{rule}_ci_high']:+.3f}]"
 
 
+_DIAGNOSTIC_COLUMNS = (
+    "solved_mass",
+    "unreached_mass",
+    "dead_end_mass",
+    "dead_end_share",
+    "solved_dead_end_mass",
+    "spread",
+)
+
+
+def _by_kind(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The diagnostics averaged over the 'enter' mazes of each kind, per method."""
+    enter = [row for row in rows if row["success_rule"] == "enter"]
+    out = []
+    for kind in dict.fromkeys(row["kind"] for row in enter):
+        for method in dict.fromkeys(row["method"] for row in enter):
+            mine = [row for row in enter if row["kind"] == kind and row["method"] == method]
+            if mine:
+                means = {
+                    key: float(np.mean([row[key] for row in mine])) for key in _DIAGNOSTIC_COLUMNS
+                }
+                out.append({"maze": f"{kind} ({len(mine)} mazes)", "method": method,
+                            "runs": sum(row["runs"] for row in mine), **means})  # fmt: skip
+    return out
+
+
 def _write_diag_md(rows: list[dict[str, Any]], out: Path) -> Path:
+    header = (
+        "maze", "method", "runs", "on solved", "on unreached", "on dead ends", "dead-end share",
+        "on solved dead ends", "spread",
+    )  # fmt: skip
+
+    def lines(table: list[dict[str, Any]]) -> list[tuple[str, ...]]:
+        return [
+            (row["maze"], row["method"], str(row["runs"]),
+             *(f"{row[key]:.3f}" for key in _DIAGNOSTIC_COLUMNS))
+            for row in table
+        ]  # fmt: skip
+
     text = (
         f"Where the start distribution sat (mean over map snapshots from iteration "
         f"{DIAGNOSTIC_FROM} on, then over runs): its mass on cells already solved (Ĵ ≥ "
         f"{SOLVED}), on cells never reached (Ĵ = 0), on dead ends (next to the dead ends' "
         "share of the free cells) and on dead ends already solved, and its spread exp(H(p)) / "
         "free cells (1: uniform over every free cell).\n\n"
-        + _table(
-            ("maze", "method", "runs", "on solved", "on unreached", "on dead ends",
-             "dead-end share", "on solved dead ends", "spread"),
-            [
-                (
-                    row["maze"], row["method"], str(row["runs"]), f"{row['solved_mass']:.3f}",
-                    f"{row['unreached_mass']:.3f}", f"{row['dead_end_mass']:.3f}",
-                    f"{row['dead_end_share']:.3f}", f"{row['solved_dead_end_mass']:.3f}",
-                    f"{row['spread']:.3f}",
-                )
-                for row in rows
-            ],
-        )
-    )  # fmt: skip
+        + "## By kind (success rule 'enter'; the mean over the kind's mazes)\n\n"
+        + _table(header, lines(_by_kind(rows)))
+        + "\n## By maze\n\n"
+        + _table(header, lines(rows))
+    )
     path = out / "diagnostics.md"
     path.write_text(text, encoding="utf-8")
     return path
