@@ -238,15 +238,17 @@ def test_report_help_prints_one_percent_sign():
 
 
 def test_reproduce_help_lists_every_preset_with_its_budget():
-    from startcurriculum.experiments.presets import PRESETS, format_duration
+    from startcurriculum.experiments.presets import PRESETS, _method_list, format_duration
 
     text = " ".join(cli("reproduce", "--help").stdout.split())
     for name, preset in PRESETS.items():
         assert f" {name}: {' '.join(preset.description.split())}" in text
-        assert f"methods: {', '.join(preset.methods)} " in text
+        assert f"methods: {_method_list(preset)} " in text
         seconds = preset.estimated_seconds(workers=2)
         assert seconds is not None
         budget = f"{preset.default_seeds} seeds × {preset.default_iterations} iterations"
         assert budget in text and f"about {format_duration(seconds)} with 2 workers" in text
     # fig5a: 8 methods × 5 seeds × 2000 iterations × 0.23 s on 2 workers ≈ 2.6 h
     assert "about 2.6 h with 2 workers" in text
+    # a preset of many variants names how many, not each one
+    assert "methods: 58 method × setting variants (perfect-1-corner.ust," in text
