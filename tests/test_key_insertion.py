@@ -405,10 +405,14 @@ def test_fig8_presets(tmp_path):
         assert config.trpo.batch_size == 50000 and config.trpo.discount == 0.998
         assert (config.trpo.max_kl, config.trpo.damping) == (5e-4, 5e-3)
         assert (config.update_every, config.proposals, config.sg_delta) == (2, 1000, 0.03)
-        expected = "pmm" if method in ("ust", "rc") else "pmn"
+        # a PMM needs cells, which a finite start set has not: UST fits a PMN for its maps,
+        # RC builds no PM model at all
+        expected = "pmm" if method == "rc" else "pmn"
         assert config.performance == expected
+        config.validate()
     reduced = get_preset("fig8-reduced")
     assert list(reduced.methods) == ["ust", "sg-pmn"] and reduced.default_seeds == 2
+    assert {m["performance"] for m in reduced.methods.values()} == {"pmn"}
     assert reduced.estimated_seconds(workers=2) <= 6 * 3600
 
 

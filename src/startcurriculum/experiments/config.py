@@ -104,10 +104,12 @@ class TrainConfig:
                 f"{self.curriculum} proposes starts itself and uses no PM model; "
                 f"--performance {self.performance} does not apply (leave it at pmm)"
             )
-        if self.curriculum == "ust" and self.performance != "pmm":
+        if self.curriculum == "ust" and self.performance not in ("pmm", "pmn"):
+            # UST ignores J; a PMM or PMN, fit to the training rollouts anyway, only records
+            # it in the maps (a PMN where the start space has no cells, e.g. the key insertion)
             raise UserError(
                 f"ust ignores J, so --performance {self.performance} would be fit for nothing; "
-                "leave it at pmm"
+                "leave it at pmm (or pmn on a start space without cells)"
             )
         if self.eval_protocol not in EVAL_PROTOCOLS:
             raise UserError(

@@ -266,7 +266,9 @@ PRESETS: dict[str, Preset] = {
         "with the task: N_new 600, N_old 300, T_B 50, M 10000). Evaluation: the fixed 100 "
         "evaluation starts, one rollout each.",
         methods={
-            "ust": {"curriculum": "ust", "performance": "pmm"},
+            # UST ignores J; a PMN is still fit for its maps (a PMM needs cells, which a
+            # finite start set has not)
+            "ust": {"curriculum": "ust", "performance": "pmn"},
             "sg-pmn": {"curriculum": "sg", "performance": "pmn"},
             "tpg-pmn": {"curriculum": "tpg", "performance": "pmn", "tpg_temperature": 1.0},
             "spcrl-pmn": {"curriculum": "spcrl", "performance": "pmn"},
@@ -285,7 +287,9 @@ PRESETS: dict[str, Preset] = {
         description="Paper Fig. 8 (§5.3) within a few hours on two cores: UST against SG PMN "
         "on the key insertion, fig8's settings, 2 seeds and a short run.",
         methods={
-            "ust": {"curriculum": "ust", "performance": "pmm"},
+            # UST ignores J; a PMN is still fit for its maps (a PMM needs cells, which a
+            # finite start set has not)
+            "ust": {"curriculum": "ust", "performance": "pmn"},
             "sg-pmn": {"curriculum": "sg", "performance": "pmn"},
         },
         common=_KEY_COMMON,
