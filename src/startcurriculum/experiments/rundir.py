@@ -1,8 +1,14 @@
 """A run directory: config, metrics written row by row, map snapshots, atomic checkpoints.
 
 Every file that matters survives a kill at any moment: checkpoints and snapshots are written
-to a temporary file and moved into place, metric rows are flushed and synced one by one, and a
-resumed run first cuts ``metrics.csv`` back to the rows its checkpoint accounts for.
+to a temporary file, synced and moved into place, metric rows are flushed and synced one by
+one, and a resumed run first cuts ``metrics.csv`` back to the rows its checkpoint accounts
+for (which also drops a half-written last line).
+
+Damage that a kill cannot cause (a disk error, a hand edit, a copy cut short) is caught too:
+a checkpoint carries the sha256 of its payload (:mod:`~startcurriculum.experiments.checkpoint`)
+and the one before it is kept as ``checkpoint.prev.pt``, so a resume falls back to the newest
+intact one with a one-line warning, and refuses (touching nothing) when none is intact.
 """
 
 from __future__ import annotations
@@ -13,16 +19,23 @@ import json
 import os
 import tempfile
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from startcurriculum.errors import UserError
+from startcurriculum.errors import UserError, warn
+from startcurriculum.experiments import checkpoint as checkpoint_format
+from startcurriculum.experiments.checkpoint import CheckpointError
 
 CONFIG = "config.json"
 METRICS = "metrics.csv"
 CHECKPOINT = "checkpoint.pt"
+#: the checkpoint before the latest, kept so that a damaged latest one costs l iterations
+PREVIOUS_CHECKPOINT = "checkpoint.prev.pt"
+#: where a damaged checkpoint is moved once a resume has fallen back past it
+DAMAGED_CHECKPOINT = "checkpoint.damaged.pt"
 DONE = "done.json"
 CODE = "code.json"
 MAPS = "maps"
@@ -41,6 +54,31 @@ def atomic_write(path: Path, write: Callable[[Any], None], binary: bool = True) 
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    _sync_directory(path.parent)
+
+
+def _sync_directory(directory: Path) -> None:
+    """Make a rename in ``directory`` durable (a no-op where directories cannot be opened)."""
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+@dataclass(frozen=True)
+class LoadedCheckpoint:
+    """A checkpoint found intact by :meth:`RunDirectory.load_checkpoint`."""
+
+    state: dict[str, Any]
+    path: Path
+    #: one "file: what is wrong" entry for each newer checkpoint passed over
+    skipped: tuple[str, ...] = ()
 
 
 class RunDirectory:
@@ -61,6 +99,14 @@ class RunDirectory:
     @property
     def checkpoint_path(self) -> Path:
         return self.path / CHECKPOINT
+
+    @property
+    def previous_checkpoint_path(self) -> Path:
+        return self.path / PREVIOUS_CHECKPOINT
+
+    @property
+    def damaged_checkpoint_path(self) -> Path:
+        return self.path / DAMAGED_CHECKPOINT
 
     @property
     def done_path(self) -> Path:
@@ -97,6 +143,8 @@ class RunDirectory:
             self.config_path,
             self.metrics_path,
             self.checkpoint_path,
+            self.previous_checkpoint_path,
+            self.damaged_checkpoint_path,
             self.done_path,
             self.code_path,
         ):
@@ -175,17 +223,110 @@ class RunDirectory:
         )
         return path
 
+    def map_snapshots(self) -> dict[int, Path]:
+        """The snapshot files by iteration."""
+        found = {}
+        directory = self.path / MAPS
+        if directory.is_dir():
+            for path in directory.glob("iter_*.npz"):
+                digits = path.stem.removeprefix("iter_")
+                if digits.isdigit():
+                    found[int(digits)] = path
+        return dict(sorted(found.items()))
+
+    def check_maps(self, iteration: int) -> list[int]:
+        """On resume from the checkpoint of ``iteration``: remove the snapshots past it (the
+        run writes them again) and temporary files of writes cut short; return the
+        iterations of the snapshots it keeps that fail their check (each array of an ``.npz``
+        carries a CRC-32, verified as it is read)."""
+        maps = self.path / MAPS
+        if maps.is_dir():
+            for leftover in maps.glob(".*.tmp"):
+                leftover.unlink(missing_ok=True)
+        damaged = []
+        for at, path in self.map_snapshots().items():
+            if at > iteration:
+                path.unlink(missing_ok=True)
+            elif not snapshot_intact(path):
+                damaged.append(at)
+        return damaged
+
     def save_checkpoint(self, state: dict[str, Any]) -> None:
-        import torch
+        """Write ``state`` as the latest checkpoint, keeping the one before as the previous.
 
-        atomic_write(self.checkpoint_path, lambda handle: torch.save(state, handle))
+        The new file is complete and synced before either rename, so a kill at any moment
+        leaves an intact latest checkpoint, or (between the two renames) an intact previous
+        one only, which :meth:`load_checkpoint` then takes.
+        """
+        data = checkpoint_format.dumps(state)
+        self.path.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=self.path, prefix=f".{CHECKPOINT}.", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "wb") as handle:
+                handle.write(data)
+                handle.flush()
+                os.fsync(handle.fileno())
+            if self.checkpoint_path.exists():
+                os.replace(self.checkpoint_path, self.previous_checkpoint_path)
+            os.replace(tmp, self.checkpoint_path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        _sync_directory(self.path)
 
-    def load_checkpoint(self) -> dict[str, Any] | None:
-        if not self.checkpoint_path.exists():
-            return None
-        import torch
+    def load_checkpoint(self, max_rows: int | None = None) -> LoadedCheckpoint | None:
+        """The newest intact checkpoint (latest, else previous), or None if the run has none.
 
-        return torch.load(self.checkpoint_path, map_location="cpu", weights_only=False)
+        ``max_rows``: the complete rows of ``metrics.csv``; a checkpoint accounting for more
+        rows than that is passed over too, since the rows it expects are gone. If there are
+        checkpoints but none is usable, a :class:`UserError` names what is wrong with each;
+        nothing is changed on disk here.
+        """
+        skipped: list[str] = []
+        for path in (self.checkpoint_path, self.previous_checkpoint_path):
+            try:
+                data = path.read_bytes()
+            except FileNotFoundError:
+                continue
+            except OSError as exc:
+                skipped.append(f"{path.name}: cannot be read ({exc.strerror or exc})")
+                continue
+            try:
+                state = checkpoint_format.loads(data)
+            except CheckpointError as exc:
+                skipped.append(f"{path.name}: {exc}")
+                continue
+            rows = state.get("rows")
+            if max_rows is not None and isinstance(rows, int) and rows > max_rows:
+                skipped.append(
+                    f"{path.name}: it accounts for {rows} metrics rows but {METRICS} holds "
+                    f"only {max_rows} complete ones"
+                )
+                continue
+            return LoadedCheckpoint(state, path, tuple(skipped))
+        if skipped:
+            raise UserError(
+                f"cannot resume {self.path}: no intact checkpoint ({'; '.join(skipped)}); "
+                "nothing was changed; pass --overwrite to start the run over"
+            )
+        return None
+
+    def adopt_checkpoint(self, loaded: LoadedCheckpoint) -> None:
+        """After a resume fell back past damaged checkpoints: report it in one line, move the
+        damaged latest aside (kept for inspection as ``checkpoint.damaged.pt``) and make the
+        intact one the latest, so that the next save keeps it as the previous."""
+        if not loaded.skipped:
+            return
+        iteration = loaded.state.get("iteration")
+        warn(
+            f"{self.path}: {'; '.join(loaded.skipped)}; resuming from {loaded.path.name} "
+            f"(iteration {iteration}); the iterations after it are trained again"
+        )
+        if loaded.path != self.checkpoint_path:
+            if self.checkpoint_path.exists():
+                os.replace(self.checkpoint_path, self.damaged_checkpoint_path)
+            os.replace(loaded.path, self.checkpoint_path)
+            _sync_directory(self.path)
 
     def read_code_records(self) -> list[dict[str, Any]]:
         """The records of ``code.json``; an unreadable file (a hand edit) reads as none."""
@@ -207,6 +348,17 @@ class RunDirectory:
     def mark_done(self, summary: dict[str, Any]) -> None:
         text = json.dumps(summary, indent=2, sort_keys=True) + "\n"
         atomic_write(self.done_path, lambda handle: handle.write(text), binary=False)
+
+
+def snapshot_intact(path: Path) -> bool:
+    """Whether a map snapshot reads back whole (every array, each checked against its CRC)."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            for name in data.files:
+                data[name]  # noqa: B018 - reading is the check
+    except Exception:  # zipfile, zlib and numpy each raise their own kinds
+        return False
+    return True
 
 
 def _format(value: Any) -> Any:

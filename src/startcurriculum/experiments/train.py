@@ -21,7 +21,7 @@ from startcurriculum.baselines.base import StartGenerator
 from startcurriculum.curriculum import StartCurriculum
 from startcurriculum.envs.base import observation_dim
 from startcurriculum.episodes import StartQueue, TrajectoryBatch, check_batch
-from startcurriculum.errors import UserError
+from startcurriculum.errors import UserError, warn
 from startcurriculum.experiments.components import (
     BASELINES,
     make_env,
@@ -406,16 +406,26 @@ def train(
         saved = TrainConfig.load(run.config_path)
         extend = _check_resumable(run, saved, config)
     trainer = Trainer(config, run)
+    # Read before anything is written: a run with no intact checkpoint is refused untouched.
+    checkpoint = run.load_checkpoint(max_rows=len(run.read_metrics())) if resume else None
     writer = _tensorboard_writer(tensorboard) if tensorboard is not None else None
     run.create()
     if overwrite and not resume:
         run.clear()
-    checkpoint = run.load_checkpoint() if resume else None
     if checkpoint is not None:
-        trainer.load_state_dict(checkpoint)
+        trainer.load_state_dict(checkpoint.state)
+        run.adopt_checkpoint(checkpoint)
         run.truncate_metrics(trainer.rows)
+        damaged = run.check_maps(trainer.iteration)
+        if trainer.iteration in damaged:  # the state it was drawn from is the one just loaded
+            trainer.save_map()
+            damaged.remove(trainer.iteration)
+        if damaged:
+            names = ", ".join(run.map_path(at).name for at in damaged)
+            warn(f"{run.path}: damaged map snapshot(s) {names} cannot be redrawn; left as found")
         if extend:
             config.save(run.config_path)
+        if trainer.iteration < config.iterations:  # done.json, if any, is past the checkpoint
             run.done_path.unlink(missing_ok=True)
     else:
         # A run killed before its first checkpoint starts over.

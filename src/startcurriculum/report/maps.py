@@ -38,8 +38,16 @@ def map_snapshots(run_dir: Path | str) -> dict[int, Path]:
 
 def load_snapshot(path: Path) -> dict[str, np.ndarray]:
     """The arrays of one snapshot, checked for matching (nx, ny) shapes."""
-    with np.load(path, allow_pickle=False) as data:
-        arrays = {name: np.asarray(data[name]) for name in data.files}
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {name: np.asarray(data[name]) for name in data.files}
+    except OSError as exc:
+        raise UserError(f"cannot read map snapshot {path}: {exc.strerror or exc}") from None
+    except Exception as exc:  # zipfile, zlib and numpy each raise their own kinds
+        raise UserError(
+            f"map snapshot {path} is damaged ({type(exc).__name__}: {exc}); "
+            "a resumed run redraws the one at its checkpoint"
+        ) from None
     if "candidates" in arrays:
         raise UserError(
             f"{path} holds proposal states, not a map: the run's start space has no cells "
