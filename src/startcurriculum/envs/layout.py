@@ -18,6 +18,8 @@ from startcurriculum.errors import UserError
 
 WALL, FREE, GOAL, START = "#", ".", "G", "S"
 _VALID = {WALL, FREE, GOAL, START}
+#: a layout file larger than this is refused unread (a 1000 × 1000 maze has about 1 MB)
+MAX_LAYOUT_BYTES = 4 * 1024 * 1024
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,6 +122,15 @@ def load_layout(path: str | Path) -> MazeLayout:
     """Read a layout file; a missing or unreadable file is a :class:`UserError`."""
     path = Path(path)
     try:
+        # a config names the file: only a regular file of layout size is read (not a FIFO,
+        # a device or /dev/zero, which would block or fill memory)
+        if path.exists() and not path.is_file():
+            raise UserError(f"layout file {path} is not a regular file")
+        size = path.stat().st_size
+        if size > MAX_LAYOUT_BYTES:
+            raise UserError(
+                f"layout file {path} has {size} bytes; a layout has at most {MAX_LAYOUT_BYTES}"
+            )
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise UserError(f"layout file {path} does not exist") from None

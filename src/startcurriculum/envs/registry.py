@@ -90,6 +90,12 @@ def register_task(
 def import_task_modules(modules: Iterable[str]) -> None:
     """Import modules that register tasks; an unknown module is a one-line error."""
     for module in modules:
+        if not isinstance(module, str) or not all(
+            part.isidentifier() for part in module.split(".")
+        ):
+            raise UserError(
+                f"cannot import task module {module!r}: not a dotted module name (pkg.module)"
+            )
         try:
             importlib.import_module(module)
         except ImportError as exc:

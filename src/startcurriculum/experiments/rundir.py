@@ -137,6 +137,11 @@ class RunDirectory:
             reason = exc.strerror or str(exc)
             raise UserError(f"cannot write to output directory {self.path}: {reason}") from None
 
+    def remove_leftovers(self) -> None:
+        """Remove the temporary files of atomic writes that a kill cut short."""
+        for leftover in self.path.glob(".*.tmp"):
+            leftover.unlink(missing_ok=True)
+
     def clear(self) -> None:
         """Remove a previous run's files (only those a run writes)."""
         for path in (
@@ -149,8 +154,7 @@ class RunDirectory:
             self.code_path,
         ):
             path.unlink(missing_ok=True)
-        for leftover in self.path.glob(".*.tmp"):  # an atomic write cut short by a kill
-            leftover.unlink(missing_ok=True)
+        self.remove_leftovers()
         maps = self.path / MAPS
         if maps.is_dir():
             for snapshot in maps.glob("*"):

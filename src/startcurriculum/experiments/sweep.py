@@ -164,6 +164,7 @@ def run_sweep(
                     f"{', '.join(differences)}; resume with the same settings, or use a new --out"
                 )
     RunDirectory(out).create()
+    RunDirectory(out).remove_leftovers()
     _write_manifest(out, preset, seeds, iterations, overrides)
     todo = [job for job in jobs if not RunDirectory(job.path).complete]
     log = out / LOG

@@ -415,6 +415,7 @@ def train(
     if checkpoint is not None:
         trainer.load_state_dict(checkpoint.state)
         run.adopt_checkpoint(checkpoint)
+        run.remove_leftovers()
         run.truncate_metrics(trainer.rows)
         damaged = run.check_maps(trainer.iteration)
         if trainer.iteration in damaged:  # the state it was drawn from is the one just loaded
