@@ -209,8 +209,8 @@ class Soak:
             if kind == "write":
                 writing = set(sweep.rglob(".*.tmp")) - stale
                 if writing:
-                    # ".checkpoint.pt.abc123.tmp" -> "checkpoint.pt", ".iter_000005.npz..." -> map
-                    target = min(writing).name[1:].split(".")[0]
+                    # ".checkpoint.pt.abc123.tmp" -> "checkpoint.pt"
+                    target = min(writing).name[1:].rsplit(".", 2)[0]
                     self.landed[_target(target)] += 1
                     break
             if kind == "row":
