@@ -215,6 +215,15 @@ def check_batch(batch: TrajectoryBatch, space: StartSpace | None = None) -> Traj
     return batch
 
 
+def _real_array(value: object, what: str) -> np.ndarray:
+    """``value`` as a float array, or a :class:`UserError` for text, objects or complex
+    numbers (which numpy would reject with its own error, or silently cut to their real part)."""
+    array = np.asarray(value)
+    if array.dtype.kind not in "biuf":
+        raise UserError(f"{what} must hold real numbers, got an array of {array.dtype}")
+    return array.astype(float)
+
+
 def batch_of_episodes(
     states: list[np.ndarray], success: list[bool], space: StartSpace
 ) -> TrajectoryBatch:
@@ -262,7 +271,7 @@ class EpisodeRecorder:
     def step(self, env_index: int, state: np.ndarray) -> None:
         """Record s̄ of the state sub-env ``env_index`` steps from."""
         i = self._env(env_index)
-        state = np.asarray(state, dtype=float).reshape(-1)
+        state = _real_array(state, "a state").reshape(-1)
         if state.shape[0] != self.space.dim or not np.isfinite(state).all():
             raise UserError(
                 f"a state needs {self.space.dim} finite coordinates, got {state.tolist()}"
@@ -273,7 +282,7 @@ class EpisodeRecorder:
 
     def step_all(self, states: np.ndarray) -> None:
         """Record one state per sub-env, (num_envs, d)."""
-        states = np.asarray(states, dtype=float)
+        states = _real_array(states, "step_all's states")
         if states.shape != (self.num_envs, self.space.dim):
             raise UserError(
                 f"step_all needs ({self.num_envs}, {self.space.dim}) states, got {states.shape}"

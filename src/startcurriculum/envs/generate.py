@@ -52,6 +52,9 @@ BRAID = 0.8
 ROOM_MAX = 7
 OBSTACLE_FRACTION = 0.2
 MIN_SIDE = 3
+#: the largest maze generated, in cells (a 1000 × 1000 maze); a larger --size is refused
+#: rather than left to run for hours and fill memory
+MAX_CELLS = 1_000_000
 
 _STEPS = ((1, 0), (-1, 0), (0, 1), (0, -1))
 
@@ -74,6 +77,10 @@ def check_size(kind: str, width: int, height: int) -> None:
         raise UserError(
             f"size {width}x{height} is too small for the {kind} kind; each side must be at least "
             f"{MIN_SIDE}"
+        )
+    if width * height > MAX_CELLS:
+        raise UserError(
+            f"size {width}x{height} has {width * height} cells; at most {MAX_CELLS} are generated"
         )
     if kind in LATTICE_KINDS and (width % 2 == 0 or height % 2 == 0):
         raise UserError(

@@ -55,7 +55,8 @@ class TaskSpec:
         if unknown:
             valid = ", ".join(names) if names else "none"
             raise UserError(
-                f"task {self.name!r} has no option {', '.join(unknown)}; its options are: {valid}"
+                f"task {self.name!r} has no option {', '.join(map(key_name, unknown))}; "
+                f"its options are: {valid}"
             )
         hints = typing.get_type_hints(self.settings)
         values = {key: coerce(f"{self.name} {key}", hints[key], v) for key, v in options.items()}
@@ -118,6 +119,12 @@ def task_options(name: str, options: dict[str, Any]) -> dict[str, Any]:
     """Every option of task ``name``, defaults filled in, as JSON-ready values."""
     settings = get_task(name).build_settings(options)
     return {f.name: _jsonable(getattr(settings, f.name)) for f in dataclasses.fields(settings)}
+
+
+def key_name(key: object) -> str:
+    """A key from user input, quoted only where it would not read as one word on one line."""
+    text = str(key)
+    return text if text.isidentifier() else repr(text)
 
 
 def _jsonable(value: Any) -> Any:

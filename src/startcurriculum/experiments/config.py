@@ -19,7 +19,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from startcurriculum.envs.registry import coerce, get_task, import_task_modules, task_options
+from startcurriculum.envs.registry import (
+    coerce,
+    get_task,
+    import_task_modules,
+    key_name,
+    task_options,
+)
 from startcurriculum.errors import UserError
 from startcurriculum.rl.config import TRPOConfig
 
@@ -166,13 +172,13 @@ class TrainConfig:
         unknown = set(data) - known
         if unknown:
             raise UserError(
-                f"unknown config keys: {', '.join(sorted(unknown))}; "
+                f"unknown config keys: {', '.join(map(key_name, sorted(unknown)))}; "
                 f"valid are: {', '.join(sorted(known))}"
             )
         trpo_known = {f.name for f in dataclasses.fields(TRPOConfig)}
         if set(trpo) - trpo_known:
             raise UserError(
-                f"unknown trpo keys: {', '.join(sorted(set(trpo) - trpo_known))}; "
+                f"unknown trpo keys: {', '.join(map(key_name, sorted(set(trpo) - trpo_known)))}; "
                 f"valid are: {', '.join(sorted(trpo_known))}"
             )
         try:
