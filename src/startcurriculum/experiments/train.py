@@ -10,7 +10,10 @@ the last checkpoint, and ``resume=True`` replays them bit for bit.
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -409,37 +412,61 @@ def train(
     # Read before anything is written: a run with no intact checkpoint is refused untouched.
     checkpoint = run.load_checkpoint(max_rows=len(run.read_metrics())) if resume else None
     writer = _tensorboard_writer(tensorboard) if tensorboard is not None else None
-    run.create()
-    if overwrite and not resume:
-        run.clear()
-    if checkpoint is not None:
-        trainer.load_state_dict(checkpoint.state)
-        run.adopt_checkpoint(checkpoint)
-        run.remove_leftovers()
-        run.truncate_metrics(trainer.rows)
-        damaged = run.check_maps(trainer.iteration)
-        if trainer.iteration in damaged:  # the state it was drawn from is the one just loaded
-            trainer.save_map()
-            damaged.remove(trainer.iteration)
-        if damaged:
-            names = ", ".join(run.map_path(at).name for at in damaged)
-            warn(f"{run.path}: damaged map snapshot(s) {names} cannot be redrawn; left as found")
-        if extend:
+    with _disk_errors(run):
+        run.create()
+        if overwrite and not resume:
+            run.clear()
+        if checkpoint is not None:
+            trainer.load_state_dict(checkpoint.state)
+            run.adopt_checkpoint(checkpoint)
+            run.remove_leftovers()
+            run.truncate_metrics(trainer.rows)
+            damaged = run.check_maps(trainer.iteration)
+            if trainer.iteration in damaged:  # the state it was drawn from is the one just loaded
+                trainer.save_map()
+                damaged.remove(trainer.iteration)
+            if damaged:
+                names = ", ".join(run.map_path(at).name for at in damaged)
+                warn(
+                    f"{run.path}: damaged map snapshot(s) {names} cannot be redrawn; left as found"
+                )
+            if extend:
+                config.save(run.config_path)
+            if trainer.iteration < config.iterations:  # done.json, if any, is past the checkpoint
+                run.done_path.unlink(missing_ok=True)
+        else:
+            # A run killed before its first checkpoint starts over.
+            run.clear()
             config.save(run.config_path)
-        if trainer.iteration < config.iterations:  # done.json, if any, is past the checkpoint
-            run.done_path.unlink(missing_ok=True)
-    else:
-        # A run killed before its first checkpoint starts over.
-        run.clear()
-        config.save(run.config_path)
-    if trainer.iteration < config.iterations:  # a finished run resumed trains nothing
-        run.record_code(code_record(trainer.iteration))
-    trainer.tensorboard = writer
+        if trainer.iteration < config.iterations:  # a finished run resumed trains nothing
+            run.record_code(code_record(trainer.iteration))
+        trainer.tensorboard = writer
+        try:
+            return trainer.train(progress=progress)
+        finally:
+            if writer is not None:
+                writer.close()
+
+
+#: write failures that are the machine's state, not a bug: said in one line
+_DISK_ERRORS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM, errno.EIO}
+
+
+@contextlib.contextmanager
+def _disk_errors(run: RunDirectory) -> Iterator[None]:
+    """A full disk, a read-only or vanished file system as a one-line :class:`UserError`.
+    Every file is written atomically or appended row by row, so what was there stays intact
+    (a half-written metrics row is dropped by the next resume)."""
     try:
-        return trainer.train(progress=progress)
-    finally:
-        if writer is not None:
-            writer.close()
+        yield
+    except OSError as exc:
+        if exc.errno not in _DISK_ERRORS:
+            raise
+        where = exc.filename or run.path
+        raise UserError(
+            f"cannot write {where}: {exc.strerror}; the run's files are intact up to its last "
+            "checkpoint: make room (or make it writable) and continue with --resume"
+        ) from None
 
 
 def _tensorboard_writer(directory: Path | str) -> Any:
