@@ -113,3 +113,41 @@ def test_a_read_only_output_directory_is_one_line(tmp_path, reference):
         assert list(locked.iterdir()) == []
     finally:
         locked.chmod(0o755)
+
+
+def test_a_run_writes_only_inside_its_directory(tmp_path, monkeypatch):
+    """Nothing in a config names a file to write: the layout is read, the run directory is
+    --out, and every file in it has a fixed name (so a config cannot aim writes elsewhere)."""
+    inputs, work = tmp_path / "inputs", tmp_path / "cwd"
+    inputs.mkdir()
+    work.mkdir()
+    monkeypatch.chdir(work)
+    config = tiny_config(inputs)
+    config.iterations = 10
+    train(config, tmp_path / "out" / "run")
+    assert [p.name for p in inputs.iterdir()] == ["maze.txt"] and not list(work.iterdir())
+    assert [p.name for p in (tmp_path / "out").iterdir()] == ["run"]
+    written = {
+        p.relative_to(tmp_path / "out" / "run").as_posix()
+        for p in (tmp_path / "out" / "run").rglob("*")
+    }
+    assert written == {
+        "config.json", "code.json", "metrics.csv", "checkpoint.pt", "checkpoint.prev.pt",
+        "done.json", "maps", "maps/iter_000000.npz", "maps/iter_000005.npz", "maps/iter_000010.npz",
+    }  # fmt: skip
+
+
+@pytest.mark.parametrize("layout", ["/dev/zero", "FIFO", "DIR", "BIG"])
+def test_a_layout_option_reads_only_a_regular_file_of_layout_size(tmp_path, layout):
+    from startcurriculum.envs.layout import MAX_LAYOUT_BYTES, load_layout
+
+    if layout == "FIFO":
+        os.mkfifo(tmp_path / "fifo")  # reading it would block forever
+        layout = str(tmp_path / "fifo")
+    elif layout == "DIR":
+        layout = str(tmp_path)
+    elif layout == "BIG":
+        (tmp_path / "big.txt").write_text("." * (MAX_LAYOUT_BYTES + 1))
+        layout = str(tmp_path / "big.txt")
+    with pytest.raises(UserError, match="not a regular file|at most"):
+        load_layout(layout)
