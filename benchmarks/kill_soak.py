@@ -8,8 +8,9 @@ worker, so that the kills land in training, checkpoint writes, metric appends, m
 the sweep's own bookkeeping and report alike). Each kill is one of three kinds, drawn at random:
 
 - ``delay``: after a random delay from the start of the process;
-- ``write``: as soon as a temporary file of an atomic write (``.*.tmp``) is seen, i.e. while a
-  checkpoint, snapshot, config or metrics rewrite is in progress;
+- ``write``: as soon as the temporary file (``.NAME.*.tmp``) of an atomic write of a file drawn
+  at random (checkpoint, map snapshot, config, code.json, done.json, a metrics rewrite,
+  sweep.json) is seen, i.e. while that write is in progress;
 - ``row``: as soon as a ``metrics.csv`` grows, i.e. between a row and its checkpoint.
 
 After every kill the run directories are checked (each complete metrics row equals the
@@ -49,6 +50,16 @@ import numpy as np
 LAYOUT = "......\n.##...\n....#G\n"
 PRESET = "fig2b"
 KINDS = ("delay", "write", "row")
+#: what a "write" kill waits for: the temporary file of an atomic write of one of these
+WRITE_TARGETS = (
+    *("checkpoint.pt",) * 4,
+    *("iter_",) * 3,  # a map snapshot
+    "code.json",
+    "config.json",
+    "done.json",
+    "metrics.csv",  # the rewrite of a resume's truncation
+    "sweep.json",
+)
 
 
 def is_timing(column: str) -> bool:
@@ -73,6 +84,29 @@ def _target(stem: str) -> str:
     if stem.startswith("iter_"):
         return "in a map snapshot write"
     return f"in a {stem} write"
+
+
+def _temporary_files(sweep: Path) -> set[Path]:
+    """Temporary files of atomic writes in progress (or left by a kill), found by scanning
+    only the directories a sweep writes in, so that polling stays cheap."""
+    found = set()
+    directories = [sweep]
+    for method in _subdirectories(sweep):
+        for run in _subdirectories(method):
+            directories += [run, run / "maps"]
+    for directory in directories:
+        with contextlib.suppress(FileNotFoundError, NotADirectoryError):
+            for entry in os.scandir(directory):
+                if entry.name.startswith(".") and entry.name.endswith(".tmp"):
+                    found.add(Path(entry.path))
+    return found
+
+
+def _subdirectories(directory: Path) -> list[Path]:
+    try:
+        return [Path(e.path) for e in os.scandir(directory) if e.is_dir() and e.name != "maps"]
+    except (FileNotFoundError, NotADirectoryError):
+        return []
 
 
 def run_dirs(sweep: Path) -> list[Path]:
@@ -202,16 +236,18 @@ class Soak:
         deadline = started + (self.rng.uniform(0.0, self.max_delay) if kind == "delay" else 60)
         sizes = self.metrics_sizes(sweep)
         # a leftover of an earlier kill is not a write in progress (resumes remove them)
-        stale = set(sweep.rglob(".*.tmp"))
+        stale = _temporary_files(sweep)
+        # the file whose write to land in, weighted towards the frequent and the large
+        target = self.rng.choice(WRITE_TARGETS)
         while time.monotonic() < deadline:
             if process.poll() is not None:
                 return False
             if kind == "write":
-                writing = set(sweep.rglob(".*.tmp")) - stale
-                if writing:
-                    # ".checkpoint.pt.abc123.tmp" -> "checkpoint.pt"
-                    target = min(writing).name[1:].rsplit(".", 2)[0]
-                    self.landed[_target(target)] += 1
+                # ".checkpoint.pt.abc123.tmp" -> "checkpoint.pt"
+                names = {p.name[1:].rsplit(".", 2)[0] for p in _temporary_files(sweep) - stale}
+                hit = sorted(name for name in names if name.startswith(target))
+                if hit:
+                    self.landed[_target(hit[0])] += 1
                     break
             if kind == "row":
                 now = self.metrics_sizes(sweep)
