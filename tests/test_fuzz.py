@@ -20,3 +20,17 @@ test_config_load = SUITE(PROPERTIES["config_load"])
 test_check_batch = SUITE(PROPERTIES["check_batch"])
 test_episode_recorder = SUITE(PROPERTIES["episode_recorder"])
 test_cli = SUITE(PROPERTIES["cli"])
+
+
+def test_control_characters_in_arguments_stay_on_one_line(capsys):
+    """Found by fuzz_long: argparse quoted a record separator (which splitlines() breaks on)
+    and would pass an escape sequence to the terminal raw."""
+    from startcurriculum.cli import main
+
+    code = None
+    try:
+        code = main(["maps", "train", "\x1e\x1b[31m"])
+    except SystemExit as exit_:
+        code = exit_.code
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.splitlines()) == 1 and "\x1b" not in err and "\\x1b" in err
