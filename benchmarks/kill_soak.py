@@ -123,6 +123,7 @@ class Soak:
     max_delay: float = 4.0
     python: str = sys.executable
     verbose: bool = False
+    write_targets: tuple[str, ...] = WRITE_TARGETS
     rng: random.Random = field(init=False)
     reference: dict[str, dict] = field(init=False, default_factory=dict)
     tried: int = 0
@@ -238,7 +239,7 @@ class Soak:
         # a leftover of an earlier kill is not a write in progress (resumes remove them)
         stale = _temporary_files(sweep)
         # the file whose write to land in, weighted towards the frequent and the large
-        target = self.rng.choice(WRITE_TARGETS)
+        target = self.rng.choice(self.write_targets)
         while time.monotonic() < deadline:
             if process.poll() is not None:
                 return False

@@ -440,6 +440,51 @@ def fuzz_cli(argv: list[str]) -> None:
         assert not any("Traceback" in line for line in lines), (argv, err.getvalue())
 
 
+# -- a run directory read back by the report ------------------------------------------------
+_METRIC_CELLS = ["5", "10", "0.5", "", "nan", "inf", "-1", "x", "1e309", '"', "10,"]
+
+
+@st.composite
+def metrics_texts(draw: Any) -> bytes:
+    header = draw(
+        st.sampled_from(
+            [
+                "iteration,env_steps,extra_steps,success_rate",
+                "iteration,env_steps,success_rate,wall_time",
+                "iteration,success_rate",
+                "",
+            ]
+        )
+    )
+    width = header.count(",") + 1
+    cell = st.sampled_from(_METRIC_CELLS) | st.text(max_size=3)
+    rows = draw(st.lists(st.lists(cell, min_size=width - 1, max_size=width + 1), max_size=5))
+    text = "\n".join([header, *(",".join(row) for row in rows)])
+    text = text[: draw(st.integers(0, len(text)))] if draw(st.booleans()) else text + "\n"
+    data = text.encode("utf-8", "surrogatepass")
+    return data if draw(st.integers(0, 9)) else data + draw(st.binary(min_size=1, max_size=4))
+
+
+@given(metrics=metrics_texts(), config=st.builds(json.dumps, config_dicts()))
+def fuzz_load_run(metrics: bytes, config: str) -> None:
+    from startcurriculum.report.runs import load_run
+
+    CASES["load_run"] += 1
+    with tempfile.TemporaryDirectory() as directory:
+        (Path(directory) / "metrics.csv").write_bytes(metrics)
+        (Path(directory) / "config.json").write_text(config)
+        try:
+            run = load_run(directory)
+        except UserError as exc:
+            one_line(exc)
+            return
+        except UnicodeDecodeError:  # a ValueError: the report command says it in one line
+            return
+    if run.metrics:
+        iterations = run.metrics["iteration"]
+        assert len(set(iterations.tolist())) == len(iterations)  # one row per iteration
+
+
 PROPERTIES = {
     "parse_layout": fuzz_parse_layout,
     "config_from_dict": fuzz_config_from_dict,
@@ -447,4 +492,5 @@ PROPERTIES = {
     "check_batch": fuzz_check_batch,
     "episode_recorder": fuzz_episode_recorder,
     "cli": fuzz_cli,
+    "load_run": fuzz_load_run,
 }

@@ -20,6 +20,7 @@ test_config_load = SUITE(PROPERTIES["config_load"])
 test_check_batch = SUITE(PROPERTIES["check_batch"])
 test_episode_recorder = SUITE(PROPERTIES["episode_recorder"])
 test_cli = SUITE(PROPERTIES["cli"])
+test_load_run = SUITE(PROPERTIES["load_run"])
 
 
 def test_control_characters_in_arguments_stay_on_one_line(capsys):

@@ -22,7 +22,15 @@ def load_soak():
 
 @pytest.mark.slow
 def test_a_sweep_killed_at_random_moments_matches_an_uninterrupted_one(tmp_path, capsys):
-    soak = load_soak().Soak(kills=3, seed=7, work=tmp_path, iterations=15, max_delay=3.0)
+    # write kills aim at the files written at every row, so that three kills take one sweep
+    soak = load_soak().Soak(
+        kills=3,
+        seed=7,
+        work=tmp_path,
+        iterations=15,
+        max_delay=3.0,
+        write_targets=("checkpoint.pt", "code.json"),
+    )
     ok = soak.run()
     report = capsys.readouterr().out
     assert ok, report
