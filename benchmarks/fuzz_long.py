@@ -30,7 +30,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", action="append", choices=sorted(fuzz_properties.PROPERTIES))
     args = parser.parse_args(argv)
     names = args.only or list(fuzz_properties.PROPERTIES)
-    per_property = max(1, args.cases // len(names))
+    per_property = max(1, -(-args.cases // len(names)))  # rounded up: at least --cases
     config = settings(
         max_examples=per_property,
         deadline=None,
