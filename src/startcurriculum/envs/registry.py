@@ -59,7 +59,8 @@ class TaskSpec:
         if unknown:
             valid = ", ".join(names) if names else "none"
             raise UserError(
-                f"task {self.name!r} has no option {', '.join(unknown)}; its options are: {valid}"
+                f"task {self.name!r} has no option {', '.join(map(key_name, unknown))}; "
+                f"its options are: {valid}"
             )
         hints = typing.get_type_hints(self.settings)
         values = {key: coerce(f"{self.name} {key}", hints[key], v) for key, v in options.items()}
@@ -95,6 +96,12 @@ def register_task(
 def import_task_modules(modules: Iterable[str]) -> None:
     """Import modules that register tasks; an unknown module is a one-line error."""
     for module in modules:
+        if not isinstance(module, str) or not all(
+            part.isidentifier() for part in module.split(".")
+        ):
+            raise UserError(
+                f"cannot import task module {module!r}: not a dotted module name (pkg.module)"
+            )
         try:
             importlib.import_module(module)
         except ImportError as exc:
@@ -117,6 +124,12 @@ def task_options(name: str, options: dict[str, Any]) -> dict[str, Any]:
     """Every option of task ``name``, defaults filled in, as JSON-ready values."""
     settings = get_task(name).build_settings(options)
     return {f.name: _jsonable(getattr(settings, f.name)) for f in dataclasses.fields(settings)}
+
+
+def key_name(key: object) -> str:
+    """A key from user input, quoted only where it would not read as one word on one line."""
+    text = str(key)
+    return text if text.isidentifier() else repr(text)
 
 
 def _jsonable(value: Any) -> Any:
