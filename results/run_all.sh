@@ -42,3 +42,5 @@ for ((k = 0; k < 5; k++)); do
   fi
 done
 $SC reproduce tpg-gains --seeds 5 --iterations 2000 --workers 2 --out results/tpg-gains --resume --no-progress
+# Beyond the paper (issue 15): where the curricula help, over 12 generated discrete mazes.
+$SC reproduce generality --seeds 3 --iterations 1000 --workers 2 --out results/generality --resume --no-progress
