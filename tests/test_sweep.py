@@ -186,7 +186,15 @@ def test_time_estimates_match_the_committed_runs():
         for run in find_runs(sweep):
             if not (run.path / "done.json").exists():  # a run still training, not committed
                 continue
-            seconds = float(run.metrics["wall_time"][-1]) / float(run.metrics["iteration"][-1])
+            wall = np.asarray(run.metrics["wall_time"], dtype=float)
+            iterations = np.asarray(run.metrics["iteration"], dtype=float)
+            seconds = wall[-1] / iterations[-1]
+            # A run whose process was paused (SIGSTOP) or killed and resumed has wall time that
+            # is not its own: its whole-run rate is far above its typical row's (fig6a's
+            # tpg-pmm-1.0 seed 1 was stopped for 95 minutes while the generality study had both
+            # cores; two generality runs were cut short by a restart of the sweep).
+            if seconds > 1.5 * np.median(np.diff(wall) / np.diff(iterations)):
+                continue
             per_task.setdefault(run.task, []).append(seconds)
     # maze-ant's and key-insertion's figures come from one measurement each (presets.py says
     # which): no sweep of theirs yet
