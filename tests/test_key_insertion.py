@@ -452,3 +452,23 @@ def test_train_starts_from_the_tasks_own_defaults_and_options_win():
     assert (config.sg_delta, config.trpo.batch_size, config.proposals) == (0.1, 500, 1000)
     maze = config_from_args(parser.parse_args(["train", "--out", "r"]))
     assert (maze.sg_delta, maze.proposals) != (0.03, 1000)  # other tasks keep theirs
+
+
+def test_walks_restart_evenly_over_tip_heights_so_the_set_leaves_the_lock(monkeypatch):
+    import startcurriculum.envs.key_starts as key_starts
+    from startcurriculum.envs.key_insertion import site_positions
+
+    def above_plate(states: np.ndarray) -> float:
+        return float((site_positions(states)[:, 0, 2] >= -0.525).mean())
+
+    # short walks, so that they restart often (as the 230,000 set's do)
+    options = {"seed": 1, "walks": 50, "walk_length": 100}
+    balanced, _ = key_starts.generate_starts(3000, **options)
+    monkeypatch.setattr(
+        key_starts, "_restart_rows", lambda band, n, rng: rng.integers(band.shape[0], size=n)
+    )
+    uniform, _ = key_starts.generate_starts(3000, **options)
+    # restarting where most states already are keeps the walks in the lock (0.17 above the
+    # plate here, against 0.53 with balanced restarts)
+    assert above_plate(balanced) > 0.35
+    assert above_plate(balanced) > 2 * above_plate(uniform)

@@ -19,9 +19,13 @@ random walks from the goal with the key tip kept inside the 0.4 sphere (docs/pap
   tip inside the sphere, no penetration of the lock deeper than the tolerance) and the tip
   stayed inside the sphere on every step since the last record.
 - A walk that broke either rule, or ran ``walk_length`` steps, restarts at rest from a state
-  of the set drawn uniformly: every state is reachable from the goal through the chain of
-  states its walk recorded (``parents``: the row each state's walk recorded before it, −1
-  for the goal).
+  of the set: one of the tip's height bands (:data:`HEIGHT_BAND` high, from the floor up)
+  that the set has reached is drawn uniformly, then a state of that band uniformly. Drawing
+  states uniformly instead left 94 % of a 230 000 set with the tip inside the lock (the
+  walks start where most states already are, and seldom get out), where the paper's set
+  spans the space above the lock too. Every state is reachable from the goal through the
+  chain of states its walk recorded (``parents``: the row each state's walk recorded before
+  it, −1 for the goal).
 
 :func:`load_starts` caches a set under :func:`cache_dir` as an ``.npz`` with a SHA-256 of its
 arrays and of everything that made them (the model's constants, the generator's options); a
@@ -59,7 +63,11 @@ from startcurriculum.envs.mujoco_maze import BatchedRollout, require_mujoco
 #: the size of the authors' released set
 PAPER_STARTS = 230_000
 #: bump when the generator changes what it makes from the same options
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2
+#: the tip-height bands over which walks restart evenly (m), counted up from the goal's tip
+#: height (docs/paper-settings.md §5: the tip's target z = −0.70, just above the floor)
+HEIGHT_BAND = 0.05
+FLOOR_Z = -0.70
 CACHE_ENV = "STARTCURRICULUM_CACHE"
 #: y of the key's axis on the way through the slot
 SLOT_Y = 0.31
@@ -180,6 +188,8 @@ def generate_starts(
     found = path.shape[0]
     states[:found], parents[:found] = path, np.arange(found) - 1
     sim.allocate(walks)
+    band = np.empty(count, dtype=np.int64)  # each state's tip-height band
+    band[:found] = _bands(states[:found])
     last = rng.integers(found, size=walks)  # the row each walk recorded last
     sim.state[:, qpos : qpos + 7] = states[last]
     age = np.zeros(walks, dtype=np.int64)
@@ -197,11 +207,12 @@ def generate_starts(
             keep = np.flatnonzero(ok)[: count - found]
             rows = found + np.arange(keep.shape[0])
             states[rows], parents[rows] = q[keep], last[keep]
+            band[rows] = _bands(q[keep])
             last[keep] = rows
             found += keep.shape[0]
             restart = np.flatnonzero(~ok | (age >= walk_length))
             if restart.shape[0]:
-                picks = rng.integers(found, size=restart.shape[0])
+                picks = _restart_rows(band[:found], restart.shape[0], rng)
                 sim.state[restart] = 0.0
                 sim.state[restart, qpos : qpos + 7] = states[picks]
                 last[restart], age[restart] = picks, 0
@@ -209,6 +220,20 @@ def generate_starts(
         sim.close()
         contacts.close()
     return states, parents
+
+
+def _bands(q: np.ndarray) -> np.ndarray:
+    """The tip-height band of each configuration (0: the lowest, at the lock's floor)."""
+    tip_z = site_positions(q)[:, 0, 2]
+    return np.floor((tip_z - FLOOR_Z) / HEIGHT_BAND).astype(np.int64)
+
+
+def _restart_rows(band: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarray:
+    """``n`` rows of the set, each band that holds states equally likely, then each of its
+    states (weights 1 / the size of the state's band, normalised)."""
+    _, inverse, sizes = np.unique(band, return_inverse=True, return_counts=True)
+    weights = 1.0 / sizes[inverse]
+    return rng.choice(band.shape[0], size=n, p=weights / weights.sum())
 
 
 def fingerprint(count: int, seed: int) -> str:
@@ -227,6 +252,7 @@ def fingerprint(count: int, seed: int) -> str:
             "kill_radius": KILL_RADIUS,
             "tolerance": PENETRATION_TOLERANCE,
             "lock": LOCK_BOXES,
+            "height_band": HEIGHT_BAND,
         },
         sort_keys=True,
     )
