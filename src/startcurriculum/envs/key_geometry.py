@@ -82,12 +82,22 @@ def _rotate(quat: np.ndarray, vector: np.ndarray) -> np.ndarray:
     return matrix @ vector
 
 
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``(a * b).sum(axis=-1)`` over a last axis of 3, summed in the same order, without
+    numpy's (slow for 3) reduction."""
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
+
+
 def box_sdf(points: np.ndarray, centre: np.ndarray, half: np.ndarray) -> np.ndarray:
     """Signed distance (...,) of points (..., 3) to axis-aligned boxes (..., 3), negative
     inside."""
+    # One coordinate at a time: numpy's reductions over a last axis of 3 cost more than the
+    # arithmetic; the sums and maxima are the same, in the same order.
     q = np.abs(points - centre) - half
-    outside = np.sqrt((np.maximum(q, 0.0) ** 2).sum(axis=-1))
-    return outside + np.minimum(q.max(axis=-1), 0.0)
+    q0, q1, q2 = q[..., 0], q[..., 1], q[..., 2]
+    o0, o1, o2 = np.maximum(q0, 0.0), np.maximum(q1, 0.0), np.maximum(q2, 0.0)
+    outside = np.sqrt(o0 * o0 + o1 * o1 + o2 * o2)
+    return outside + np.minimum(np.maximum(np.maximum(q0, q1), q2), 0.0)
 
 
 class LockGeometry:
@@ -173,13 +183,13 @@ class LockGeometry:
 
     def _overlap(self, n: np.ndarray, axis: np.ndarray, offset: np.ndarray, geom, box):
         """The overlap (K, D) of pairs along unit axes n (K, D, 3) or (D, 3)."""
-        along = np.abs((n * axis[:, None, :]).sum(axis=-1))
+        along = np.abs(_dot(n, axis[:, None, :]))
         across = np.sqrt(np.maximum(1.0 - along**2, 0.0))
         spread = np.where(self.cylinders[geom][:, None], self.radii[geom][:, None] * across, 0.0)
         spread = spread + np.where(self.cylinders[geom], 0.0, self.radii[geom])[:, None]
         shape = self.halves[geom][:, None] * along + spread
-        box_width = (np.abs(n) * self.box_halves[box][:, None, :]).sum(axis=-1)
-        return shape + box_width - np.abs((n * offset[:, None, :]).sum(axis=-1))
+        box_width = _dot(np.abs(n), self.box_halves[box][:, None, :])
+        return shape + box_width - np.abs(_dot(n, offset[:, None, :]))
 
     def _upper_edges(self, axis, offset, geom, box) -> np.ndarray:
         """Upper bounds (K,) of pair depths along the geom's axis and the crosses u × eᵢ."""
