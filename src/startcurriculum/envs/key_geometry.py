@@ -260,7 +260,7 @@ class LockGeometry:
         near = (centres + extents > self._lock_low + margin) & (
             centres - extents < self._lock_high - margin
         )
-        probe, geom = np.nonzero(near.all(axis=-1))
+        probe, geom = np.nonzero(near[..., 0] & near[..., 1] & near[..., 2])
         centres, extents = centres[probe, geom], extents[probe, geom]
         gap = (
             extents[:, None, 2]
@@ -270,10 +270,11 @@ class LockGeometry:
         pair, box = np.nonzero(gap > margin)
         normal = gap[pair, box]
         for k in (0, 1):
+            # gathers from one coordinate's contiguous column: cheaper than [pair, k]
             gap = (
-                extents[pair, k]
-                + self.box_halves[box, k]
-                - np.abs(centres[pair, k] - self.box_centres[box, k])
+                extents[:, k].copy()[pair]
+                + self.box_halves[:, k].copy()[box]
+                - np.abs(centres[:, k].copy()[pair] - self.box_centres[:, k].copy()[box])
             )
             keep = gap > margin
             pair, box, normal = pair[keep], box[keep], np.minimum(normal[keep], gap[keep])
