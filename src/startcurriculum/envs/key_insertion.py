@@ -238,8 +238,11 @@ def build_contact_model() -> Any:
 
 # -- forward kinematics in numpy ------------------------------------------------------------
 def _rotations(axis: str, angles: np.ndarray) -> np.ndarray:
-    c, s = np.cos(angles), np.sin(angles)
-    out = np.zeros((*angles.shape, 3, 3))
+    return _rotation_matrices(axis, np.cos(angles), np.sin(angles))
+
+
+def _rotation_matrices(axis: str, c: np.ndarray, s: np.ndarray) -> np.ndarray:
+    out = np.zeros((*c.shape, 3, 3))
     i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
     k = 3 - i - j
     out[..., k, k] = 1.0
@@ -269,10 +272,18 @@ def tool_poses(qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     qpos = np.asarray(qpos, dtype=np.float64).reshape(-1, 7)
     n = qpos.shape[0]
     position = np.broadcast_to(BASE, (n, 3)).copy()
-    rotation = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
+    cos, sin = np.cos(qpos), np.sin(qpos)
+    rotation = None
+    # The products that multiply by exact 1s and 0s are left out (the first joint's
+    # rotation is the chain's, an offset along x scales one column): the same values.
     for k, (axis, offset) in enumerate(_CHAIN):
-        rotation = rotation @ _rotations(axis, qpos[:, k])
-        position += rotation @ np.asarray(offset)
+        joint = _rotation_matrices(axis, cos[:, k], sin[:, k])
+        rotation = joint if rotation is None else rotation @ joint
+        if offset[1] == offset[2] == 0.0:
+            if offset[0] != 0.0:
+                position += rotation[:, :, 0] * offset[0]
+        else:
+            position += rotation @ np.asarray(offset)
     return position, rotation
 
 
