@@ -193,9 +193,16 @@ class LockGeometry:
 
     def _upper_edges(self, axis, offset, geom, box) -> np.ndarray:
         """Upper bounds (K,) of pair depths along the geom's axis and the crosses u × eᵢ."""
-        crosses = np.cross(axis[:, None, :], np.eye(3)[None, :, :])
-        crosses /= np.maximum(np.linalg.norm(crosses, axis=-1, keepdims=True), 1e-12)
-        candidates = np.concatenate([axis[:, None, :], crosses], axis=1)
+        # u × e₀ = (0, u₂, −u₁), u × e₁ = (−u₂, 0, u₀), u × e₂ = (u₁, −u₀, 0), each scaled to
+        # unit length (the values of np.cross and np.linalg.norm, without their overhead)
+        u0, u1, u2 = axis[:, 0], axis[:, 1], axis[:, 2]
+        candidates = np.zeros((axis.shape[0], 4, 3))
+        candidates[:, 0] = axis
+        candidates[:, 1, 1], candidates[:, 1, 2] = u2, -u1
+        candidates[:, 2, 0], candidates[:, 2, 2] = -u2, u0
+        candidates[:, 3, 0], candidates[:, 3, 1] = u1, -u0
+        for m, (a, b) in enumerate(((u2, u1), (u2, u0), (u1, u0)), start=1):
+            candidates[:, m] /= np.maximum(np.sqrt(a * a + b * b), 1e-12)[:, None]
         return self._overlap(candidates, axis, offset, geom, box).min(axis=1)
 
     def _upper_sphere(self, axis, offset, geom, box) -> np.ndarray:
