@@ -261,30 +261,23 @@ class LockGeometry:
     def _near_pairs(self, position: np.ndarray, rotation: np.ndarray, margin: float):
         """(probe, geom, box) of pairs whose box-normal overlap exceeds ``margin``, with their
         world axes, centre offsets and that overlap. The geoms' boxes are tested against the
-        lock's bounding box first, then against each box one coordinate at a time (z, the
-        layers', first), each test on the pairs the last one kept."""
+        lock's bounding box first, then those that pass against every box, one contiguous
+        (pairs, boxes) array of gaps per coordinate."""
         centres, axes, extents = self._poses(position, rotation)
         near = (centres + extents > self._lock_low + margin) & (
             centres - extents < self._lock_high - margin
         )
         probe, geom = np.nonzero(near[..., 0] & near[..., 1] & near[..., 2])
         centres, extents = centres[probe, geom], extents[probe, geom]
-        gap = (
-            extents[:, None, 2]
-            + self.box_halves[:, 2]
-            - np.abs(centres[:, None, 2] - self.box_centres[:, 2])
-        )
-        pair, box = np.nonzero(gap > margin)
-        normal = gap[pair, box]
-        for k in (0, 1):
-            # gathers from one coordinate's contiguous column: cheaper than [pair, k]
-            gap = (
-                extents[:, k].copy()[pair]
-                + self.box_halves[:, k].copy()[box]
-                - np.abs(centres[:, k].copy()[pair] - self.box_centres[:, k].copy()[box])
-            )
-            keep = gap > margin
-            pair, box, normal = pair[keep], box[keep], np.minimum(normal[keep], gap[keep])
+        # each coordinate's gaps to every box as one contiguous (pairs, boxes) array
+        gaps = [
+            extents[:, k].copy()[:, None]
+            + self.box_halves[:, k]
+            - np.abs(centres[:, k].copy()[:, None] - self.box_centres[:, k])
+            for k in (2, 0, 1)
+        ]
+        pair, box = np.nonzero((gaps[0] > margin) & (gaps[1] > margin) & (gaps[2] > margin))
+        normal = np.minimum(np.minimum(gaps[0][pair, box], gaps[1][pair, box]), gaps[2][pair, box])
         offset = centres[pair] - self.box_centres[box]
         probe, geom = probe[pair], geom[pair]
         return probe, geom, box, axes[probe, geom], offset, normal
