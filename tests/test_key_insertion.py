@@ -94,6 +94,68 @@ def test_numpy_kinematics_match_mujoco():
         np.testing.assert_allclose(ours[i], data.site_xpos[:3], atol=1e-12)
 
 
+def test_numpy_kinematics_are_the_matrix_chain_bit_for_bit():
+    # tool_poses leaves out the products by exact 0s and 1s: the same values as the plain
+    # chain of 3 × 3 products (as it was written before)
+    q = np.random.default_rng(1).uniform(K.JOINT_LOW, K.JOINT_HIGH, size=(300, 7))
+    position = np.broadcast_to(K.BASE, (300, 3)).copy()
+    rotation = np.broadcast_to(np.eye(3), (300, 3, 3)).copy()
+    for k, (axis, offset) in enumerate(K._CHAIN):
+        rotation = rotation @ K._rotations(axis, q[:, k])
+        position += rotation @ np.asarray(offset)
+    ours = K.tool_poses(q)
+    np.testing.assert_array_equal(ours[0], position)
+    np.testing.assert_array_equal(ours[1], rotation)
+
+
+def test_lock_geometry_pieces_equal_numpys_reductions_bit_for_bit(path):
+    # the penetration bounds sum over coordinates by hand (box SDF, overlaps, edge axes,
+    # near pairs): the same values as numpy's reductions, np.cross and np.linalg.norm
+    from startcurriculum.envs import key_geometry as G
+
+    rng = np.random.default_rng(2)
+    points, centre, half = rng.normal(size=(300, 3)), rng.normal(size=3), rng.uniform(size=3)
+    q = np.abs(points - centre) - half
+    reference = np.sqrt((np.maximum(q, 0.0) ** 2).sum(axis=-1)) + np.minimum(q.max(-1), 0.0)
+    np.testing.assert_array_equal(G.box_sdf(points, centre, half), reference)
+
+    geometry = K.ContactCheck().geometry
+    position, rotation = K.tool_poses(states_around_the_lock(path, 300, seed=1))
+    tolerance = K.PENETRATION_TOLERANCE
+    probe, geom, box, axis, offset, normal = geometry._near_pairs(position, rotation, tolerance)
+    centres, _, extents = geometry._poses(position, rotation)
+    near = (centres + extents > geometry._lock_low + tolerance) & (
+        centres - extents < geometry._lock_high - tolerance
+    )
+    p, g = np.nonzero(near.all(axis=-1))
+    gap = (
+        extents[p, g][:, None, :]
+        + geometry.box_halves
+        - np.abs(centres[p, g][:, None, :] - geometry.box_centres)
+    )
+    pair, b = np.nonzero((gap > tolerance).all(axis=-1))
+    np.testing.assert_array_equal(probe, p[pair])
+    np.testing.assert_array_equal(geom, g[pair])
+    np.testing.assert_array_equal(box, b)
+    np.testing.assert_array_equal(normal, gap[pair, b].min(axis=-1))
+    assert probe.shape[0] > 100
+
+    crosses = np.cross(axis[:, None, :], np.eye(3)[None, :, :])
+    crosses /= np.maximum(np.linalg.norm(crosses, axis=-1, keepdims=True), 1e-12)
+    n = np.concatenate([axis[:, None, :], crosses], axis=1)
+    along = np.abs((n * axis[:, None, :]).sum(axis=-1))
+    cylinder = geometry.cylinders[geom][:, None]
+    radius = geometry.radii[geom][:, None]
+    spread = np.where(cylinder, radius * np.sqrt(np.maximum(1.0 - along**2, 0.0)), 0.0)
+    spread = spread + np.where(cylinder, 0.0, radius)
+    width = (np.abs(n) * geometry.box_halves[box][:, None, :]).sum(axis=-1)
+    overlap = geometry.halves[geom][:, None] * along + spread + width
+    overlap = overlap - np.abs((n * offset[:, None, :]).sum(axis=-1))
+    np.testing.assert_array_equal(
+        geometry._upper_edges(axis, offset, geom, box), overlap.min(axis=1)
+    )
+
+
 def test_goal_configuration_is_a_success_at_distance_0_0282(task):
     distance = K.site_distance(K.site_positions(K.GOAL_QPOS[None]))[0]
     assert distance == pytest.approx(0.0282, abs=5e-5)
