@@ -23,7 +23,10 @@ load, one curriculum update, and one TRPO iteration at the paper's batch.
   one ``TRPO.update`` with the paper's key settings (γ 0.998, max KL 5e-4, damping 5e-3),
   after one warm-up iteration.
 
-Run it directly with ``PYTHONPATH=src python benchmarks/bench_key_insertion.py [--iteration]``.
+Run it directly with ``PYTHONPATH=src python benchmarks/bench_key_insertion.py [--iteration]``;
+``--only update [--repeats N]`` times only the curriculum update (:func:`run_update`, the
+starts read from the cache of :func:`~startcurriculum.envs.key_starts.load_starts`, generated
+once if absent), medians of ``N`` (default 15).
 """
 
 from __future__ import annotations
@@ -196,5 +199,34 @@ def run(repeats: int = 5, iteration: bool = False) -> dict[str, Any]:
     return result
 
 
+def run_update(repeats: int = 15) -> dict[str, Any]:
+    """Only ``curriculum_update_time`` (median of ``repeats``), on the cached starts."""
+    import torch
+
+    from startcurriculum.envs import key_starts
+    from startcurriculum.envs.key_insertion import KeyInsertion
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        states, _ = key_starts.load_starts(key_starts.PAPER_STARTS, 0)
+        task = KeyInsertion(states, key_starts.initial_indices(states))
+        torch.manual_seed(0)
+        update = _curriculum_update(task, max(1, int(repeats)))
+        task.close()
+    finally:
+        torch.set_num_threads(threads)
+    return {"curriculum_update_time": update, "target_curriculum_update_time": 0.05}
+
+
+def _option(args: list[str], name: str, default: str | None = None) -> str | None:
+    return args[args.index(name) + 1] if name in args[:-1] else default
+
+
 if __name__ == "__main__":
-    print(json.dumps(run(3, iteration="--iteration" in sys.argv[1:]), indent=2))
+    arguments = sys.argv[1:]
+    if _option(arguments, "--only") == "update":
+        result = run_update(int(_option(arguments, "--repeats", "15")))
+    else:
+        result = run(3, iteration="--iteration" in arguments)
+    print(json.dumps(result, indent=2))
