@@ -82,12 +82,22 @@ def _rotate(quat: np.ndarray, vector: np.ndarray) -> np.ndarray:
     return matrix @ vector
 
 
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``(a * b).sum(axis=-1)`` over a last axis of 3, summed in the same order, without
+    numpy's (slow for 3) reduction."""
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
+
+
 def box_sdf(points: np.ndarray, centre: np.ndarray, half: np.ndarray) -> np.ndarray:
     """Signed distance (...,) of points (..., 3) to axis-aligned boxes (..., 3), negative
     inside."""
+    # One coordinate at a time: numpy's reductions over a last axis of 3 cost more than the
+    # arithmetic; the sums and maxima are the same, in the same order.
     q = np.abs(points - centre) - half
-    outside = np.sqrt((np.maximum(q, 0.0) ** 2).sum(axis=-1))
-    return outside + np.minimum(q.max(axis=-1), 0.0)
+    q0, q1, q2 = q[..., 0], q[..., 1], q[..., 2]
+    o0, o1, o2 = np.maximum(q0, 0.0), np.maximum(q1, 0.0), np.maximum(q2, 0.0)
+    outside = np.sqrt(o0 * o0 + o1 * o1 + o2 * o2)
+    return outside + np.minimum(np.maximum(np.maximum(q0, q1), q2), 0.0)
 
 
 class LockGeometry:
@@ -173,19 +183,26 @@ class LockGeometry:
 
     def _overlap(self, n: np.ndarray, axis: np.ndarray, offset: np.ndarray, geom, box):
         """The overlap (K, D) of pairs along unit axes n (K, D, 3) or (D, 3)."""
-        along = np.abs((n * axis[:, None, :]).sum(axis=-1))
+        along = np.abs(_dot(n, axis[:, None, :]))
         across = np.sqrt(np.maximum(1.0 - along**2, 0.0))
         spread = np.where(self.cylinders[geom][:, None], self.radii[geom][:, None] * across, 0.0)
         spread = spread + np.where(self.cylinders[geom], 0.0, self.radii[geom])[:, None]
         shape = self.halves[geom][:, None] * along + spread
-        box_width = (np.abs(n) * self.box_halves[box][:, None, :]).sum(axis=-1)
-        return shape + box_width - np.abs((n * offset[:, None, :]).sum(axis=-1))
+        box_width = _dot(np.abs(n), self.box_halves[box][:, None, :])
+        return shape + box_width - np.abs(_dot(n, offset[:, None, :]))
 
     def _upper_edges(self, axis, offset, geom, box) -> np.ndarray:
         """Upper bounds (K,) of pair depths along the geom's axis and the crosses u × eᵢ."""
-        crosses = np.cross(axis[:, None, :], np.eye(3)[None, :, :])
-        crosses /= np.maximum(np.linalg.norm(crosses, axis=-1, keepdims=True), 1e-12)
-        candidates = np.concatenate([axis[:, None, :], crosses], axis=1)
+        # u × e₀ = (0, u₂, −u₁), u × e₁ = (−u₂, 0, u₀), u × e₂ = (u₁, −u₀, 0), each scaled to
+        # unit length (the values of np.cross and np.linalg.norm, without their overhead)
+        u0, u1, u2 = axis[:, 0], axis[:, 1], axis[:, 2]
+        candidates = np.zeros((axis.shape[0], 4, 3))
+        candidates[:, 0] = axis
+        candidates[:, 1, 1], candidates[:, 1, 2] = u2, -u1
+        candidates[:, 2, 0], candidates[:, 2, 2] = -u2, u0
+        candidates[:, 3, 0], candidates[:, 3, 1] = u1, -u0
+        for m, (a, b) in enumerate(((u2, u1), (u2, u0), (u1, u0)), start=1):
+            candidates[:, m] /= np.maximum(np.sqrt(a * a + b * b), 1e-12)[:, None]
         return self._overlap(candidates, axis, offset, geom, box).min(axis=1)
 
     def _upper_sphere(self, axis, offset, geom, box) -> np.ndarray:
@@ -244,29 +261,23 @@ class LockGeometry:
     def _near_pairs(self, position: np.ndarray, rotation: np.ndarray, margin: float):
         """(probe, geom, box) of pairs whose box-normal overlap exceeds ``margin``, with their
         world axes, centre offsets and that overlap. The geoms' boxes are tested against the
-        lock's bounding box first, then against each box one coordinate at a time (z, the
-        layers', first), each test on the pairs the last one kept."""
+        lock's bounding box first, then those that pass against every box, one contiguous
+        (pairs, boxes) array of gaps per coordinate."""
         centres, axes, extents = self._poses(position, rotation)
         near = (centres + extents > self._lock_low + margin) & (
             centres - extents < self._lock_high - margin
         )
-        probe, geom = np.nonzero(near.all(axis=-1))
+        probe, geom = np.nonzero(near[..., 0] & near[..., 1] & near[..., 2])
         centres, extents = centres[probe, geom], extents[probe, geom]
-        gap = (
-            extents[:, None, 2]
-            + self.box_halves[:, 2]
-            - np.abs(centres[:, None, 2] - self.box_centres[:, 2])
-        )
-        pair, box = np.nonzero(gap > margin)
-        normal = gap[pair, box]
-        for k in (0, 1):
-            gap = (
-                extents[pair, k]
-                + self.box_halves[box, k]
-                - np.abs(centres[pair, k] - self.box_centres[box, k])
-            )
-            keep = gap > margin
-            pair, box, normal = pair[keep], box[keep], np.minimum(normal[keep], gap[keep])
+        # each coordinate's gaps to every box as one contiguous (pairs, boxes) array
+        gaps = [
+            extents[:, k].copy()[:, None]
+            + self.box_halves[:, k]
+            - np.abs(centres[:, k].copy()[:, None] - self.box_centres[:, k])
+            for k in (2, 0, 1)
+        ]
+        pair, box = np.nonzero((gaps[0] > margin) & (gaps[1] > margin) & (gaps[2] > margin))
+        normal = np.minimum(np.minimum(gaps[0][pair, box], gaps[1][pair, box]), gaps[2][pair, box])
         offset = centres[pair] - self.box_centres[box]
         probe, geom = probe[pair], geom[pair]
         return probe, geom, box, axes[probe, geom], offset, normal
