@@ -189,10 +189,11 @@ def test_time_estimates_match_the_committed_runs():
             wall = np.asarray(run.metrics["wall_time"], dtype=float)
             iterations = np.asarray(run.metrics["iteration"], dtype=float)
             seconds = wall[-1] / iterations[-1]
-            # A run whose process was paused (SIGSTOP) or killed and resumed has wall time that
-            # is not its own: its whole-run rate is far above its typical row's (fig6a's
-            # tpg-pmm-1.0 seed 1 was stopped for 95 minutes while the generality study had both
-            # cores; two generality runs were cut short by a restart of the sweep).
+            # A run whose process was paused (SIGSTOP), starved of CPU for a stretch, or killed
+            # and resumed has wall time that is not its own: its whole-run rate is far above
+            # its typical row's (fig6a's tpg-pmm-1.0 seed 1 was stopped for 95 minutes while
+            # the generality study had both cores, spcrl-pmm seed 0 ran at a low CPU share
+            # beside test runs; two generality runs were cut short by a restart of the sweep).
             if seconds > 1.5 * np.median(np.diff(wall) / np.diff(iterations)):
                 continue
             per_task.setdefault(run.task, []).append(seconds)
