@@ -35,7 +35,6 @@ success and falls are computed over the batch in numpy.
 from __future__ import annotations
 
 import importlib.resources
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
@@ -49,6 +48,7 @@ from startcurriculum.envs.mujoco_maze import (
     BatchedRollout,
     add_blocks,
     chebyshev_clear,
+    check_threads,
     checked_positions,
     positive,
     require_mujoco,
@@ -432,15 +432,13 @@ class AntMazeSettings:
 
     def __post_init__(self) -> None:
         positive("horizon", self.horizon, int)
-        positive("threads", self.threads, int)
+        check_threads(self.threads)
         if self.integrator not in INTEGRATORS:
             raise UserError(
                 f"unknown integrator {self.integrator!r}; valid are: {', '.join(INTEGRATORS)}"
             )
         if not 0 <= self.healthy_z_min < self.healthy_z_max:
             raise UserError("healthy_z_min must be at least 0 and below healthy_z_max")
-        if self.threads > (os.cpu_count() or 1) * 4:
-            raise UserError(f"threads {self.threads} is far more than this machine's cores")
 
 
 @register_task(

@@ -43,7 +43,6 @@ kinematics (:func:`tool_poses`), which the tests check against MuJoCo's own.
 from __future__ import annotations
 
 import importlib.resources
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
@@ -53,7 +52,12 @@ import numpy as np
 
 from startcurriculum.envs.base import StepResult, TaskEnv
 from startcurriculum.envs.key_geometry import UNDECIDED, WITHIN, LockGeometry
-from startcurriculum.envs.mujoco_maze import BatchedRollout, positive, require_mujoco
+from startcurriculum.envs.mujoco_maze import (
+    BatchedRollout,
+    check_threads,
+    positive,
+    require_mujoco,
+)
 from startcurriculum.envs.registry import register_task
 from startcurriculum.errors import UserError
 from startcurriculum.spaces import FiniteStartSet
@@ -659,11 +663,9 @@ class KeyInsertionSettings:
         positive("horizon", self.horizon, int)
         positive("starts", self.starts, int)
         positive("evaluation_size", self.evaluation_size, int)
-        positive("threads", self.threads, int)
+        check_threads(self.threads)
         if self.starts_seed < 0:
             raise UserError(f"starts_seed must be a non-negative integer, got {self.starts_seed}")
-        if self.threads > (os.cpu_count() or 1) * 4:
-            raise UserError(f"threads {self.threads} is far more than this machine's cores")
 
 
 @register_task(

@@ -11,6 +11,7 @@ and actions alone: stepping a batch equals stepping each episode by itself.
 from __future__ import annotations
 
 import math
+import os
 from typing import Any
 
 import numpy as np
@@ -38,6 +39,14 @@ def positive(name: str, value: Any, kind: type = float) -> Any:
     if not ok or not math.isfinite(float(value)) or value <= 0:
         raise UserError(f"{name} must be a positive {kind.__name__}, got {value!r}")
     return kind(value)
+
+
+def check_threads(threads: Any) -> int:
+    """A task's ``threads`` option: a positive int and at most 4 per core, else a UserError."""
+    threads = positive("threads", threads, int)
+    if threads > (os.cpu_count() or 1) * 4:
+        raise UserError(f"threads {threads} is far more than this machine's cores")
+    return threads
 
 
 def merged_rows(blocked: np.ndarray, block_size: float) -> list[tuple[float, float, float]]:

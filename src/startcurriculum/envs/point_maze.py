@@ -37,7 +37,6 @@ test as the continuous maze's collision rule, over (n, 8) arrays.
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
@@ -52,12 +51,12 @@ from startcurriculum.envs.mujoco_maze import (
     BatchedRollout,
     add_blocks,
     chebyshev_clear,
+    check_threads,
     checked_positions,
     positive,
     require_mujoco,
 )
 from startcurriculum.envs.registry import register_task
-from startcurriculum.errors import UserError
 from startcurriculum.spaces import BoxStartSpace
 
 #: the paper's G-shaped maze, top row y = 12 (docs/paper-settings.md §3)
@@ -374,9 +373,7 @@ class PointMazeSettings:
     def __post_init__(self) -> None:
         positive("horizon", self.horizon, int)
         positive("mass", self.mass)
-        positive("threads", self.threads, int)
-        if self.threads > (os.cpu_count() or 1) * 4:
-            raise UserError(f"threads {self.threads} is far more than this machine's cores")
+        check_threads(self.threads)
 
 
 @register_task(
