@@ -4,7 +4,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 SC=${SC:-.venv/bin/startcurriculum}
 finished() { compgen -G "results/$1/*/seed_*/done.json" > /dev/null; }
-for sweep in fig2a fig2b long goal-cell fig3 fig5a tpg-gains fig6a; do
+for sweep in fig2a fig2b long goal-cell fig3 fig5a tpg-gains fig6a fig6b-reduced fig8-reduced; do
   if finished "$sweep"; then
     $SC report "results/$sweep" --out "docs/results/$sweep" --finished-only > /dev/null
   fi

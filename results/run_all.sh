@@ -44,3 +44,8 @@ done
 $SC reproduce tpg-gains --seeds 5 --iterations 2000 --workers 2 --out results/tpg-gains --resume --no-progress
 # Beyond the paper (issue 15): where the curricula help, over 12 generated discrete mazes.
 $SC reproduce generality --seeds 3 --iterations 1000 --workers 2 --out results/generality --resume --no-progress
+# §5.2.5, §5.2.6 and §5.3 on MuJoCo at reduced budgets (docs/results.md gives them and the
+# paper's cost): the point mass, the ant (UST against SG PMM) and the key insertion.
+$SC reproduce fig6a --seeds 2 --iterations 500 --workers 2 --out results/fig6a --resume --no-progress
+$SC reproduce fig6b-reduced --seeds 2 --iterations 80 --workers 2 --out results/fig6b-reduced --resume --no-progress
+$SC reproduce fig8-reduced --seeds 2 --iterations 200 --workers 2 --out results/fig8-reduced --resume --no-progress

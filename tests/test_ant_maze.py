@@ -287,6 +287,10 @@ def test_fig6b_preset():
         1e-3,
     )
     assert preset.estimated_seconds() is not None
+    reduced = get_preset("fig6b-reduced")
+    assert list(reduced.methods) == ["ust", "sg-pmm"] and reduced.default_seeds == 2
+    assert reduced.common == preset.common and reduced.paper_iterations == 2500
+    assert reduced.estimated_seconds(workers=2) <= 2.5 * 3600
 
 
 @pytest.mark.slow

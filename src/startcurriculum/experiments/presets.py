@@ -55,6 +55,16 @@ _KEY_COMMON: dict[str, Any] = {
 }
 
 
+#: what every fig6b run shares: the ant's settings (docs/paper-settings.md §4, §8) and the
+#: evaluation over 20 uniform starts (docs/settings.md)
+_ANT_COMMON: dict[str, Any] = {
+    "task": "maze-ant",
+    "eval_protocol": "paper",
+    "eval_starts": 20,
+    "trpo": {"batch_size": 80000, "discount": 0.998, "max_kl": 1e-2, "damping": 1e-3},
+}
+
+
 @dataclass(frozen=True)
 class Preset:
     name: str
@@ -244,12 +254,7 @@ PRESETS: dict[str, Preset] = {
             "spcrl-pmm": {"curriculum": "spcrl", "performance": "pmm"},
             "rc": {"curriculum": "rc", "performance": "pmm"},
         },
-        common={
-            "task": "maze-ant",
-            "eval_protocol": "paper",
-            "eval_starts": 20,
-            "trpo": {"batch_size": 80000, "discount": 0.998, "max_kl": 1e-2, "damping": 1e-3},
-        },
+        common=_ANT_COMMON,
         paper_seeds=10,
         paper_iterations=2500,
         # The paper's budget is 2500 × 28 s ≈ 19.4 h per run on one core here (50 runs: about
@@ -257,6 +262,24 @@ PRESETS: dict[str, Preset] = {
         # iterations, is ≈ 5.8 h with 2 workers at 28 s per iteration.
         default_seeds=2,
         default_iterations=150,
+    ),
+    "fig6b-reduced": Preset(
+        name="fig6b-reduced",
+        description="Paper Fig. 6b (§5.2.6) within a session on two cores: UST against SG PMM "
+        "on the ant U-maze, fig6b's settings (batch 80,000, T = 2000, the same evaluation), "
+        "2 seeds and a short run.",
+        methods={
+            "ust": {"curriculum": "ust", "performance": "pmm"},
+            "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
+        },
+        common=_ANT_COMMON,
+        paper_seeds=10,
+        paper_iterations=2500,
+        # 2 methods × 2 seeds × 80 iterations (6.4 M env steps per run, 3.2 % of the paper's
+        # 200 M) ≈ 1.3 h with 2 workers at 28 s per iteration; a slower machine takes longer
+        # (pass a smaller --iterations there; a larger one extends finished runs)
+        default_seeds=2,
+        default_iterations=80,
     ),
     "fig8": Preset(
         name="fig8",
@@ -284,7 +307,7 @@ PRESETS: dict[str, Preset] = {
     ),
     "fig8-reduced": Preset(
         name="fig8-reduced",
-        description="Paper Fig. 8 (§5.3) within a few hours on two cores: UST against SG PMN "
+        description="Paper Fig. 8 (§5.3) within about two hours on two cores: UST against SG PMN "
         "on the key insertion, fig8's settings, 2 seeds and a short run.",
         methods={
             # UST ignores J; a PMN is still fit for its maps (a PMM needs cells, which a
@@ -296,8 +319,10 @@ PRESETS: dict[str, Preset] = {
         paper_seeds=10,
         paper_iterations=4000,
         default_seeds=2,
-        # 2 methods × 2 seeds × 1000 iterations ≈ 5.6 h with 2 workers at 10 s per iteration
-        default_iterations=1000,
+        # 2 methods × 2 seeds × 200 iterations (10 M env steps per run, 5 % of the paper's
+        # 200 M) ≈ 1.1 h with 2 workers at 10 s per iteration, ≈ 2 h on a slower machine
+        # (17 s per iteration were seen on one): it fits in one session here
+        default_iterations=200,
     ),
     "goal-cell": Preset(
         name="goal-cell",
