@@ -96,6 +96,33 @@ def test_resuming_a_sweep_with_other_settings_is_refused(tmp_path):
     assert json.loads((out / "sweep.json").read_text())["iterations"] == 5
 
 
+def test_a_second_writer_into_the_same_sweep_or_run_is_refused_and_touches_nothing(tmp_path):
+    from startcurriculum.experiments.rundir import RunDirectory
+
+    layout = tmp_path / "maze.txt"
+    layout.write_text(LAYOUT)
+    out = tmp_path / "sweep"
+    small = {"task_options": {"layout": str(layout)}, "trpo": {"batch_size": 200}}
+    preset = get_preset("long")
+    run_sweep(preset, out, seeds=1, iterations=5, workers=1, **small)
+    before = {path: path.read_bytes() for path in out.rglob("*") if path.is_file()}
+    # a process that holds the sweep's directory (another `reproduce --out` here): refused in
+    # one line, nothing written
+    held = r"sweep is in use by another process \(pid \d+\)"
+    with RunDirectory(out).lock(), pytest.raises(UserError, match=held):
+        run_sweep(preset, out, seeds=2, iterations=5, workers=1, resume=True, **small)
+    assert {path: path.read_bytes() for path in out.rglob("*") if path.is_file()} == before
+    # one that holds a run (another `train --out` there): that run fails in one line and is
+    # left alone, the others train
+    run = RunDirectory(out / "ust" / "seed_1")
+    with run.lock(), pytest.raises(UserError, match="seed_1 is in use by another process"):
+        run_sweep(preset, out, seeds=2, iterations=5, workers=1, resume=True, **small)
+    assert not run.holds_run() and (out / "sg-pmm" / "seed_1" / "done.json").exists()
+    # released, the same command trains it
+    run_sweep(preset, out, seeds=2, iterations=5, workers=1, resume=True, **small)
+    assert run.complete
+
+
 class CountingExecutor(ThreadPoolExecutor):
     """A thread pool that counts what the sweep submits to it."""
 

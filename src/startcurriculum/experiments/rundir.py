@@ -13,12 +13,13 @@ intact one with a one-line warning, and refuses (touching nothing) when none is 
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -39,6 +40,8 @@ DAMAGED_CHECKPOINT = "checkpoint.damaged.pt"
 DONE = "done.json"
 CODE = "code.json"
 MAPS = "maps"
+#: held (``flock``) by the one process that writes into a run or sweep directory
+LOCK = ".lock"
 
 
 def atomic_write(path: Path, write: Callable[[Any], None], binary: bool = True) -> None:
@@ -136,6 +139,38 @@ class RunDirectory:
         except OSError as exc:
             reason = exc.strerror or str(exc)
             raise UserError(f"cannot write to output directory {self.path}: {reason}") from None
+
+    @contextlib.contextmanager
+    def lock(self) -> Iterator[None]:
+        """Hold the directory for this process: a second ``train`` or sweep writing into it
+        at the same time (two commands given the same ``--out``) is refused in one line
+        instead of interleaving checkpoints and metrics. An advisory ``flock`` on
+        ``.lock``, released when the process ends however it ends; where the platform or
+        the file system has no ``flock``, nothing is held."""
+        try:
+            import fcntl
+        except ImportError:  # not POSIX
+            yield
+            return
+        self.create()
+        fd = os.open(self.path / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "?"
+                raise UserError(
+                    f"{self.path} is in use by another process (pid {holder}): wait for it "
+                    "to end, or write elsewhere with another --out"
+                ) from None
+            except OSError:  # a file system without flock: go on unguarded
+                yield
+                return
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, str(os.getpid()).encode(), 0)
+            yield
+        finally:
+            os.close(fd)
 
     def remove_leftovers(self) -> None:
         """Remove the temporary files of atomic writes that a kill cut short."""

@@ -163,6 +163,25 @@ def run_sweep(
                     f"cannot resume {out}: finished run {job.path} differs in "
                     f"{', '.join(differences)}; resume with the same settings, or use a new --out"
                 )
+    # one sweep at a time in a directory: a second `reproduce` with the same --out is refused
+    with RunDirectory(out).lock():
+        return _train_all(
+            preset, out, jobs, seeds, iterations, overrides, executor, workers, progress
+        )
+
+
+def _train_all(
+    preset: Preset,
+    out: Path,
+    jobs: list[Job],
+    seeds: int,
+    iterations: int,
+    overrides: dict[str, Any],
+    executor: SweepExecutor | None,
+    workers: int,
+    progress: bool,
+) -> list[Job]:
+    """:func:`run_sweep` past its checks, with the directory held."""
     RunDirectory(out).create()
     RunDirectory(out).remove_leftovers()
     _write_manifest(out, preset, seeds, iterations, overrides)

@@ -412,8 +412,7 @@ def train(
     # Read before anything is written: a run with no intact checkpoint is refused untouched.
     checkpoint = run.load_checkpoint(max_rows=len(run.read_metrics())) if resume else None
     writer = _tensorboard_writer(tensorboard) if tensorboard is not None else None
-    with _disk_errors(run):
-        run.create()
+    with _disk_errors(run), run.lock():
         if overwrite and not resume:
             run.clear()
         if checkpoint is not None:
