@@ -25,7 +25,6 @@ Run it directly with ``PYTHONPATH=src python benchmarks/bench_ant_maze.py [--ite
 from __future__ import annotations
 
 import json
-import statistics
 import sys
 import time
 from typing import Any
@@ -41,6 +40,7 @@ GR_STEPS = 2000
 def _policy_steps_per_second(repeats: int, integrator: str) -> tuple[float, float]:
     import torch
 
+    from startcurriculum.bench import batched_rates
     from startcurriculum.envs.ant_maze import AntMaze
     from startcurriculum.rl import make_policy
 
@@ -49,21 +49,10 @@ def _policy_steps_per_second(repeats: int, integrator: str) -> tuple[float, floa
     rng = np.random.default_rng(0)
     starts = maze.start_space.sample_uniform(N_EPISODES, rng)
     policy = make_policy(maze)
-    with_policy, env_only = [], []
     actions = rng.uniform(-1.0, 1.0, size=(STEPS_PER_REPEAT, N_EPISODES, 8))
-    for _ in range(repeats):
-        obs = maze.reset(starts)
-        t0 = time.perf_counter()
-        for _ in range(STEPS_PER_REPEAT):
-            obs = maze.step(policy.act(obs, rng)).obs
-        with_policy.append(N_EPISODES * STEPS_PER_REPEAT / (time.perf_counter() - t0))
-        maze.reset(starts)
-        t0 = time.perf_counter()
-        for action in actions:
-            maze.step(action)
-        env_only.append(N_EPISODES * STEPS_PER_REPEAT / (time.perf_counter() - t0))
+    rates = batched_rates(maze, policy, starts, actions, rng, repeats)
     maze.close()
-    return statistics.median(with_policy), statistics.median(env_only)
+    return rates
 
 
 def _iteration_times() -> dict[str, float]:
@@ -103,23 +92,16 @@ def _gymnasium_robotics(repeats: int) -> dict[str, Any]:
         import gymnasium_robotics
     except ImportError as error:
         return {"gymnasium_robotics": f"not measured: {error}"}
+    from startcurriculum.bench import single_env_rate
+
     gym.register_envs(gymnasium_robotics)
     env = gym.make("AntMaze_UMaze-v5")
-    env.reset(seed=0)
     actions = np.random.default_rng(0).uniform(-1.0, 1.0, size=(GR_STEPS, 8)).astype(np.float32)
-    rates = []
-    for _ in range(repeats):
-        env.reset(seed=0)
-        t0 = time.perf_counter()
-        for action in actions:
-            _, _, terminated, truncated, _ = env.step(action)
-            if terminated or truncated:
-                env.reset()
-        rates.append(GR_STEPS / (time.perf_counter() - t0))
+    rate = single_env_rate(env, actions, repeats)
     env.close()
     return {
         "gymnasium_robotics_version": gymnasium_robotics.__version__,
-        "gymnasium_robotics_ant_umaze_steps_per_second": statistics.median(rates),
+        "gymnasium_robotics_ant_umaze_steps_per_second": rate,
     }
 
 

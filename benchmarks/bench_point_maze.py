@@ -36,6 +36,7 @@ GR_STEPS = 5000
 def _policy_steps_per_second(repeats: int) -> tuple[float, float]:
     import torch
 
+    from startcurriculum.bench import batched_rates
     from startcurriculum.envs.point_maze import PointMaze
     from startcurriculum.rl import make_policy
 
@@ -43,21 +44,8 @@ def _policy_steps_per_second(repeats: int) -> tuple[float, float]:
     maze = PointMaze()
     rng = np.random.default_rng(0)
     starts = maze.start_space.sample_uniform(N_EPISODES, rng)
-    policy = make_policy(maze)
-    with_policy, env_only = [], []
     actions = rng.normal(0.0, 1.0, size=(STEPS_PER_REPEAT, N_EPISODES, 2))
-    for _ in range(repeats):
-        obs = maze.reset(starts)
-        t0 = time.perf_counter()
-        for _ in range(STEPS_PER_REPEAT):
-            obs = maze.step(policy.act(obs, rng)).obs
-        with_policy.append(N_EPISODES * STEPS_PER_REPEAT / (time.perf_counter() - t0))
-        maze.reset(starts)
-        t0 = time.perf_counter()
-        for action in actions:
-            maze.step(action)
-        env_only.append(N_EPISODES * STEPS_PER_REPEAT / (time.perf_counter() - t0))
-    return statistics.median(with_policy), statistics.median(env_only)
+    return batched_rates(maze, make_policy(maze), starts, actions, rng, repeats)
 
 
 def _iteration_times(repeats: int) -> dict[str, float]:
@@ -99,23 +87,16 @@ def _gymnasium_robotics(repeats: int) -> dict[str, Any]:
         import gymnasium_robotics
     except ImportError as error:
         return {"gymnasium_robotics": f"not measured: {error}"}
+    from startcurriculum.bench import single_env_rate
+
     gym.register_envs(gymnasium_robotics)
     env = gym.make("PointMaze_UMaze-v3")
-    env.reset(seed=0)
     actions = np.random.default_rng(0).uniform(-1.0, 1.0, size=(GR_STEPS, 2)).astype(np.float32)
-    rates = []
-    for _ in range(repeats):
-        env.reset(seed=0)
-        t0 = time.perf_counter()
-        for action in actions:
-            _, _, terminated, truncated, _ = env.step(action)
-            if terminated or truncated:
-                env.reset()
-        rates.append(GR_STEPS / (time.perf_counter() - t0))
+    rate = single_env_rate(env, actions, repeats)
     env.close()
     return {
         "gymnasium_robotics_version": gymnasium_robotics.__version__,
-        "gymnasium_robotics_point_umaze_steps_per_second": statistics.median(rates),
+        "gymnasium_robotics_point_umaze_steps_per_second": rate,
     }
 
 

@@ -8,8 +8,12 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import statistics
+import time
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from startcurriculum.errors import UserError
 
@@ -45,3 +49,48 @@ def run_benchmarks(repeats: int = 10, only: list[str] | None = None) -> dict[str
         spec.loader.exec_module(module)
         results[name] = module.run(repeats=repeats)
     return results
+
+
+# -- what several benchmarks measure the same way ---------------------------------------------
+def batched_rates(
+    task: Any,
+    policy: Any,
+    starts: np.ndarray,
+    actions: np.ndarray,
+    rng: np.random.Generator,
+    repeats: int,
+) -> tuple[float, float]:
+    """Env steps per second (medians of ``repeats``) of a batched task from ``starts`` (n, d)
+    for ``actions.shape[0]`` steps: each step one ``policy.act`` on all n observations and one
+    ``task.step`` (the policy in the loop), then the same steps with ``actions`` (steps, n,
+    a) drawn beforehand (the simulator alone). Episodes that end keep stepping."""
+    n, steps = starts.shape[0], actions.shape[0]
+    with_policy, env_only = [], []
+    for _ in range(repeats):
+        obs = task.reset(starts)
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            obs = task.step(policy.act(obs, rng)).obs
+        with_policy.append(n * steps / (time.perf_counter() - t0))
+        task.reset(starts)
+        t0 = time.perf_counter()
+        for action in actions:
+            task.step(action)
+        env_only.append(n * steps / (time.perf_counter() - t0))
+    return statistics.median(with_policy), statistics.median(env_only)
+
+
+def single_env_rate(env: Any, actions: np.ndarray, repeats: int) -> float:
+    """Steps per second (median of ``repeats``) of one Gymnasium env stepped one step at a
+    time, the way its users run it, through ``actions`` (steps, a) drawn beforehand (no
+    policy), reset where an episode ends."""
+    rates = []
+    for repeat in range(repeats):
+        env.reset(seed=repeat)
+        t0 = time.perf_counter()
+        for action in actions:
+            _, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                env.reset()
+        rates.append(actions.shape[0] / (time.perf_counter() - t0))
+    return statistics.median(rates)

@@ -388,10 +388,6 @@ class AntUMazeEnv(TaskEnv):
             self.task.seed(seed)
         return super().reset(seed=seed, options=options)
 
-    def close(self) -> None:
-        self.task.close()
-        super().close()
-
 
 @dataclass
 class AntMazeSettings:

@@ -136,6 +136,14 @@ class TaskEnv(gym.Env):
     def start_space(self) -> StartSpace:
         return self.task.start_space
 
+    def close(self) -> None:
+        """Release what the task holds (a MuJoCo task's rollout threads), if it has a
+        ``close``."""
+        close = getattr(self.task, "close", None)
+        if callable(close):
+            close()
+        super().close()
+
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:

@@ -341,10 +341,6 @@ class PointGMazeEnv(TaskEnv):
     ):
         super().__init__(PointMaze(layout=layout, horizon=horizon, mass=mass), render_mode)
 
-    def close(self) -> None:
-        self.task.close()
-        super().close()
-
 
 @dataclass
 class PointMazeSettings:
