@@ -16,8 +16,13 @@ load, one curriculum update, and one TRPO iteration at the paper's batch.
   paper's 230 000 (once); ``starts_cache_load_time``: reading them back, checksum included.
 - ``curriculum_update_time``: ``StartCurriculum.update`` with a (fresh) ``StartValueNetwork``
   on the 230 000 starts: 1000 proposals drawn, J at them, SG by central differences with
-  Δ = 0.03 (14 probes each through the feasibility check and the network). The PMN's fit is
-  not part of it (it happens in ``observe``).
+  Δ = 0.03 (14 probes each through the network, their feasibility from the set's probe table,
+  as in training). The PMN's fit is not part of it (it happens in ``observe``).
+  ``curriculum_update_time_cold``: the same on a set without the table, whose rows are
+  probed as they are first proposed (every probe through the feasibility check: a run's
+  first update, or a user's set without a store). ``probe_table_time``: the table of the
+  230 000 starts' probes computed once (a run's first SG update, then cached on disk);
+  ``probe_table_load_time``: reading it back, checksum included.
 - ``key_iteration_time`` (``_rollout_time``, ``_update_time``; with ``iteration=True``):
   ``collect`` of at least 50,000 steps (T = 500, uniform starts, 64 parallel episodes) plus
   one ``TRPO.update`` with the paper's key settings (γ 0.998, max KL 5e-4, damping 5e-3),
@@ -50,6 +55,7 @@ PARALLEL_EPISODES = 64
 def _stepping(task: Any, repeats: int) -> tuple[float, float]:
     import torch
 
+    from startcurriculum.bench import batched_rates
     from startcurriculum.rl import make_policy
 
     torch.manual_seed(0)
@@ -57,44 +63,63 @@ def _stepping(task: Any, repeats: int) -> tuple[float, float]:
     starts = task.start_space.sample_uniform(N_EPISODES, rng)
     policy = make_policy(task)
     actions = rng.normal(0.0, 1.0, size=(STEPS_PER_REPEAT, N_EPISODES, 7))
-    with_policy, env_only = [], []
-    for _ in range(repeats):
-        obs = task.reset(starts)
-        t0 = time.perf_counter()
-        for _ in range(STEPS_PER_REPEAT):
-            obs = task.step(policy.act(obs, rng)).obs
-        with_policy.append(N_EPISODES * STEPS_PER_REPEAT / (time.perf_counter() - t0))
-        task.reset(starts)
-        t0 = time.perf_counter()
-        for action in actions:
-            task.step(action)
-        env_only.append(N_EPISODES * STEPS_PER_REPEAT / (time.perf_counter() - t0))
-    return statistics.median(with_policy), statistics.median(env_only)
+    return batched_rates(task, policy, starts, actions, rng, repeats)
 
 
 def _pusher(repeats: int) -> dict[str, Any]:
     import gymnasium as gym
 
+    from startcurriculum.bench import single_env_rate
+
     env = gym.make("Pusher-v5")
     frame_skip = int(env.unwrapped.frame_skip)
     rng = np.random.default_rng(0)
     actions = rng.uniform(-2.0, 2.0, size=(PUSHER_STEPS, 7)).astype(np.float32)
-    rates = []
-    for repeat in range(repeats):
-        env.reset(seed=repeat)
-        t0 = time.perf_counter()
-        for action in actions:
-            _, _, terminated, truncated, _ = env.step(action)
-            if terminated or truncated:
-                env.reset()
-        rates.append(PUSHER_STEPS / (time.perf_counter() - t0))
+    rate = single_env_rate(env, actions, repeats)
     env.close()
-    rate = statistics.median(rates)
     return {
         "pusher_v5_env_steps_per_second": rate,
         "pusher_v5_frame_skip": frame_skip,
         "pusher_v5_simulator_steps_per_second": rate * frame_skip,
     }
+
+
+def _probe_table(task: Any, store: Any, repeats: int) -> dict[str, float]:
+    """The task's probe table at Δ = 0.03 computed (into ``store``) and loaded back."""
+    t0 = time.perf_counter()
+    task.start_space.probe_table(0.03)
+    compute = time.perf_counter() - t0
+    loads = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        assert store.load(0.03, task.start_space.states) is not None
+        loads.append(time.perf_counter() - t0)
+    return {"probe_table_time": compute, "probe_table_load_time": statistics.median(loads)}
+
+
+def _update_times(states: np.ndarray, directory: Path, repeats: int) -> dict[str, float]:
+    """The curriculum update with the probe table and without (cold), and the table's cost."""
+    from startcurriculum.envs import key_starts
+    from startcurriculum.envs.key_insertion import KeyInsertion
+
+    initial = key_starts.initial_indices(states)
+    cold = KeyInsertion(states, initial)
+    _torch_seed()
+    result = {"curriculum_update_time_cold": _curriculum_update(cold, repeats)}
+    cold.close()
+    store = key_starts.ProbeTableCache(states.shape[0], 0, directory)
+    task = KeyInsertion(states, initial, probe_store=store)
+    result.update(_probe_table(task, store, repeats))
+    _torch_seed()
+    result["curriculum_update_time"] = _curriculum_update(task, repeats)
+    task.close()
+    return result
+
+
+def _torch_seed() -> None:
+    import torch
+
+    torch.manual_seed(0)
 
 
 def _curriculum_update(task: Any, repeats: int) -> float:
@@ -179,8 +204,9 @@ def run(repeats: int = 5, iteration: bool = False) -> dict[str, Any]:
             "starts": count,
             "starts_generation_time": generation,
             "starts_cache_load_time": statistics.median(loads),
-            "curriculum_update_time": _curriculum_update(task, repeats),
         }
+        with tempfile.TemporaryDirectory() as directory:
+            result.update(_update_times(states, Path(directory), repeats))
         if iteration:
             result.update(_iteration_times(task))
         task.close()
@@ -200,23 +226,21 @@ def run(repeats: int = 5, iteration: bool = False) -> dict[str, Any]:
 
 
 def run_update(repeats: int = 15) -> dict[str, Any]:
-    """Only ``curriculum_update_time`` (median of ``repeats``), on the cached starts."""
+    """Only the curriculum update's times (medians of ``repeats``) and the probe table's, on
+    the cached starts (the table into a temporary directory)."""
     import torch
 
     from startcurriculum.envs import key_starts
-    from startcurriculum.envs.key_insertion import KeyInsertion
 
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
         states, _ = key_starts.load_starts(key_starts.PAPER_STARTS, 0)
-        task = KeyInsertion(states, key_starts.initial_indices(states))
-        torch.manual_seed(0)
-        update = _curriculum_update(task, max(1, int(repeats)))
-        task.close()
+        with tempfile.TemporaryDirectory() as directory:
+            result = _update_times(states, Path(directory), max(1, int(repeats)))
     finally:
         torch.set_num_threads(threads)
-    return {"curriculum_update_time": update, "target_curriculum_update_time": 0.05}
+    return {**result, "target_curriculum_update_time": 0.05}
 
 
 def _option(args: list[str], name: str, default: str | None = None) -> str | None:

@@ -386,6 +386,35 @@ def test_sg_probes_outside_the_joint_range_count_as_blocked(task):
     assert score[0] == pytest.approx(np.linalg.norm(expected))
 
 
+def test_sg_probe_tables_are_the_contact_checks_verdicts_cached_with_a_checksum(task, cache):
+    from startcurriculum.spaces import probe_states
+
+    space = task.start_space
+    rng = np.random.default_rng(3)
+    candidates = np.concatenate([space.sample_uniform(300, rng), S.GOAL_QPOS[None] + 0.011])
+    direct = space.is_feasible(probe_states(candidates, 0.03))
+    assert 0 < direct.sum() < direct.shape[0]  # probes near the lock are blocked, others not
+    np.testing.assert_array_equal(space.probe_feasibility(candidates, 0.03), direct)
+    store = S.ProbeTableCache(COUNT, 0, cache)
+    assert store.path(0.03).exists()
+    table = store.load(0.03, space.states)
+    np.testing.assert_array_equal(table, space.probe_table(0.03))
+    assert table.shape == (COUNT, 14)
+    # another start set, another Δ or a damaged file: not trusted
+    assert store.load(0.03, space.states[::-1]) is None
+    assert store.load(0.05, space.states) is None
+    raw = bytearray(store.path(0.03).read_bytes())
+    raw[len(raw) // 2] ^= 0xFF
+    store.path(0.03).write_bytes(bytes(raw))
+    assert store.load(0.03, space.states) is None
+    fresh = K.make_key_insertion(starts=COUNT, cache=cache)
+    try:  # a new process's set recomputes the damaged table and rewrites it
+        np.testing.assert_array_equal(fresh.start_space.probe_table(0.03), table)
+        np.testing.assert_array_equal(store.load(0.03, space.states), table)
+    finally:
+        fresh.close()
+
+
 def test_pmn_curriculum_selects_among_proposals_of_the_set(task):
     from startcurriculum.curriculum import StartCurriculum
     from startcurriculum.episodes import TrajectoryBatch

@@ -130,6 +130,91 @@ def test_a_finite_start_set():
     assert space.cells is None and isinstance(space, StartSpace)
 
 
+class _CountingStore:
+    """A ProbeStore in memory that counts what it was asked."""
+
+    def __init__(self, table=None):
+        self.table, self.saved = table, []
+
+    def load(self, delta, states):
+        return self.table
+
+    def save(self, delta, states, table):
+        self.saved.append((delta, table.copy()))
+
+
+def test_a_finite_sets_probe_verdicts_are_the_constraints_each_row_checked_once():
+    from startcurriculum.spaces import probe_states
+
+    rng = np.random.default_rng(1)
+    states = rng.uniform(-1, 1, size=(40, 3))
+    checked = []
+
+    def constraint(x):  # a ball of radius 1.2 inside the box: some probes fall outside
+        checked.append(x.shape[0])
+        return (x**2).sum(axis=1) < 1.44
+
+    space = FiniteStartSet(
+        states=states, initial=[0], low=-np.ones(3), high=np.ones(3), feasible=constraint
+    )
+    candidates = np.concatenate([states[[5, 9, 5, 30]], [[0.1, 0.2, 0.3]]])  # 4 rows, 1 not
+    expected = space.is_feasible(probe_states(candidates, 0.25))
+    assert 0 < expected.sum() < expected.shape[0]
+    checked.clear()
+    np.testing.assert_array_equal(space.probe_feasibility(candidates, 0.25), expected)
+    # the stranger's 6 probes, then the 3 distinct rows' 18; a second look checks only the
+    # stranger again, and another Δ is a table of its own
+    assert sum(checked) <= 6 + 18
+    checked.clear()
+    np.testing.assert_array_equal(space.probe_feasibility(candidates, 0.25), expected)
+    assert sum(checked) <= 6
+    other = space.probe_feasibility(states[[5]], 0.5)
+    np.testing.assert_array_equal(other, space.is_feasible(probe_states(states[[5]], 0.5)))
+    table = space.probe_table(0.25)
+    assert table.shape == (40, 6)
+    np.testing.assert_array_equal(table.ravel(), space.is_feasible(probe_states(states, 0.25)))
+
+    # with a store: a table it cannot give is computed whole and saved, one it gives is used
+    store = _CountingStore()
+    stored = FiniteStartSet(
+        states=states, initial=[0], low=-np.ones(3), high=np.ones(3), feasible=constraint,
+        probe_store=store,
+    )  # fmt: skip
+    np.testing.assert_array_equal(stored.probe_feasibility(candidates, 0.25), expected)
+    assert len(store.saved) == 1 and store.saved[0][0] == 0.25
+    np.testing.assert_array_equal(store.saved[0][1], table)
+    flipped = _CountingStore(~table)
+    liar = FiniteStartSet(
+        states=states, initial=[0], low=-np.ones(3), high=np.ones(3), feasible=constraint,
+        probe_store=flipped,
+    )  # fmt: skip
+    np.testing.assert_array_equal(liar.probe_feasibility(states[[2]], 0.25), ~table[2])
+    assert flipped.saved == []
+
+
+def test_sg_on_a_finite_set_scores_the_same_with_the_probe_table():
+    from startcurriculum.selection import probe_gradient_norm
+
+    rng = np.random.default_rng(2)
+    states = rng.uniform(-1, 1, size=(60, 3))
+    space = FiniteStartSet(
+        states=states, initial=[0], low=-np.ones(3), high=np.ones(3),
+        feasible=lambda x: (x**2).sum(axis=1) < 1.44,
+    )  # fmt: skip
+    candidates = space.sample_uniform(30, rng)
+    values = np.cos(candidates).sum(axis=1)
+
+    def predict(x):
+        return np.cos(x).sum(axis=1)
+
+    plain = probe_gradient_norm(predict, candidates, values, 0.2, space.is_feasible)
+    tabled = probe_gradient_norm(
+        predict, candidates, values, 0.2, space.is_feasible,
+        probe_feasible=space.probe_feasibility,
+    )  # fmt: skip
+    np.testing.assert_array_equal(plain, tabled)
+
+
 def test_a_curriculum_over_a_finite_set_with_a_network_model():
     pytest.importorskip("torch")
     from startcurriculum.performance.network import StartValueNetwork

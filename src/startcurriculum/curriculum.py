@@ -148,6 +148,7 @@ class StartCurriculum:
             candidates=self.candidates,
             predict=self.performance.predict,
             feasible=self.space.is_feasible,
+            probe_feasible=getattr(self.space, "probe_feasibility", None),
         )
 
     def distribution(self) -> StartDistribution:

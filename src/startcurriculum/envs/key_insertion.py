@@ -60,7 +60,7 @@ from startcurriculum.envs.mujoco_maze import (
 )
 from startcurriculum.envs.registry import register_task
 from startcurriculum.errors import UserError
-from startcurriculum.spaces import FiniteStartSet
+from startcurriculum.spaces import FiniteStartSet, ProbeStore
 
 JOINT_NAMES = (
     "r_shoulder_pan_joint",
@@ -416,6 +416,9 @@ class KeyInsertion:
         Worker threads of the rollout pool; 1 steps on the calling thread.
     evaluation_size:
         Size of the fixed evaluation subset of the starts (paper: 100).
+    probe_store:
+        Where the start set keeps the feasibility of SG's probes between processes
+        (:class:`~startcurriculum.envs.key_starts.ProbeTableCache`; None: in memory only).
     """
 
     #: rllab, which the authors' released implementation trains with, ends every path at the
@@ -431,6 +434,7 @@ class KeyInsertion:
         horizon: int = 500,
         threads: int = 1,
         evaluation_size: int = 100,
+        probe_store: ProbeStore | None = None,
     ):
         require_mujoco()
         self.horizon = positive("horizon", horizon, int)
@@ -447,6 +451,7 @@ class KeyInsertion:
             high=JOINT_HIGH + LIMIT_SLACK,
             feasible=self.is_feasible,
             evaluation_size=positive("evaluation_size", evaluation_size, int),
+            probe_store=probe_store,
         )
         self.model = build_model()
         self._sim = BatchedRollout(self.model, 1, self.threads)
@@ -586,17 +591,25 @@ def make_key_insertion(
     evaluation_size: int = 100,
 ) -> KeyInsertion:
     """The task over the cached feasible starts (``starts`` of them, default the paper's
-    230 000, from ``starts_seed``; generated into ``cache`` on first use)."""
-    from startcurriculum.envs.key_starts import PAPER_STARTS, initial_indices, load_starts
+    230 000, from ``starts_seed``; generated into ``cache`` on first use, as are the tables
+    of SG's probes around them)."""
+    from startcurriculum.envs.key_starts import (
+        PAPER_STARTS,
+        ProbeTableCache,
+        initial_indices,
+        load_starts,
+    )
 
     count = PAPER_STARTS if starts is None else positive("starts", starts, int)
-    states, _ = load_starts(count, starts_seed, None if cache is None else Path(cache))
+    directory = None if cache is None else Path(cache)
+    states, _ = load_starts(count, starts_seed, directory)
     return KeyInsertion(
         states,
         initial_indices(states),
         horizon=horizon,
         threads=threads,
         evaluation_size=evaluation_size,
+        probe_store=ProbeTableCache(count, starts_seed, directory),
     )
 
 
@@ -622,10 +635,6 @@ class KeyInsertionEnv(TaskEnv):
             starts=starts, starts_seed=starts_seed, cache=cache, horizon=horizon
         )
         super().__init__(task, render_mode)
-
-    def close(self) -> None:
-        self.task.close()
-        super().close()
 
 
 @dataclass

@@ -39,6 +39,7 @@ import hashlib
 import json
 import os
 import tempfile
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -281,7 +282,7 @@ def read_cached(path: Path, count: int, seed: int) -> tuple[np.ndarray, np.ndarr
             parents = np.asarray(archive["parents"], dtype=np.int64)
             stored_stamp = str(archive["fingerprint"])
             stored_sum = str(archive["sha256"])
-    except (OSError, KeyError, ValueError, EOFError):
+    except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile):
         return None
     if states.shape != (count, 7) or parents.shape != (count,) or stored_stamp != stamp:
         return None
@@ -293,21 +294,92 @@ def read_cached(path: Path, count: int, seed: int) -> tuple[np.ndarray, np.ndarr
 def write_cached(path: Path, states: np.ndarray, parents: np.ndarray, seed: int) -> None:
     """Store a set atomically (a temporary file renamed into place)."""
     stamp = fingerprint(states.shape[0], seed)
+    _write_npz(
+        path,
+        states=states,
+        parents=parents,
+        fingerprint=np.array(stamp),
+        sha256=np.array(_checksum(states, parents, stamp)),
+    )
+
+
+def _write_npz(path: Path, **arrays: np.ndarray) -> None:
+    """``np.savez`` to a temporary file renamed into place: readers see all of it or none."""
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(dir=path.parent, suffix=".npz.part")
     try:
         with os.fdopen(handle, "wb") as stream:
-            np.savez(
-                stream,
-                states=states,
-                parents=parents,
-                fingerprint=np.array(stamp),
-                sha256=np.array(_checksum(states, parents, stamp)),
-            )
+            np.savez(stream, **arrays)
         os.replace(temporary, path)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
+
+
+#: bump when the feasibility check changes its verdicts (the tables of SG's probes are stale)
+PROBE_TABLE_VERSION = 1
+
+
+class ProbeTableCache:
+    """The feasibility of SG's probes around a cached start set, one ``.npz`` per Δ beside
+    the set (a :class:`~startcurriculum.spaces.ProbeStore`).
+
+    A table holds 2 × 7 verdicts per start (the probes ± Δ per joint), packed into bits,
+    with a SHA-256 over them, the starts and everything the verdicts depend on; a table that
+    is unreadable, altered, or made for other starts or another check is recomputed, never
+    trusted. An unwritable cache costs a recomputation in the next process, nothing else.
+    """
+
+    def __init__(self, count: int, seed: int, directory: Path | None = None):
+        self.count, self.seed = int(count), int(seed)
+        self.directory = cache_dir() if directory is None else Path(directory)
+
+    def path(self, delta: float) -> Path:
+        name = f"key-insertion-probes-v{GENERATOR_VERSION}.{PROBE_TABLE_VERSION}"
+        return self.directory / f"{name}-seed{self.seed}-{self.count}-delta{delta!r}.npz"
+
+    def _stamp(self, delta: float) -> str:
+        return json.dumps(
+            {"starts": fingerprint(self.count, self.seed), "probes": PROBE_TABLE_VERSION,
+             "delta": float(delta)},
+            sort_keys=True,
+        )  # fmt: skip
+
+    @staticmethod
+    def _digest(states: np.ndarray, bits: np.ndarray, stamp: str) -> str:
+        digest = hashlib.sha256()
+        digest.update(np.ascontiguousarray(states, dtype="<f8").tobytes())
+        digest.update(np.ascontiguousarray(bits, dtype=np.uint8).tobytes())
+        digest.update(stamp.encode())
+        return digest.hexdigest()
+
+    def load(self, delta: float, states: np.ndarray) -> np.ndarray | None:
+        stamp = self._stamp(delta)
+        try:
+            with np.load(self.path(delta), allow_pickle=False) as archive:
+                bits = np.asarray(archive["bits"], dtype=np.uint8)
+                shape = tuple(int(k) for k in archive["shape"])
+                stored_stamp, stored_sum = str(archive["fingerprint"]), str(archive["sha256"])
+        except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile):
+            return None
+        if stored_stamp != stamp or len(shape) != 2 or shape[0] != states.shape[0]:
+            return None
+        if self._digest(states, bits, stamp) != stored_sum:
+            return None
+        table = np.unpackbits(bits, count=shape[0] * shape[1]).astype(bool)
+        return table.reshape(shape)
+
+    def save(self, delta: float, states: np.ndarray, table: np.ndarray) -> None:
+        stamp = self._stamp(delta)
+        bits = np.packbits(np.asarray(table, dtype=bool).ravel())
+        with contextlib.suppress(OSError):
+            _write_npz(
+                self.path(delta),
+                bits=bits,
+                shape=np.array(table.shape),
+                fingerprint=np.array(stamp),
+                sha256=np.array(self._digest(states, bits, stamp)),
+            )
 
 
 def load_starts(

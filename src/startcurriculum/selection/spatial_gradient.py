@@ -7,6 +7,7 @@ from collections.abc import Callable
 import numpy as np
 
 from startcurriculum.selection.base import SelectionContext, normalize
+from startcurriculum.spaces import probe_states
 
 
 def grid_gradient_norm(
@@ -54,6 +55,7 @@ def probe_gradient_norm(
     delta: float,
     feasible: Callable[[np.ndarray], np.ndarray] | None = None,
     half_one_sided: bool = True,
+    probe_feasible: Callable[[np.ndarray, float], np.ndarray] | None = None,
 ) -> np.ndarray:
     """‖∇J‖ at arbitrary states by central differences with step Δ per dimension (eq. 11).
 
@@ -62,15 +64,20 @@ def probe_gradient_norm(
     blocked neighbour on the grid: that axis uses the one-sided difference against the
     candidate's own value J(s) (times ½ when ``half_one_sided``), and 0 if both probes of the
     axis are infeasible. The differences are not divided by Δ — a common factor that the
-    normalisation of eq. 11 cancels.
+    normalisation of eq. 11 cancels. ``probe_feasible(candidates, Δ)``, where given, says
+    which probes are feasible in place of ``feasible`` (the same verdicts, from a table).
     """
     if delta <= 0:
         raise ValueError(f"the SG probe step delta must be positive, got {delta}")
     candidates = np.asarray(candidates, dtype=float)
     n, dim = candidates.shape
-    steps = np.concatenate([np.eye(dim), -np.eye(dim)]) * delta  # (2d, d): +e_k then -e_k
-    probes = (candidates[:, None, :] + steps[None, :, :]).reshape(-1, dim)
-    ok = np.ones(probes.shape[0], dtype=bool) if feasible is None else feasible(probes)
+    probes = probe_states(candidates, delta)
+    if probe_feasible is not None:
+        ok = np.asarray(probe_feasible(candidates, delta), dtype=bool)
+    elif feasible is not None:
+        ok = feasible(probes)
+    else:
+        ok = np.ones(probes.shape[0], dtype=bool)
     predicted = np.zeros(probes.shape[0])
     if ok.any():
         predicted[ok] = predict(probes[ok])
@@ -134,6 +141,7 @@ class SpatialGradient:
             self.delta,
             context.feasible,
             self.half_one_sided,
+            context.probe_feasible,
         )
 
     def probabilities(self, context: SelectionContext) -> np.ndarray:
