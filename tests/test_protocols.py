@@ -407,6 +407,13 @@ def test_any_task_has_a_gymnasium_face():
         env.reset(options={"start": [0.0]})
     wrapped = gym.make("startcurriculum/DiscreteMaze-v0")
     assert start_space_of(wrapped).shape == (30, 20)
+    env.close()  # a task without close (the chain) is left as it is
+    # a task with one (a MuJoCo task's rollout threads) is closed with its env
+    task = make_task("chain", {"length": 5, "horizon": 4})
+    closed = []
+    task.close = lambda: closed.append(True)
+    TaskEnv(task).close()
+    assert closed == [True]
 
 
 # -- a task in one file, trained through the API and the CLI ------------------------------------
