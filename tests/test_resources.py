@@ -134,6 +134,7 @@ def test_a_run_writes_only_inside_its_directory(tmp_path, monkeypatch):
     assert written == {
         "config.json", "code.json", "metrics.csv", "checkpoint.pt", "checkpoint.prev.pt",
         "done.json", "maps", "maps/iter_000000.npz", "maps/iter_000005.npz", "maps/iter_000010.npz",
+        ".lock",  # held while the run trains (one writer per directory)
     }  # fmt: skip
 
 
