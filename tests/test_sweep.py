@@ -224,9 +224,8 @@ def test_time_estimates_match_the_committed_runs():
             if seconds > 1.5 * np.median(np.diff(wall) / np.diff(iterations)):
                 continue
             per_task.setdefault(run.task, []).append(seconds)
-    # maze-ant's and key-insertion's figures come from one measurement each (presets.py says
-    # which): no sweep of theirs yet
-    measured = {"maze-ant", "key-insertion"}
+    # maze-ant's figure comes from one measurement (presets.py says which): no sweep of its yet
+    measured = {"maze-ant"}
     assert set(per_task) | measured == set(SECONDS_PER_ITERATION)
     for task, values in per_task.items():
         if task in measured:

@@ -29,18 +29,20 @@ from startcurriculum.errors import UserError
 #: after a warm-up, on the 2-core machine while a sweep used the other core: 25.5 s (rollout
 #: 21.6 s at ~3,700 steps/s with 64 parallel episodes, update 3.8 s); fig6b's evaluation (20
 #: uniform starts, one rollout each, at most 40,000 steps every 5 iterations) adds up to ~2 s.
-#: key-insertion (batch 50,000, T = 500): one 4-iteration SG PMN run of fig8's settings
-#: (``train --task key-insertion --curriculum sg --performance pmn --iterations 4
-#: --update-every 2 --proposals 1000 --sg-delta 0.03 --batch-size 50000 --discount 0.998
-#: --eval-rollouts 1``) on the 2-core machine while a sweep used both cores: 9.9 s of wall time
-#: per iteration after the first two (rollout 2.4, TRPO update 3.8, PMN fit and curriculum
-#: update 3.0, evaluation of the 100 fixed starts 1.3 every 2 iterations); UST skips the PMN.
+#: key-insertion (batch 50,000, T = 500): the finished fig8-reduced runs (UST and SG PMN,
+#: 2 seeds × 200 iterations), 2 workers on a 2-core machine slower than the one of the
+#: other figures (the same curriculum update took 191 ms on it against 52 ms; SG's runs
+#: shared it with a test run for 20 minutes): 17.4 s per iteration of wall time (rollout
+#: 5.8 s, TRPO update 5.6 s, the PMN's fit 3.6 s, evaluation of the 100 fixed starts 3.8 s
+#: every 2 iterations). On
+#: the faster machine one 4-iteration SG PMN run of fig8's settings took 9.9 s per iteration
+#: (docs/benchmarks.md).
 SECONDS_PER_ITERATION = {
     "maze-discrete": 0.075,
     "maze-continuous": 0.23,
     "maze-point": 1.8,
     "maze-ant": 28.0,
-    "key-insertion": 10.0,
+    "key-insertion": 17.4,
 }
 
 
@@ -300,8 +302,8 @@ PRESETS: dict[str, Preset] = {
         common=_KEY_COMMON,
         paper_seeds=10,
         paper_iterations=4000,
-        # The paper's budget: 4000 iterations × 10 s ≈ 11 h per run on one core here, 50 runs
-        # ≈ 280 h with 2 workers: a cluster's job (fig8-reduced fits in an afternoon).
+        # The paper's budget: 4000 iterations × 17.4 s ≈ 19 h per run on one core here, 50 runs
+        # ≈ 480 h with 2 workers (≈ 280 h on the faster machine): a cluster's job.
         default_seeds=10,
         default_iterations=4000,
     ),
@@ -320,8 +322,8 @@ PRESETS: dict[str, Preset] = {
         paper_iterations=4000,
         default_seeds=2,
         # 2 methods × 2 seeds × 200 iterations (10 M env steps per run, 5 % of the paper's
-        # 200 M) ≈ 1.1 h with 2 workers at 10 s per iteration, ≈ 2 h on a slower machine
-        # (17 s per iteration were seen on one): it fits in one session here
+        # 200 M) ≈ 1.9 h with 2 workers at 17.4 s per iteration (it took 1 h 56 min), ≈ 1.1 h
+        # on the faster machine: it fits in one session here
         default_iterations=200,
     ),
     "goal-cell": Preset(
