@@ -43,15 +43,11 @@ def _env(wrapped: bool):
 
 
 def _step_seconds(env, steps: int, seed: int) -> float:
+    from startcurriculum.bench import single_env_rate
+
     rng = np.random.default_rng(seed)
     actions = rng.uniform(-1, 1, size=(steps, 2)).astype(np.float32)
-    env.reset(seed=seed)
-    start = time.perf_counter()
-    for action in actions:
-        _, _, terminated, truncated, _ = env.step(action)
-        if terminated or truncated:
-            env.reset()
-    return (time.perf_counter() - start) / steps
+    return 1.0 / single_env_rate(env, actions, 1, seed=seed)
 
 
 def _learn_steps_per_second(curriculum: bool, steps: int) -> float:

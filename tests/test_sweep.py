@@ -83,13 +83,20 @@ def test_killed_sweep_resumes_and_keeps_finished_runs(tmp_path):
     ] == str(layout)
 
 
-def test_resuming_a_sweep_with_other_settings_is_refused(tmp_path):
+def _small_long_sweep(tmp_path):
+    """`long` (UST and SG PMM) on a tiny maze with small batches, trained for 5 iterations of
+    seed 0 into ``tmp_path/sweep``: (preset, out, the overrides)."""
     layout = tmp_path / "maze.txt"
     layout.write_text(LAYOUT)
     out = tmp_path / "sweep"
     small = {"task_options": {"layout": str(layout)}, "trpo": {"batch_size": 200}}
     preset = get_preset("long")
     run_sweep(preset, out, seeds=1, iterations=5, workers=1, **small)
+    return preset, out, small
+
+
+def test_resuming_a_sweep_with_other_settings_is_refused(tmp_path):
+    preset, out, small = _small_long_sweep(tmp_path)
     assert len(list(out.glob("*/seed_0/done.json"))) == 2
     with pytest.raises(UserError, match="finished run .* differs in iterations"):
         run_sweep(preset, out, seeds=1, iterations=10, workers=1, resume=True, **small)
@@ -99,12 +106,7 @@ def test_resuming_a_sweep_with_other_settings_is_refused(tmp_path):
 def test_a_second_writer_into_the_same_sweep_or_run_is_refused_and_touches_nothing(tmp_path):
     from startcurriculum.experiments.rundir import RunDirectory
 
-    layout = tmp_path / "maze.txt"
-    layout.write_text(LAYOUT)
-    out = tmp_path / "sweep"
-    small = {"task_options": {"layout": str(layout)}, "trpo": {"batch_size": 200}}
-    preset = get_preset("long")
-    run_sweep(preset, out, seeds=1, iterations=5, workers=1, **small)
+    preset, out, small = _small_long_sweep(tmp_path)
     before = {path: path.read_bytes() for path in out.rglob("*") if path.is_file()}
     # a process that holds the sweep's directory (another `reproduce --out` here): refused in
     # one line, nothing written

@@ -80,13 +80,13 @@ def batched_rates(
     return statistics.median(with_policy), statistics.median(env_only)
 
 
-def single_env_rate(env: Any, actions: np.ndarray, repeats: int) -> float:
+def single_env_rate(env: Any, actions: np.ndarray, repeats: int, seed: int = 0) -> float:
     """Steps per second (median of ``repeats``) of one Gymnasium env stepped one step at a
     time, the way its users run it, through ``actions`` (steps, a) drawn beforehand (no
-    policy), reset where an episode ends."""
+    policy), reset where an episode ends (repeat k first resets with ``seed + k``)."""
     rates = []
     for repeat in range(repeats):
-        env.reset(seed=repeat)
+        env.reset(seed=seed + repeat)
         t0 = time.perf_counter()
         for action in actions:
             _, _, terminated, truncated, _ = env.step(action)
