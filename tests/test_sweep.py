@@ -241,3 +241,24 @@ def test_time_estimates_match_the_committed_runs():
     assert fig3.estimated_seconds(seeds=1, iterations=100, workers=8) == pytest.approx(
         3 * 100 * SECONDS_PER_ITERATION["maze-continuous"] / 3  # 3 runs keep 3 workers busy
     )
+
+
+def test_only_trains_the_named_methods_and_leaves_the_others(tmp_path):
+    layout = tmp_path / "maze.txt"
+    layout.write_text(LAYOUT)
+    out = tmp_path / "sweep"
+    small = {"task_options": {"layout": str(layout)}, "trpo": {"batch_size": 200}}
+    preset = get_preset("long")
+    with pytest.raises(UserError, match="has no method sg; valid are: ust, sg-pmm"):
+        run_sweep(preset, out, seeds=1, iterations=5, workers=1, only=["sg"], **small)
+    assert not out.exists()  # refused before anything is written
+    jobs = run_sweep(preset, out, seeds=1, iterations=5, workers=1, only=["sg-pmm"], **small)
+    assert [job.method for job in jobs] == ["sg-pmm"]
+    assert (out / "sg-pmm" / "seed_0" / "done.json").exists()
+    assert not (out / "ust").exists()
+    assert "sweep long (methods sg-pmm): 1 of 1 runs to train" in (out / LOG).read_text()
+    # the rest of the grid, later, into the same directory; the finished run is kept
+    kept = (out / "sg-pmm" / "seed_0" / "done.json").stat().st_mtime_ns
+    jobs = run_sweep(preset, out, seeds=1, iterations=5, workers=1, resume=True, **small)
+    assert len(jobs) == 2 and (out / "ust" / "seed_0" / "done.json").exists()
+    assert (out / "sg-pmm" / "seed_0" / "done.json").stat().st_mtime_ns == kept

@@ -247,6 +247,14 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--out", type=Path, required=True, help="sweep directory")
     reproduce.add_argument("--resume", action="store_true", help="continue a stopped sweep")
     reproduce.add_argument(
+        "--only",
+        action="append",
+        default=None,
+        metavar="METHOD",
+        help="train only this method of the preset (repeatable; its names are the sweep's "
+        "directories, e.g. sg-pmm); the others' runs are left as they are",
+    )
+    reproduce.add_argument(
         "--layout",
         type=Path,
         default=None,
@@ -409,6 +417,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             resume=args.resume,
             progress=not args.no_progress and sys.stderr.isatty(),
             executor=executor,
+            only=args.only,
             **overrides,
         )
     except SweepError as exc:  # the tracebacks are in the sweep's log, which exc names
@@ -422,8 +431,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         from startcurriculum.report.mazes import write_maze_report
 
         paths = write_maze_report([args.out], args.out / "report")
-    else:
-        paths = write_report(args.out)
+    else:  # with --only, the other methods' runs may be part-trained
+        paths = write_report(args.out, finished_only=args.only is not None)
     for path in paths:
         print(path)
     return 0

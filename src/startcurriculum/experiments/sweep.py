@@ -18,7 +18,7 @@ import dataclasses
 import json
 import time
 import traceback
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -132,9 +132,14 @@ def run_sweep(
     resume: bool = False,
     progress: bool = False,
     executor: SweepExecutor | None = None,
+    only: Sequence[str] | None = None,
     **overrides: Any,
 ) -> list[Job]:
     """Run every job of the preset not yet finished; returns the jobs.
+
+    ``only`` names the preset's methods to train (default: all). The checks below still cover
+    the whole grid, and the others' runs are left as they are: a grid can be trained a few
+    methods at a time into one ``out``.
 
     ``executor`` None runs the jobs in a local process pool of ``workers`` processes (in this
     process when ``workers`` is 1); any other executor is used as given and left open, since
@@ -145,6 +150,7 @@ def run_sweep(
     iterations = preset.default_iterations if iterations is None else iterations
     if seeds <= 0 or iterations <= 0 or workers <= 0:
         raise UserError("--seeds, --iterations and --workers must be positive integers")
+    chosen = _chosen_methods(preset, only)
     jobs = plan(preset, seeds, iterations, out, **overrides)
     started = [job for job in jobs if RunDirectory(job.path).holds_run()]
     if started and not resume:
@@ -165,31 +171,50 @@ def run_sweep(
                 )
     # one sweep at a time in a directory: a second `reproduce` with the same --out is refused
     with RunDirectory(out).lock():
-        return _train_all(
-            preset, out, jobs, seeds, iterations, overrides, executor, workers, progress
+        _train_all(
+            preset, out, jobs, chosen, seeds, iterations, overrides, executor, workers, progress
         )
+    return [job for job in jobs if job.method in chosen]
+
+
+def _chosen_methods(preset: Preset, only: Sequence[str] | None) -> set[str]:
+    """The methods ``only`` names (all of the preset's when None); an unknown name is a
+    :class:`UserError` listing the valid ones."""
+    if only is None:
+        return set(preset.methods)
+    unknown = [name for name in only if name not in preset.methods]
+    if unknown or not only:
+        raise UserError(
+            f"preset {preset.name} has no method {', '.join(unknown) or '(none given)'}; "
+            f"valid are: {', '.join(preset.methods)}"
+        )
+    return set(only)
 
 
 def _train_all(
     preset: Preset,
     out: Path,
     jobs: list[Job],
+    chosen: set[str],
     seeds: int,
     iterations: int,
     overrides: dict[str, Any],
     executor: SweepExecutor | None,
     workers: int,
     progress: bool,
-) -> list[Job]:
-    """:func:`run_sweep` past its checks, with the directory held."""
+) -> None:
+    """:func:`run_sweep` past its checks, with the directory held: trains the jobs of the
+    ``chosen`` methods not yet finished."""
     RunDirectory(out).create()
     RunDirectory(out).remove_leftovers()
     _write_manifest(out, preset, seeds, iterations, overrides)
-    todo = [job for job in jobs if not RunDirectory(job.path).complete]
+    mine = [job for job in jobs if job.method in chosen]
+    todo = [job for job in mine if not RunDirectory(job.path).complete]
     log = out / LOG
-    _log(log, f"sweep {preset.name}: {len(todo)} of {len(jobs)} runs to train")
+    which = "" if len(mine) == len(jobs) else f" (methods {', '.join(sorted(chosen))})"
+    _log(log, f"sweep {preset.name}{which}: {len(todo)} of {len(mine)} runs to train")
     failures: list[JobResult] = []
-    bar = _bar(len(jobs), len(jobs) - len(todo), progress)
+    bar = _bar(len(mine), len(mine) - len(todo), progress)
     try:
         for job, result in _execute(todo, executor, workers):
             if result.error is None:
@@ -212,8 +237,7 @@ def _train_all(
         if all(failure.user_error for failure in failures):
             raise UserError(message)
         raise SweepError(message) from RemoteTraceback(first.traceback)
-    _log(log, f"sweep {preset.name}: all {len(jobs)} runs finished")
-    return jobs
+    _log(log, f"sweep {preset.name}{which}: all {len(mine)} runs finished")
 
 
 def _execute(
