@@ -17,7 +17,11 @@ TRPO iteration at the paper's batch, and Gymnasium-Robotics' ant maze side by si
 - with ``iteration=True`` (slow: about a minute), ``ant_iteration_time``
   (``_rollout_time``, ``_update_time``): ``collect`` of at least 80,000 steps (T = 2000,
   uniform starts, ``PARALLEL_EPISODES`` slots) plus one ``TRPO.update`` with the paper's ant
-  settings (γ 0.998, max KL 1e-2, damping 1e-3), one repeat after a warm-up.
+  settings (γ 0.998, max KL 1e-2, damping 1e-3), one repeat after a warm-up;
+- the ``..._all_cores`` figures: the RK4 policy loop (and, with ``iteration``, the iteration)
+  again with the task's rollout pool and torch on as many threads as this process has cores
+  (``cores``), and the policy loop's ratio to Gymnasium-Robotics' one env; absent on a
+  one-core machine.
 
 Run it directly with ``PYTHONPATH=src python benchmarks/bench_ant_maze.py [--iteration]``.
 """
@@ -37,7 +41,9 @@ PARALLEL_EPISODES = 64
 GR_STEPS = 2000
 
 
-def _policy_steps_per_second(repeats: int, integrator: str) -> tuple[float, float]:
+def _policy_steps_per_second(
+    repeats: int, integrator: str, threads: int = 1
+) -> tuple[float, float]:
     import torch
 
     from startcurriculum.bench import batched_rates
@@ -45,7 +51,7 @@ def _policy_steps_per_second(repeats: int, integrator: str) -> tuple[float, floa
     from startcurriculum.rl import make_policy
 
     torch.manual_seed(0)
-    maze = AntMaze(integrator=integrator)
+    maze = AntMaze(integrator=integrator, threads=threads)
     rng = np.random.default_rng(0)
     starts = maze.start_space.sample_uniform(N_EPISODES, rng)
     policy = make_policy(maze)
@@ -55,7 +61,7 @@ def _policy_steps_per_second(repeats: int, integrator: str) -> tuple[float, floa
     return rates
 
 
-def _iteration_times() -> dict[str, float]:
+def _iteration_times(threads: int = 1) -> dict[str, float]:
     import torch
 
     from startcurriculum.envs.ant_maze import AntMaze
@@ -63,7 +69,7 @@ def _iteration_times() -> dict[str, float]:
 
     torch.manual_seed(0)
     rng = np.random.default_rng(0)
-    maze = AntMaze()
+    maze = AntMaze(threads=threads)
     config = TRPOConfig(batch_size=80000, discount=0.998, max_kl=1e-2, damping=1e-3)
     policy = make_policy(maze, hidden=config.hidden)
     trpo = TRPO(policy, ValueFunction(41, hidden=config.hidden), config)
@@ -108,6 +114,8 @@ def _gymnasium_robotics(repeats: int) -> dict[str, Any]:
 def run(repeats: int = 5, iteration: bool = False) -> dict[str, Any]:
     import torch
 
+    from startcurriculum.bench import on_all_cores
+
     repeats = max(1, int(repeats))
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
@@ -123,11 +131,25 @@ def run(repeats: int = 5, iteration: bool = False) -> dict[str, Any]:
         }
         if iteration:
             result.update(_iteration_times())
+
+        def all_cores(cores: int) -> dict[str, float]:
+            rates = {
+                "ant_maze_policy_steps_per_second": _policy_steps_per_second(repeats, "rk4", cores)[
+                    0
+                ]
+            }
+            return {**rates, **(_iteration_times(cores) if iteration else {})}
+
+        result.update(on_all_cores(all_cores))
     finally:
         torch.set_num_threads(threads)
     reference = result.get("gymnasium_robotics_ant_umaze_steps_per_second")
     if reference:
         result["ratio_policy_loop_to_gymnasium_robotics"] = with_policy / reference
+        if "ant_maze_policy_steps_per_second_all_cores" in result:
+            result["ratio_policy_loop_all_cores_to_gymnasium_robotics"] = (
+                result["ant_maze_policy_steps_per_second_all_cores"] / reference
+            )
     result["target_ant_maze_policy_steps_per_second"] = 5_000
     result["target_ratio_to_gymnasium_robotics"] = 1.7
     result["target_ant_iteration_time"] = 16.0

@@ -13,7 +13,10 @@ TRPO iteration at the paper's batch, and Gymnasium-Robotics' point maze side by 
   ``TRPO.update`` with the paper's point settings (γ 0.998, max KL 5e-4, damping 5e-3);
 - ``gymnasium_robotics_*``: ``PointMaze_UMaze-v3`` stepped one env at a time with actions
   drawn beforehand (its simulator alone, no policy: the ratio is conservative), measured in the
-  same run; absent with a reason when gymnasium-robotics is not installed.
+  same run; absent with a reason when gymnasium-robotics is not installed;
+- the ``..._all_cores`` figures: the policy loop and the iteration again with the task's
+  rollout pool and torch on as many threads as this process has cores (``cores``), and the
+  policy loop's ratio to Gymnasium-Robotics' one env; absent on a one-core machine.
 
 Run it directly with ``PYTHONPATH=src python benchmarks/bench_point_maze.py``.
 """
@@ -33,7 +36,7 @@ PARALLEL_EPISODES = 64
 GR_STEPS = 5000
 
 
-def _policy_steps_per_second(repeats: int) -> tuple[float, float]:
+def _policy_steps_per_second(repeats: int, threads: int = 1) -> tuple[float, float]:
     import torch
 
     from startcurriculum.bench import batched_rates
@@ -41,14 +44,16 @@ def _policy_steps_per_second(repeats: int) -> tuple[float, float]:
     from startcurriculum.rl import make_policy
 
     torch.manual_seed(0)
-    maze = PointMaze()
+    maze = PointMaze(threads=threads)
     rng = np.random.default_rng(0)
     starts = maze.start_space.sample_uniform(N_EPISODES, rng)
     actions = rng.normal(0.0, 1.0, size=(STEPS_PER_REPEAT, N_EPISODES, 2))
-    return batched_rates(maze, make_policy(maze), starts, actions, rng, repeats)
+    rates = batched_rates(maze, make_policy(maze), starts, actions, rng, repeats)
+    maze.close()
+    return rates
 
 
-def _iteration_times(repeats: int) -> dict[str, float]:
+def _iteration_times(repeats: int, threads: int = 1) -> dict[str, float]:
     import torch
 
     from startcurriculum.envs.point_maze import PointMaze
@@ -56,7 +61,7 @@ def _iteration_times(repeats: int) -> dict[str, float]:
 
     torch.manual_seed(0)
     rng = np.random.default_rng(0)
-    maze = PointMaze()
+    maze = PointMaze(threads=threads)
     config = TRPOConfig(batch_size=20000, discount=0.998, max_kl=5e-4, damping=5e-3)
     policy = make_policy(maze, hidden=config.hidden)
     trpo = TRPO(policy, ValueFunction(12, hidden=config.hidden), config)
@@ -73,6 +78,7 @@ def _iteration_times(repeats: int) -> dict[str, float]:
         if i:  # the first is a warm-up
             rollouts.append(t1 - t0)
             updates.append(t2 - t1)
+    maze.close()
     total = [a + b for a, b in zip(rollouts, updates, strict=True)]
     return {
         "point_iteration_time": statistics.median(total),
@@ -103,6 +109,8 @@ def _gymnasium_robotics(repeats: int) -> dict[str, Any]:
 def run(repeats: int = 5) -> dict[str, Any]:
     import torch
 
+    from startcurriculum.bench import on_all_cores
+
     repeats = max(1, int(repeats))
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
@@ -115,11 +123,25 @@ def run(repeats: int = 5) -> dict[str, Any]:
             **_iteration_times(repeats),
             **_gymnasium_robotics(repeats),
         }
+        result.update(
+            on_all_cores(
+                lambda cores: {
+                    "point_maze_policy_steps_per_second": _policy_steps_per_second(repeats, cores)[
+                        0
+                    ],
+                    **_iteration_times(repeats, cores),
+                }
+            )
+        )
     finally:
         torch.set_num_threads(threads)
     reference = result.get("gymnasium_robotics_point_umaze_steps_per_second")
     if reference:
         result["ratio_policy_loop_to_gymnasium_robotics"] = with_policy / reference
+        if "point_maze_policy_steps_per_second_all_cores" in result:
+            result["ratio_policy_loop_all_cores_to_gymnasium_robotics"] = (
+                result["point_maze_policy_steps_per_second_all_cores"] / reference
+            )
     result["target_point_maze_policy_steps_per_second"] = 150_000
     result["target_point_iteration_time"] = 0.5
     return result

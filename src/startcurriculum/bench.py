@@ -10,6 +10,7 @@ import importlib.util
 import os
 import statistics
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -94,3 +95,22 @@ def single_env_rate(env: Any, actions: np.ndarray, repeats: int, seed: int = 0) 
                 env.reset()
         rates.append(actions.shape[0] / (time.perf_counter() - t0))
     return statistics.median(rates)
+
+
+def on_all_cores(measure: Callable[[int], dict[str, float]]) -> dict[str, Any]:
+    """``measure(cores)`` with torch on every core this process may use, its keys suffixed
+    ``_all_cores`` and ``cores`` added; empty on a one-core machine. The benchmarks' other
+    figures are taken on one thread, so a batched task's rollout pool and the learner's
+    update can each be measured both ways in one run."""
+    import torch
+
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    if not cores or cores < 2:
+        return {}
+    threads = torch.get_num_threads()
+    torch.set_num_threads(cores)
+    try:
+        measured = measure(cores)
+    finally:
+        torch.set_num_threads(threads)
+    return {"cores": cores, **{f"{key}_all_cores": value for key, value in measured.items()}}
