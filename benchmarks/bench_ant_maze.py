@@ -19,9 +19,9 @@ TRPO iteration at the paper's batch, and Gymnasium-Robotics' ant maze side by si
   uniform starts, ``PARALLEL_EPISODES`` slots) plus one ``TRPO.update`` with the paper's ant
   settings (γ 0.998, max KL 1e-2, damping 1e-3), one repeat after a warm-up;
 - the ``..._all_cores`` figures: the RK4 policy loop (and, with ``iteration``, the iteration)
-  again with the task's rollout pool and torch on as many threads as this process has cores
-  (``cores``), and the policy loop's ratio to Gymnasium-Robotics' one env; absent on a
-  one-core machine.
+  again with the task's rollout pool on as many threads as this process has cores
+  (``cores``) and torch still on one, as ``train --threads`` runs, and the policy loop's
+  ratio to Gymnasium-Robotics' one env; absent on a one-core machine.
 
 Run it directly with ``PYTHONPATH=src python benchmarks/bench_ant_maze.py [--iteration]``.
 """

@@ -15,8 +15,9 @@ TRPO iteration at the paper's batch, and Gymnasium-Robotics' point maze side by 
   drawn beforehand (its simulator alone, no policy: the ratio is conservative), measured in the
   same run; absent with a reason when gymnasium-robotics is not installed;
 - the ``..._all_cores`` figures: the policy loop and the iteration again with the task's
-  rollout pool and torch on as many threads as this process has cores (``cores``), and the
-  policy loop's ratio to Gymnasium-Robotics' one env; absent on a one-core machine.
+  rollout pool on as many threads as this process has cores (``cores``) and torch still on
+  one, as ``train --threads`` runs, and the policy loop's ratio to Gymnasium-Robotics' one
+  env; absent on a one-core machine.
 
 Run it directly with ``PYTHONPATH=src python benchmarks/bench_point_maze.py``.
 """

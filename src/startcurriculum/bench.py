@@ -98,19 +98,12 @@ def single_env_rate(env: Any, actions: np.ndarray, repeats: int, seed: int = 0) 
 
 
 def on_all_cores(measure: Callable[[int], dict[str, float]]) -> dict[str, Any]:
-    """``measure(cores)`` with torch on every core this process may use, its keys suffixed
-    ``_all_cores`` and ``cores`` added; empty on a one-core machine. The benchmarks' other
-    figures are taken on one thread, so a batched task's rollout pool and the learner's
-    update can each be measured both ways in one run."""
-    import torch
-
+    """``measure(cores)`` with ``cores`` the cores this process may use, its keys suffixed
+    ``_all_cores`` and ``cores`` added; empty on a one-core machine. ``measure`` gives a
+    batched task's rollout pool that many threads and leaves torch on one, as ``train
+    --threads`` does: torch's own threads, spinning between small operations, would take the
+    cores from the pool's."""
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     if not cores or cores < 2:
         return {}
-    threads = torch.get_num_threads()
-    torch.set_num_threads(cores)
-    try:
-        measured = measure(cores)
-    finally:
-        torch.set_num_threads(threads)
-    return {"cores": cores, **{f"{key}_all_cores": value for key, value in measured.items()}}
+    return {"cores": cores, **{f"{key}_all_cores": value for key, value in measure(cores).items()}}
