@@ -279,7 +279,9 @@ PRESETS: dict[str, Preset] = {
         paper_iterations=2500,
         # 2 methods × 2 seeds × 80 iterations (6.4 M env steps per run, 3.2 % of the paper's
         # 200 M) ≈ 1.3 h with 2 workers at 28 s per iteration; a slower machine takes longer
-        # (pass a smaller --iterations there; a larger one extends finished runs)
+        # (pass a smaller --iterations there; a larger one extends finished runs). On
+        # 2026-12-20's slower machine its first 10 iterations took 81–87 s each with four runs
+        # sharing the 2 cores (about 42 s per iteration and core): ≈ 1.9 h there.
         default_seeds=2,
         default_iterations=80,
     ),
