@@ -216,7 +216,10 @@ def test_a_damaged_snapshot_at_the_checkpoint_is_redrawn(tmp_path, finished_run,
     snapshot.write_bytes(bytes(data))
     assert main(["maps", str(run.path), "--iteration", "10", "--out", str(tmp_path / "m.png")])
     refusal = capsys.readouterr().err.strip().splitlines()
-    assert len(refusal) == 1 and "iter_000010.npz is damaged (BadZipFile" in refusal[0]
+    # the flipped byte may break the archive's structure (BadZipFile) or its deflate stream
+    # (zlib.error), by where it falls; either way, one line
+    assert len(refusal) == 1 and "iter_000010.npz is damaged (" in refusal[0]
+    assert "a resumed run redraws the one at its checkpoint" in refusal[0]
     train(config, run.path, resume=True)
     redrawn = dict(np.load(snapshot))
     assert redrawn.keys() == original.keys()
