@@ -21,12 +21,12 @@ from startcurriculum.errors import UserError
 #: default batch of 3200 steps; per sweep it ranges 0.06 s (generality: PMM methods only, mazes
 #: of 125–250 cells) to 0.14 s (fig2a: ground-truth maps cost the most), and 0.20–0.26 s
 #: (continuous). tests/test_sweep.py recomputes the figures.
-#: maze-point (batch 20,000, T = 500): the finished fig6a runs, 2.3 s per iteration of wall
+#: maze-point (batch 20,000, T = 500): the finished fig6a runs, 2.8 s per iteration of wall
 #: time. UST, SG PMM and TPG PMM at both η ran one worker on 2026-12-15's 2-core machine
 #: beside other work, 1.5–2.6 s (iterations 1.0–1.5 s: rollout 0.45–0.63, update 0.58–0.84;
 #: evaluation over the 528 free cells, one rollout each, 2.6–2.7 s every 5 iterations); RC
-#: and ASP ran 2 workers on 2026-12-20's slower machine, 3.3–3.7 s (RC's TRPO updates alone
-#: 2.2 s an iteration there).
+#: ASP and SAGG-RIAC ran 2 workers on 2026-12-20's slower machine, 3.3–5.2 s (RC's TRPO
+#: updates alone 2.2 s an iteration there).
 #: maze-ant (batch 80,000, T = 2000): benchmarks/bench_ant_maze.py --iteration, one iteration
 #: after a warm-up, on the 2-core machine while a sweep used the other core: 25.5 s (rollout
 #: 21.6 s at ~3,700 steps/s with 64 parallel episodes, update 3.8 s); fig6b's evaluation (20
@@ -42,7 +42,7 @@ from startcurriculum.errors import UserError
 SECONDS_PER_ITERATION = {
     "maze-discrete": 0.075,
     "maze-continuous": 0.23,
-    "maze-point": 2.3,
+    "maze-point": 2.8,
     "maze-ant": 28.0,
     "key-insertion": 17.4,
 }
@@ -241,7 +241,7 @@ PRESETS: dict[str, Preset] = {
         },
         paper_seeds=10,
         paper_iterations=1500,
-        # 9 methods × 2 seeds × 500 iterations ≈ 2.9 h with 2 workers at 2.3 s per iteration;
+        # 9 methods × 2 seeds × 500 iterations ≈ 3.5 h with 2 workers at 2.8 s per iteration;
         # ASP-RC costs more: 12.7 s per iteration on 2026-12-20's machine (its Alice collects
         # about 35,000 steps an iteration), about 1.8 h a run there
         default_seeds=2,
