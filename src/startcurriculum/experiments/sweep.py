@@ -170,11 +170,12 @@ def run_sweep(
                     f"{', '.join(differences)}; resume with the same settings, or use a new --out"
                 )
     # one sweep at a time in a directory: a second `reproduce` with the same --out is refused
+    mine = [job for job in jobs if job.method in chosen]
     with RunDirectory(out).lock():
         _train_all(
-            preset, out, jobs, chosen, seeds, iterations, overrides, executor, workers, progress
+            preset, out, mine, chosen, seeds, iterations, overrides, executor, workers, progress
         )
-    return [job for job in jobs if job.method in chosen]
+    return mine
 
 
 def _chosen_methods(preset: Preset, only: Sequence[str] | None) -> set[str]:
@@ -194,7 +195,7 @@ def _chosen_methods(preset: Preset, only: Sequence[str] | None) -> set[str]:
 def _train_all(
     preset: Preset,
     out: Path,
-    jobs: list[Job],
+    mine: list[Job],
     chosen: set[str],
     seeds: int,
     iterations: int,
@@ -203,15 +204,14 @@ def _train_all(
     workers: int,
     progress: bool,
 ) -> None:
-    """:func:`run_sweep` past its checks, with the directory held: trains the jobs of the
-    ``chosen`` methods not yet finished."""
+    """:func:`run_sweep` past its checks, with the directory held: trains the jobs ``mine``
+    (those of the ``chosen`` methods) not yet finished."""
     RunDirectory(out).create()
     RunDirectory(out).remove_leftovers()
     _write_manifest(out, preset, seeds, iterations, overrides)
-    mine = [job for job in jobs if job.method in chosen]
     todo = [job for job in mine if not RunDirectory(job.path).complete]
     log = out / LOG
-    which = "" if len(mine) == len(jobs) else f" (methods {', '.join(sorted(chosen))})"
+    which = "" if chosen == set(preset.methods) else f" (methods {', '.join(sorted(chosen))})"
     _log(log, f"sweep {preset.name}{which}: {len(todo)} of {len(mine)} runs to train")
     failures: list[JobResult] = []
     bar = _bar(len(mine), len(mine) - len(todo), progress)
