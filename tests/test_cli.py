@@ -39,7 +39,7 @@ def assert_one_line_error(result: subprocess.CompletedProcess, *fragments: str) 
         assert fragment in lines[0]
 
 
-@pytest.mark.parametrize("command", ["", "train", "report", "maps", "bench"])
+@pytest.mark.parametrize("command", ["", "train", "report", "maps", "evaluate", "bench"])
 def test_help(command):
     result = cli(*([command] if command else []), "--help")
     assert result.returncode == 0 and "usage:" in result.stdout

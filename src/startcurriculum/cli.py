@@ -204,6 +204,31 @@ def build_parser() -> argparse.ArgumentParser:
     maps.add_argument("--iteration", type=_int, default=None, help="default: the latest")
     maps.add_argument("--out", type=Path, default=None, help="PNG path")
 
+    evaluate = sub.add_parser(
+        "evaluate",
+        help="where a trained run's policy succeeds: every evaluation start, by cell and by "
+        "distance from the goal",
+        description="Roll the run's latest checkpointed policy out from every evaluation start "
+        "of its start space (each free cell of a grid, a finite set's fixed subset), ROLLOUTS "
+        "episodes each, and write every outcome (.npz), a picture of success per cell and by "
+        "distance from the goal (.png), and a table of the distance bands. The run is only "
+        "read; it needs its checkpoint.pt, which git does not keep.",
+    )
+    evaluate.add_argument("run", type=Path, help="a run directory")
+    evaluate.add_argument(
+        "--rollouts",
+        type=_positive_int,
+        default=None,
+        help="episodes from each start (default: the run's eval_rollouts)",
+    )
+    evaluate.add_argument("--seed", type=_seed, default=0, help="seed of the draws")
+    evaluate.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="directory for the .npz and .png (default: RUN/evaluation)",
+    )
+
     from startcurriculum.experiments.presets import PRESETS, describe_presets
 
     reproduce = sub.add_parser(
@@ -382,6 +407,37 @@ def _cmd_maps(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from startcurriculum.experiments.evaluate import evaluate_run
+    from startcurriculum.report.evaluation import plot_evaluation
+    from startcurriculum.report.maps import run_title
+
+    evaluation = evaluate_run(args.run, rollouts=args.rollouts, seed=args.seed)
+    out = args.run / "evaluation" if args.out is None else args.out
+    stem = f"iter_{evaluation.iteration:06d}_seed_{args.seed}"
+    if args.rollouts is not None:
+        stem += f"_rollouts_{args.rollouts}"
+    data = evaluation.save(out / f"{stem}.npz")
+    picture = plot_evaluation(evaluation, out / f"{stem}.png", run_title(args.run))
+    unit = "cells" if evaluation.distance_unit == "cells" else "distance"
+    print(
+        f"iteration {evaluation.iteration}: success {evaluation.success_rate:.3f} over "
+        f"{evaluation.success.size} episodes from {len(np.unique(evaluation.starts, axis=0))} "
+        "starts"
+    )
+    print(f"{unit + ' from the goal':>24}  episodes  success")
+    for low, high, count, rate in evaluation.by_distance():
+        print(f"{low:>10.4g} – {high:<10.4g}  {count:>8}  {rate:7.3f}")
+    unreachable = int((evaluation.distance < 0).sum())
+    if unreachable:
+        print(f"({unreachable} episodes from cells no free path joins to the goal's)")
+    print(data)
+    print(picture)
+    return 0
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from startcurriculum.experiments.presets import get_preset
     from startcurriculum.experiments.sweep import SweepError, run_sweep
@@ -487,6 +543,7 @@ COMMANDS = {
     "train": _cmd_train,
     "report": _cmd_report,
     "maps": _cmd_maps,
+    "evaluate": _cmd_evaluate,
     "reproduce": _cmd_reproduce,
     "bench": _cmd_bench,
     "maze": _cmd_maze,

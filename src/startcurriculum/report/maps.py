@@ -116,7 +116,7 @@ def plot_maps(
         axes.xaxis.set_major_locator(MaxNLocator(integer=True))
         axes.yaxis.set_major_locator(MaxNLocator(integer=True))
         figure.colorbar(image, ax=axes, shrink=0.8)
-    figure.suptitle(f"{_label(run_dir)}, iteration {iteration}")
+    figure.suptitle(f"{run_title(run_dir)}, iteration {iteration}")
     figure.savefig(out, dpi=120)
     return out
 
@@ -145,7 +145,9 @@ def _masked_image(
     )
 
 
-def _label(run_dir: Path) -> str:
+def run_title(run_dir: Path) -> str:
+    """The run's method and task, as figure titles name it (the directory name when its
+    config cannot be read)."""
     try:
         config = json.loads((run_dir / CONFIG_FILE).read_text(encoding="utf-8"))
         label = method_label(config)

@@ -1,0 +1,206 @@
+"""Where a trained policy succeeds: one run's checkpoint rolled out from many starts.
+
+Training logs one number per evaluation (the success rate under uniform starts). When it
+levels off, the question is which starts fail. :func:`evaluate_run` loads the newest intact
+checkpoint of a run directory, rolls the policy out ``rollouts`` times from each of the run's
+evaluation starts (every free cell of a grid, the fixed set of a finite space, random feasible
+starts otherwise) and keeps every episode's outcome, with each start's distance from the goal:
+the shortest path in cells through free cells where the space has cells, the straight-line
+distance in the start space where it has none. Nothing in the run directory is changed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from startcurriculum.errors import UserError
+from startcurriculum.experiments.config import TrainConfig
+from startcurriculum.experiments.rundir import RunDirectory
+from startcurriculum.spaces import GridStartSpace
+
+#: this module's random stream, apart from the run's own (see experiments/train.py)
+_PER_START_STREAM = 6
+
+
+@dataclass
+class StartEvaluation:
+    """Every episode of one evaluation; row i of each array is episode i."""
+
+    #: the checkpoint's training iteration
+    iteration: int
+    starts: np.ndarray
+    success: np.ndarray
+    lengths: np.ndarray
+    #: each start's distance from the goal (see :attr:`distance_unit`); -1 where no free
+    #: path joins its cell to the goal's
+    distance: np.ndarray
+    #: "cells" (shortest path through free cells) or "state" (straight line in the start space)
+    distance_unit: str
+    #: per-cell success rate on the grid (NaN where no episode started), for spaces with cells
+    cell_success: np.ndarray | None = None
+    #: the grid's free mask and goal cell, for drawing
+    free: np.ndarray | None = None
+    goal: np.ndarray | None = None
+
+    @property
+    def success_rate(self) -> float:
+        return float(self.success.mean()) if self.success.size else float("nan")
+
+    def by_distance(self, bands: int = 8) -> list[tuple[float, float, int, float]]:
+        """Success by distance from the goal: ``(low, high, episodes, success rate)`` for up to
+        ``bands`` bands of about equal episode counts (unreachable starts left out)."""
+        reachable = self.distance >= 0
+        distance = self.distance[reachable]
+        success = self.success[reachable]
+        if distance.size == 0:
+            return []
+        edges = np.unique(np.quantile(distance, np.linspace(0.0, 1.0, bands + 1)))
+        if edges.size == 1:
+            return [(float(edges[0]), float(edges[0]), int(distance.size), float(success.mean()))]
+        # band k holds edges[k] <= d < edges[k + 1]; the last band is closed
+        band = np.clip(np.searchsorted(edges, distance, side="right") - 1, 0, edges.size - 2)
+        rows = []
+        for k in range(edges.size - 1):
+            inside = band == k
+            if inside.any():
+                rows.append(
+                    (
+                        float(edges[k]),
+                        float(edges[k + 1]),
+                        int(inside.sum()),
+                        float(success[inside].mean()),
+                    )
+                )
+        return rows
+
+    def save(self, path: Path | str) -> Path:
+        """Write every array to ``path`` (.npz), through a temporary file and a rename."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        arrays: dict[str, Any] = {
+            "iteration": np.asarray(self.iteration),
+            "starts": self.starts,
+            "success": self.success,
+            "lengths": self.lengths,
+            "distance": self.distance,
+            "distance_unit": np.asarray(self.distance_unit),
+        }
+        if self.cell_success is not None:
+            arrays.update(cell_success=self.cell_success, free=self.free, goal=self.goal)
+        tmp = path.with_name(f".{path.name}.tmp")
+        with open(tmp, "wb") as handle:
+            np.savez_compressed(handle, **arrays)
+        tmp.replace(path)
+        return path
+
+
+def grid_distances(free: np.ndarray, goal: tuple[int, ...]) -> np.ndarray:
+    """Fewest moves between face-adjacent free cells from ``goal`` to every cell of an n-D
+    grid; -1 on walls and on free cells no path reaches."""
+    free = np.asarray(free, dtype=bool)
+    distance = np.full(free.shape, -1, dtype=np.int64)
+    frontier = np.zeros(free.shape, dtype=bool)
+    frontier[tuple(goal)] = True
+    step = 0
+    while frontier.any():
+        distance[frontier] = step
+        grown = np.zeros_like(frontier)
+        for axis in range(free.ndim):
+            ahead = [slice(None)] * free.ndim
+            behind = [slice(None)] * free.ndim
+            ahead[axis], behind[axis] = slice(1, None), slice(None, -1)
+            grown[tuple(ahead)] |= frontier[tuple(behind)]
+            grown[tuple(behind)] |= frontier[tuple(ahead)]
+        frontier = grown & free & (distance < 0)
+        step += 1
+    return distance
+
+
+def evaluate_run(
+    run_dir: Path | str, rollouts: int | None = None, seed: int = 0
+) -> StartEvaluation:
+    """Roll the run's latest policy out from every evaluation start of its start space
+    (``StartSpace.evaluation_starts``: each free cell of a grid, the fixed subset of a finite
+    set), ``rollouts`` episodes each (default: the run's ``eval_rollouts``), sampling actions
+    as training's evaluation does. A run evaluated under the paper's protocol (a few random
+    starts) is evaluated here on the whole set all the same: that is the point. ``seed`` picks
+    the draws; the same arguments give the same episodes."""
+    import torch
+
+    from startcurriculum.experiments.components import make_env
+    from startcurriculum.rl import make_policy, run_episodes
+
+    run = RunDirectory(run_dir)
+    if not run.config_path.is_file():
+        raise UserError(f"{run.path} is not a run directory (no {run.config_path.name})")
+    if rollouts is not None and rollouts < 1:
+        raise UserError(f"rollouts must be a positive number of episodes per start, got {rollouts}")
+    config = TrainConfig.load(run.config_path)
+    checkpoint = run.load_checkpoint()
+    if checkpoint is None:
+        raise UserError(
+            f"{run.path} has no checkpoint ({run.checkpoint_path.name}); git does not keep "
+            "them, so a run can be evaluated only where it was trained or copied whole"
+        )
+    state = checkpoint.state
+    env = make_env(config)
+    try:
+        space = env.start_space
+        policy = make_policy(env, hidden=config.trpo.hidden)
+        try:
+            policy.load_state_dict(state["policy"])
+        except (KeyError, RuntimeError) as exc:
+            raise UserError(
+                f"{checkpoint.path} does not hold a policy for this run's task and network "
+                f"({type(exc).__name__}: {exc})"
+            ) from None
+        policy.eval()
+        iteration = int(state.get("iteration", -1))
+        rng = np.random.default_rng([config.seed, _PER_START_STREAM, iteration, seed])
+        reseed = getattr(env, "seed", None)
+        if callable(reseed):
+            reseed([config.seed, _PER_START_STREAM, iteration, seed, 1])
+        per_start = config.eval_rollouts if rollouts is None else rollouts
+        starts = space.evaluation_starts(per_start, rng)
+        torch.set_num_threads(1)
+        with torch.no_grad():
+            episodes = run_episodes(env, policy, starts, rng)
+    finally:
+        close = getattr(env, "close", None)
+        if callable(close):
+            close()
+    success = np.asarray(episodes.success, dtype=bool)
+    evaluation = StartEvaluation(
+        iteration=iteration,
+        starts=np.asarray(starts, dtype=float),
+        success=success,
+        lengths=np.asarray(episodes.lengths, dtype=np.int64),
+        distance=np.zeros(len(success)),
+        distance_unit="state",
+    )
+    cells = space.cells
+    if isinstance(cells, GridStartSpace):
+        _add_cells(evaluation, cells)
+    else:
+        goal = np.asarray(space.goal_state, dtype=float).reshape(1, -1)
+        evaluation.distance = np.linalg.norm(evaluation.starts - goal, axis=1)
+    return evaluation
+
+
+def _add_cells(evaluation: StartEvaluation, cells: GridStartSpace) -> None:
+    index = cells.cell_index(evaluation.starts)
+    distance = grid_distances(cells.free, cells.goal).ravel()
+    evaluation.distance = np.where(index >= 0, distance[np.maximum(index, 0)], -1)
+    evaluation.distance_unit = "cells"
+    inside = index >= 0
+    counts = np.bincount(index[inside], minlength=cells.n_cells)
+    wins = np.bincount(index[inside], weights=evaluation.success[inside], minlength=cells.n_cells)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rate = np.where(counts > 0, wins / np.maximum(counts, 1), np.nan)
+    evaluation.cell_success = cells.to_grid(rate)
+    evaluation.free = np.asarray(cells.free)
+    evaluation.goal = np.asarray(cells.goal)

@@ -1,0 +1,55 @@
+"""Drawing a per-start evaluation (:mod:`startcurriculum.experiments.evaluate`): success in
+each cell of the maze, and success against distance from the goal."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from startcurriculum.report.curves import new_figure
+from startcurriculum.report.maps import GOAL_COLOUR, _masked_image
+
+if TYPE_CHECKING:
+    from startcurriculum.experiments.evaluate import StartEvaluation
+
+
+def plot_evaluation(evaluation: StartEvaluation, out: Path | str, title: str) -> Path:
+    """One PNG: the success rate of every cell (2-D grids only) beside success by distance."""
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    grid = evaluation.cell_success
+    has_map = grid is not None and grid.ndim == 2
+    figure = new_figure(10.0 if has_map else 5.0, 4.2)
+    if has_map:
+        axes = figure.add_subplot(1, 2, 1)
+        wall = ~np.asarray(evaluation.free, dtype=bool)
+        image = _masked_image(axes, grid, wall, "RdYlGn", 0.0, 1.0)
+        goal = np.asarray(evaluation.goal).reshape(-1)
+        axes.plot(
+            goal[0], goal[1], marker="*", markersize=12, color=GOAL_COLOUR,
+            markeredgecolor="white", linestyle="none",
+        )  # fmt: skip
+        axes.set_title("success rate from each cell")
+        axes.set_xlabel("x cell")
+        axes.set_ylabel("y cell")
+        figure.colorbar(image, ax=axes, shrink=0.8)
+    axes = figure.add_subplot(1, 2, 2) if has_map else figure.add_subplot(1, 1, 1)
+    bands = evaluation.by_distance()
+    if bands:
+        middles = [(low + high) / 2 for low, high, _, _ in bands]
+        rates = [rate for *_, rate in bands]
+        widths = [max(high - low, 1e-9) for low, high, _, _ in bands]
+        axes.bar(middles, rates, width=widths, align="center", color="#4c72b0", edgecolor="white")
+    unit = "cells, shortest free path" if evaluation.distance_unit == "cells" else "straight line"
+    axes.set_xlabel(f"distance from the goal ({unit})")
+    axes.set_ylabel("success rate")
+    axes.set_ylim(0.0, 1.0)
+    axes.set_title("success by distance (bands of equal episode counts)")
+    figure.suptitle(
+        f"{title}, iteration {evaluation.iteration}: success {evaluation.success_rate:.3f} over "
+        f"{evaluation.success.size} episodes"
+    )
+    figure.savefig(out, dpi=120)
+    return out

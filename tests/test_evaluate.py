@@ -1,0 +1,181 @@
+"""`startcurriculum evaluate`: a trained run's policy from every evaluation start, by cell and
+by distance from the goal, with the run directory left as it was."""
+
+from __future__ import annotations
+
+import csv
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import chain_task  # noqa: F401  (registers "chain")
+from startcurriculum.experiments.config import TrainConfig, TRPOConfig
+from startcurriculum.experiments.evaluate import StartEvaluation, evaluate_run, grid_distances
+from startcurriculum.experiments.train import train
+
+TESTS = Path(__file__).parent
+
+
+def test_grid_distances_follow_free_paths_around_walls():
+    free = np.array(
+        [
+            [1, 1, 1, 1],
+            [0, 0, 0, 1],
+            [1, 1, 1, 1],
+            [1, 0, 0, 0],
+        ],
+        dtype=bool,
+    )
+    distance = grid_distances(free, (0, 0))
+    # the wall row forces the path round by column 3
+    assert distance[0].tolist() == [0, 1, 2, 3]
+    assert distance[1].tolist() == [-1, -1, -1, 4]
+    assert distance[2].tolist() == [8, 7, 6, 5]
+    assert distance[3].tolist() == [9, -1, -1, -1]
+    # a free cell walled off is unreachable, in any dimension
+    cube = np.ones((3, 3, 3), dtype=bool)
+    cube[1, 1, :] = False
+    cube[2, 2, 2] = True
+    cube[1, 2, 2] = cube[2, 1, 2] = cube[2, 2, 1] = False
+    distance = grid_distances(cube, (0, 0, 0))
+    assert distance[2, 2, 2] == -1 and distance[0, 0, 2] == 2 and distance[2, 2, 0] == 4
+    assert (distance[~cube] == -1).all()
+
+
+def test_success_by_distance_bands():
+    evaluation = StartEvaluation(
+        iteration=7,
+        starts=np.zeros((8, 1)),
+        success=np.array([1, 1, 1, 1, 1, 0, 0, 0], dtype=bool),
+        lengths=np.ones(8, dtype=np.int64),
+        distance=np.array([0, 1, 2, 3, 4, 5, 6, -1]),
+        distance_unit="cells",
+    )
+    bands = evaluation.by_distance(bands=2)
+    # the unreachable episode is left out; 7 episodes split at the median distance, 3
+    assert bands == [(0.0, 3.0, 3, 1.0), (3.0, 6.0, 4, 0.5)]
+    assert evaluation.success_rate == pytest.approx(5 / 8)
+    single = StartEvaluation(
+        iteration=0,
+        starts=np.zeros((2, 1)),
+        success=np.array([True, False]),
+        lengths=np.ones(2, dtype=np.int64),
+        distance=np.array([3.0, 3.0]),
+        distance_unit="state",
+    )
+    assert single.by_distance() == [(3.0, 3.0, 2, 0.5)]
+
+
+@pytest.fixture(scope="module")
+def chain_run(tmp_path_factory) -> Path:
+    pytest.importorskip("torch")
+    config = TrainConfig(
+        task="chain",
+        imports=["chain_task"],
+        task_options={"length": 12, "horizon": 20},
+        curriculum="sg",
+        iterations=40,
+        seed=1,
+        trpo=TRPOConfig(batch_size=300),
+    )
+    out = tmp_path_factory.mktemp("evaluate") / "run"
+    train(config, out)
+    return out
+
+
+def _snapshot(directory: Path) -> dict[str, bytes]:
+    return {
+        str(path.relative_to(directory)): path.read_bytes()
+        for path in sorted(directory.rglob("*"))
+        if path.is_file()
+    }
+
+
+def test_every_free_cell_is_evaluated_and_the_run_is_left_alone(chain_run):
+    before = _snapshot(chain_run)
+    evaluation = evaluate_run(chain_run, rollouts=40, seed=3)
+    assert _snapshot(chain_run) == before
+    assert evaluation.iteration == 40 and evaluation.distance_unit == "cells"
+    # every free cell (1..11) 40 times, each at its shortest-path distance from cell 11
+    cells = np.round(evaluation.starts[:, 0]).astype(int)
+    assert np.bincount(cells, minlength=12).tolist() == [0] + [40] * 11
+    assert (evaluation.distance == 11 - cells).all()
+    for cell in range(1, 12):
+        rate = evaluation.success[cells == cell].mean()
+        assert evaluation.cell_success[cell] == pytest.approx(rate)
+    assert np.isnan(evaluation.cell_success[0])  # the pit is no start
+    assert evaluation.cell_success[11] == 1.0  # starting on the goal is a success
+    # the checkpoint's policy, not a fresh one: it agrees with the run's last evaluation
+    with open(chain_run / "metrics.csv", newline="") as handle:
+        final = float(list(csv.DictReader(handle))[-1]["success_rate"])
+    assert abs(evaluation.success_rate - final) < 0.2, (evaluation.success_rate, final)
+    # the same arguments draw the same episodes
+    again = evaluate_run(chain_run, rollouts=40, seed=3)
+    assert (again.success == evaluation.success).all()
+    assert (again.lengths == evaluation.lengths).all()
+
+
+def test_a_space_without_cells_is_binned_by_distance_in_the_state(tmp_path):
+    pytest.importorskip("torch")
+    config = TrainConfig(
+        task="chain",
+        imports=["chain_task"],
+        task_options={"length": 8, "horizon": 12, "finite": True},
+        curriculum="ust",
+        performance="pmn",
+        iterations=5,
+        seed=0,
+        trpo=TRPOConfig(batch_size=200),
+    )
+    train(config, tmp_path / "run")
+    evaluation = evaluate_run(tmp_path / "run", rollouts=3)
+    assert evaluation.distance_unit == "state" and evaluation.cell_success is None
+    assert evaluation.success.size == 7 * 3  # the finite set's 7 evaluation states
+    # the chain's finite set names no goal state, so its first initial state (6) stands in
+    assert np.allclose(evaluation.distance, np.abs(evaluation.starts[:, 0] - 6.0))
+    saved = np.load(evaluation.save(tmp_path / "out" / "e.npz"))
+    assert (saved["success"] == evaluation.success).all() and str(saved["distance_unit"]) == "state"
+
+
+def _cli(*args: str) -> subprocess.CompletedProcess:
+    env = dict(
+        os.environ, PYTHONPATH=os.pathsep.join([str(TESTS), os.environ.get("PYTHONPATH", "")])
+    )
+    return subprocess.run(
+        [sys.executable, "-m", "startcurriculum.cli", *args],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+def test_the_command_writes_outcomes_and_a_picture(chain_run, tmp_path):
+    result = _cli("evaluate", str(chain_run), "--rollouts", "4", "--out", str(tmp_path / "e"))
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[0].startswith("iteration 40: success ") and "over 44 episodes from 11" in lines[0]
+    assert "cells from the goal" in lines[1]
+    written = [Path(line) for line in lines[-2:]]
+    assert [p.name for p in written] == [
+        "iter_000040_seed_0_rollouts_4.npz",
+        "iter_000040_seed_0_rollouts_4.png",
+    ]
+    assert all(p.is_file() and p.stat().st_size > 0 for p in written)
+
+
+def _one_line_error(result: subprocess.CompletedProcess, fragment: str) -> None:
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and fragment in lines[0], result.stderr
+
+
+def test_a_directory_without_a_trained_run_is_one_line(tmp_path):
+    _one_line_error(_cli("evaluate", str(tmp_path)), "is not a run directory")
+    (tmp_path / "config.json").write_text('{"task": "maze-discrete"}')
+    _one_line_error(_cli("evaluate", str(tmp_path)), "has no checkpoint")
+    _one_line_error(_cli("evaluate", str(tmp_path), "--rollouts", "0"), "--rollouts")
