@@ -95,3 +95,30 @@ def test_train_records_its_start_and_not_a_resume_of_a_finished_run(tmp_path):
     records = json.loads((tmp_path / "run" / "code.json").read_text())
     assert [r["started_at_iteration"] for r in records] == [0]
     assert records[0]["commit"] == source_commit()[0]
+
+
+def test_the_fingerprint_follows_every_source_file(tmp_path):
+    from startcurriculum.experiments.provenance import package_fingerprint
+
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "a.py").write_text("x = 1\n")
+    (tmp_path / "sub" / "b.py").write_text("y = 2\n")
+    (tmp_path / "notes.txt").write_text("not source\n")
+    first = package_fingerprint(tmp_path)
+    (tmp_path / "notes.txt").write_text("still not source\n")
+    assert package_fingerprint(tmp_path) == first
+    (tmp_path / "sub" / "b.py").write_text("y = 3\n")
+    changed = package_fingerprint(tmp_path)
+    assert changed != first
+    (tmp_path / "sub" / "b.py").rename(tmp_path / "b.py")  # same content, another path
+    assert package_fingerprint(tmp_path) not in (first, changed)
+
+
+def test_sources_changed_after_import_mark_the_record_dirty(monkeypatch):
+    from startcurriculum.experiments import provenance
+
+    assert provenance.code_record(0)["changed_since_import"] is False
+    # as if the files had changed on disk since this process imported the package
+    monkeypatch.setattr(provenance, "IMPORTED_FINGERPRINT", "an older tree")
+    rec = provenance.code_record(10)
+    assert rec["changed_since_import"] is True and rec["dirty"] is True
