@@ -25,7 +25,9 @@ class Chain:
     walk_resets_state = False
     action_space = gym.spaces.Discrete(2)
 
-    def __init__(self, length: int = 10, horizon: int = 30, finite: bool = False):
+    def __init__(
+        self, length: int = 10, horizon: int = 30, finite: bool = False, evaluation_size: int = 0
+    ):
         self.length, self.horizon = int(length), int(horizon)
         free = np.ones(self.length, dtype=bool)
         free[0] = False  # the pit is no start
@@ -37,7 +39,7 @@ class Chain:
                 low=[0.0],
                 high=[self.length - 1.0],
                 feasible=lambda s: s[:, 0] >= 1.0,
-                evaluation_size=self.length - 1,
+                evaluation_size=evaluation_size or self.length - 1,
             )
         else:
             self.start_space = GridStartSpace(
@@ -83,6 +85,9 @@ class ChainSettings:
     length: int = field(default=10, metadata={"help": "cells of the chain, the pit included"})
     horizon: int = field(default=30, metadata={"help": "episode length T"})
     finite: bool = field(default=False, metadata={"help": "starts as a finite set (no cells)"})
+    evaluation_size: int = field(
+        default=0, metadata={"help": "finite set: states evaluated (0: every one)"}
+    )
 
     def __post_init__(self) -> None:
         if self.length < 3:
@@ -91,4 +96,4 @@ class ChainSettings:
 
 @register_task("chain", ChainSettings, "a 1-D chain: goal at the right end, a pit at the left")
 def make_chain(settings: ChainSettings) -> Chain:
-    return Chain(settings.length, settings.horizon, settings.finite)
+    return Chain(settings.length, settings.horizon, settings.finite, settings.evaluation_size)

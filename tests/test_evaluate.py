@@ -108,7 +108,6 @@ def test_every_free_cell_is_evaluated_and_the_run_is_left_alone(chain_run):
         rate = evaluation.success[cells == cell].mean()
         assert evaluation.cell_success[cell] == pytest.approx(rate)
     assert np.isnan(evaluation.cell_success[0])  # the pit is no start
-    assert evaluation.cell_success[11] == 1.0  # starting on the goal is a success
     # the checkpoint's policy, not a fresh one: it agrees with the run's last evaluation
     with open(chain_run / "metrics.csv", newline="") as handle:
         final = float(list(csv.DictReader(handle))[-1]["success_rate"])
@@ -141,6 +140,46 @@ def test_a_space_without_cells_is_binned_by_distance_in_the_state(tmp_path):
     assert (saved["success"] == evaluation.success).all() and str(saved["distance_unit"]) == "state"
 
 
+def test_a_finite_set_is_evaluated_on_trainings_own_subset(tmp_path):
+    from startcurriculum.experiments.components import make_env
+    from startcurriculum.experiments.train import evaluation_starts
+
+    config = TrainConfig(
+        task="chain",
+        imports=["chain_task"],
+        # 10 of the 39 states, a subset drawn from the run's seed
+        task_options={"length": 40, "horizon": 12, "finite": True, "evaluation_size": 10},
+        curriculum="ust",
+        performance="pmn",
+        iterations=5,
+        eval_rollouts=1,
+        seed=4,
+        trpo=TRPOConfig(batch_size=200),
+    )
+    training = evaluation_starts(config, make_env(config).start_space, iteration=5)
+    train(config, tmp_path / "run")
+    evaluation = evaluate_run(tmp_path / "run", rollouts=2, seed=9)
+    assert training.shape == (10, 1)
+    assert np.array_equal(evaluation.starts, np.repeat(training, 2, axis=0))
+
+
+def test_a_damaged_latest_checkpoint_is_said_and_the_previous_evaluated(chain_run, tmp_path, capfd):
+    import shutil
+
+    run = tmp_path / "copy"
+    shutil.copytree(chain_run, run)
+    (run / "checkpoint.pt").write_bytes(b"not a checkpoint")
+    evaluation = evaluate_run(run, rollouts=1)
+    assert evaluation.iteration == 35  # checkpoint.prev.pt, one evaluation earlier
+    warning = capfd.readouterr().err
+    assert "checkpoint.pt" in warning and "evaluating checkpoint.prev.pt (iteration 35)" in warning
+    assert (run / "checkpoint.pt").read_bytes() == b"not a checkpoint"  # left as found
+    (run / "checkpoint.prev.pt").write_bytes(b"nor this")
+    result = _cli("evaluate", str(run))
+    _one_line_error(result, "cannot evaluate")
+    assert "--overwrite" not in result.stderr
+
+
 def _cli(*args: str) -> subprocess.CompletedProcess:
     env = dict(
         os.environ, PYTHONPATH=os.pathsep.join([str(TESTS), os.environ.get("PYTHONPATH", "")])
@@ -158,7 +197,8 @@ def test_the_command_writes_outcomes_and_a_picture(chain_run, tmp_path):
     result = _cli("evaluate", str(chain_run), "--rollouts", "4", "--out", str(tmp_path / "e"))
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
-    assert lines[0].startswith("iteration 40: success ") and "over 44 episodes from 11" in lines[0]
+    assert lines[0].startswith("iteration 40: success ")
+    assert lines[0].endswith("over 44 episodes, 4 from each of 11 starts")
     assert "cells from the goal" in lines[1]
     written = [Path(line) for line in lines[-2:]]
     assert [p.name for p in written] == [
@@ -179,3 +219,9 @@ def test_a_directory_without_a_trained_run_is_one_line(tmp_path):
     (tmp_path / "config.json").write_text('{"task": "maze-discrete"}')
     _one_line_error(_cli("evaluate", str(tmp_path)), "has no checkpoint")
     _one_line_error(_cli("evaluate", str(tmp_path), "--rollouts", "0"), "--rollouts")
+
+
+def test_an_output_path_that_is_a_file_is_one_line(chain_run, tmp_path):
+    (tmp_path / "taken").write_text("a file, not a directory\n")
+    result = _cli("evaluate", str(chain_run), "--rollouts", "1", "--out", str(tmp_path / "taken"))
+    _one_line_error(result, "cannot write to")

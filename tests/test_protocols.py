@@ -439,7 +439,12 @@ def test_the_chain_trains_through_the_public_api(tmp_path):
     assert success[-1] > success[0] + 0.2, success
     assert result.success_rate == success[-1]
     saved = json.loads((tmp_path / "run" / "config.json").read_text())
-    assert saved["task_options"] == {"length": 12, "horizon": 20, "finite": False}
+    assert saved["task_options"] == {
+        "length": 12,
+        "horizon": 20,
+        "finite": False,
+        "evaluation_size": 0,
+    }
     assert saved["trpo"]["fisher"] == "analytic" and saved["imports"] == ["chain_task"]
 
 

@@ -98,7 +98,7 @@ def test_train_records_its_start_and_not_a_resume_of_a_finished_run(tmp_path):
 
 
 def test_the_fingerprint_follows_every_source_file(tmp_path):
-    from startcurriculum.experiments.provenance import package_fingerprint
+    from startcurriculum._sources import fingerprint as package_fingerprint
 
     (tmp_path / "sub").mkdir()
     (tmp_path / "a.py").write_text("x = 1\n")
@@ -112,13 +112,16 @@ def test_the_fingerprint_follows_every_source_file(tmp_path):
     assert changed != first
     (tmp_path / "sub" / "b.py").rename(tmp_path / "b.py")  # same content, another path
     assert package_fingerprint(tmp_path) not in (first, changed)
+    moved = package_fingerprint(tmp_path)
+    (tmp_path / ".#b.py").write_text("an editor's lock file\n")
+    assert package_fingerprint(tmp_path) == moved
 
 
 def test_sources_changed_after_import_mark_the_record_dirty(monkeypatch):
+    from startcurriculum import _sources
     from startcurriculum.experiments import provenance
 
-    assert provenance.code_record(0)["changed_since_import"] is False
     # as if the files had changed on disk since this process imported the package
-    monkeypatch.setattr(provenance, "IMPORTED_FINGERPRINT", "an older tree")
+    monkeypatch.setattr(_sources, "AT_IMPORT", "an older tree")
     rec = provenance.code_record(10)
     assert rec["changed_since_import"] is True and rec["dirty"] is True

@@ -5,6 +5,7 @@ alone; the learner (``startcurriculum.rl``) needs torch. Importing the package r
 Gymnasium ids ``startcurriculum/DiscreteMaze-v0``.
 """
 
+from startcurriculum import _sources  # noqa: F401  (first: the sources as imported)
 from startcurriculum.curriculum import StartCurriculum
 from startcurriculum.envs.registration import register_envs
 from startcurriculum.episodes import (

@@ -1,4 +1,4 @@
-"""The ``startcurriculum`` command line: train, report, maps, reproduce, bench, maze."""
+"""The ``startcurriculum`` command line: train, report, maps, evaluate, reproduce, bench, maze."""
 
 from __future__ import annotations
 
@@ -408,31 +408,35 @@ def _cmd_maps(args: argparse.Namespace) -> int:
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
-    import numpy as np
-
     from startcurriculum.experiments.evaluate import evaluate_run
+    from startcurriculum.experiments.rundir import EVALUATION
     from startcurriculum.report.evaluation import plot_evaluation
     from startcurriculum.report.maps import run_title
 
     evaluation = evaluate_run(args.run, rollouts=args.rollouts, seed=args.seed)
-    out = args.run / "evaluation" if args.out is None else args.out
+    out = args.run / EVALUATION if args.out is None else args.out
     stem = f"iter_{evaluation.iteration:06d}_seed_{args.seed}"
     if args.rollouts is not None:
         stem += f"_rollouts_{args.rollouts}"
-    data = evaluation.save(out / f"{stem}.npz")
-    picture = plot_evaluation(evaluation, out / f"{stem}.png", run_title(args.run))
-    unit = "cells" if evaluation.distance_unit == "cells" else "distance"
+    try:
+        data = evaluation.save(out / f"{stem}.npz")
+        picture = plot_evaluation(evaluation, out / f"{stem}.png", run_title(args.run))
+    except OSError as exc:
+        raise UserError(f"cannot write to {out}: {exc.strerror or exc}") from None
+    starts = evaluation.success.size // evaluation.per_start
     print(
         f"iteration {evaluation.iteration}: success {evaluation.success_rate:.3f} over "
-        f"{evaluation.success.size} episodes from {len(np.unique(evaluation.starts, axis=0))} "
-        "starts"
+        f"{evaluation.success.size} episodes, {evaluation.per_start} from each of {starts} starts"
     )
-    print(f"{unit + ' from the goal':>24}  episodes  success")
+    unit = "cells" if evaluation.distance_unit == "cells" else "distance"
+    print(f"{unit + ' from the goal, [low, high)':>30}  episodes  success")
     for low, high, count, rate in evaluation.by_distance():
-        print(f"{low:>10.4g} – {high:<10.4g}  {count:>8}  {rate:7.3f}")
-    unreachable = int((evaluation.distance < 0).sum())
-    if unreachable:
-        print(f"({unreachable} episodes from cells no free path joins to the goal's)")
+        print(f"{low:>13.4g} – {high:<14.4g}  {count:>8}  {rate:7.3f}")
+    unplaced = int((evaluation.distance < 0).sum())
+    if unplaced:
+        print(
+            f"({unplaced} episodes from starts outside every free cell or not joined to the goal)"
+        )
     print(data)
     print(picture)
     return 0

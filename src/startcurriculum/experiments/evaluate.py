@@ -3,10 +3,11 @@
 Training logs one number per evaluation (the success rate under uniform starts). When it
 levels off, the question is which starts fail. :func:`evaluate_run` loads the newest intact
 checkpoint of a run directory, rolls the policy out ``rollouts`` times from each of the run's
-evaluation starts (every free cell of a grid, the fixed set of a finite space, random feasible
-starts otherwise) and keeps every episode's outcome, with each start's distance from the goal:
-the shortest path in cells through free cells where the space has cells, the straight-line
-distance in the start space where it has none. Nothing in the run directory is changed.
+evaluation starts (every free cell of a grid, the fixed subset of a finite set: the same ones
+training's grid evaluation uses) and keeps every episode's outcome, with each start's distance
+from the goal: the shortest path in cells through free cells where the space has cells, the
+straight-line distance in the start space where it has none. Nothing in the run directory is
+changed.
 """
 
 from __future__ import annotations
@@ -17,13 +18,11 @@ from typing import Any
 
 import numpy as np
 
-from startcurriculum.errors import UserError
+from startcurriculum.errors import UserError, warn
 from startcurriculum.experiments.config import TrainConfig
-from startcurriculum.experiments.rundir import RunDirectory
+from startcurriculum.experiments.rundir import RunDirectory, atomic_write
+from startcurriculum.experiments.train import PER_START_STREAM, grid_evaluation_starts
 from startcurriculum.spaces import GridStartSpace
-
-#: this module's random stream, apart from the run's own (see experiments/train.py)
-_PER_START_STREAM = 6
 
 
 @dataclass
@@ -40,6 +39,8 @@ class StartEvaluation:
     distance: np.ndarray
     #: "cells" (shortest path through free cells) or "state" (straight line in the start space)
     distance_unit: str
+    #: episodes from each start (the starts are repeated, each ``per_start`` rows in a row)
+    per_start: int = 1
     #: per-cell success rate on the grid (NaN where no episode started), for spaces with cells
     cell_success: np.ndarray | None = None
     #: the grid's free mask and goal cell, for drawing
@@ -52,13 +53,19 @@ class StartEvaluation:
 
     def by_distance(self, bands: int = 8) -> list[tuple[float, float, int, float]]:
         """Success by distance from the goal: ``(low, high, episodes, success rate)`` for up to
-        ``bands`` bands of about equal episode counts (unreachable starts left out)."""
+        ``bands`` bands of about equal episode counts, each holding low <= d < high (the last
+        one d <= high too); starts with no distance (-1) left out. Cell distances keep integer
+        edges."""
+        if bands < 1:
+            raise ValueError(f"bands must be at least 1, got {bands}")
         reachable = self.distance >= 0
         distance = self.distance[reachable]
         success = self.success[reachable]
         if distance.size == 0:
             return []
-        edges = np.unique(np.quantile(distance, np.linspace(0.0, 1.0, bands + 1)))
+        method = "lower" if self.distance_unit == "cells" else "linear"
+        quantiles = np.quantile(distance, np.linspace(0.0, 1.0, bands + 1), method=method)
+        edges = np.unique(quantiles)
         if edges.size == 1:
             return [(float(edges[0]), float(edges[0]), int(distance.size), float(success.mean()))]
         # band k holds edges[k] <= d < edges[k + 1]; the last band is closed
@@ -78,7 +85,7 @@ class StartEvaluation:
         return rows
 
     def save(self, path: Path | str) -> Path:
-        """Write every array to ``path`` (.npz), through a temporary file and a rename."""
+        """Write every array to ``path`` (.npz), whole or not at all."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         arrays: dict[str, Any] = {
@@ -88,13 +95,11 @@ class StartEvaluation:
             "lengths": self.lengths,
             "distance": self.distance,
             "distance_unit": np.asarray(self.distance_unit),
+            "per_start": np.asarray(self.per_start),
         }
         if self.cell_success is not None:
             arrays.update(cell_success=self.cell_success, free=self.free, goal=self.goal)
-        tmp = path.with_name(f".{path.name}.tmp")
-        with open(tmp, "wb") as handle:
-            np.savez_compressed(handle, **arrays)
-        tmp.replace(path)
+        atomic_write(path, lambda handle: np.savez_compressed(handle, **arrays))
         return path
 
 
@@ -140,14 +145,23 @@ def evaluate_run(
     if rollouts is not None and rollouts < 1:
         raise UserError(f"rollouts must be a positive number of episodes per start, got {rollouts}")
     config = TrainConfig.load(run.config_path)
-    checkpoint = run.load_checkpoint()
+    checkpoint = run.load_checkpoint(purpose="evaluate")
     if checkpoint is None:
         raise UserError(
             f"{run.path} has no checkpoint ({run.checkpoint_path.name}); git does not keep "
             "them, so a run can be evaluated only where it was trained or copied whole"
         )
     state = checkpoint.state
+    iteration = state.get("iteration")
+    if not isinstance(iteration, int) or iteration < 0:
+        raise UserError(f"{checkpoint.path} names no training iteration (got {iteration!r})")
+    if checkpoint.skipped:
+        warn(
+            f"{run.path}: {'; '.join(checkpoint.skipped)}; evaluating {checkpoint.path.name} "
+            f"(iteration {iteration}) instead"
+        )
     env = make_env(config)
+    threads = torch.get_num_threads()
     try:
         space = env.start_space
         policy = make_policy(env, hidden=config.trpo.hidden)
@@ -159,17 +173,19 @@ def evaluate_run(
                 f"({type(exc).__name__}: {exc})"
             ) from None
         policy.eval()
-        iteration = int(state.get("iteration", -1))
-        rng = np.random.default_rng([config.seed, _PER_START_STREAM, iteration, seed])
+        # The starts of training's grid evaluation (a finite set's subset, the points drawn
+        # inside continuous cells); the episodes from a stream of their own.
+        per_start = config.eval_rollouts if rollouts is None else rollouts
+        starts = grid_evaluation_starts(config.seed, space, per_start)
+        rng = np.random.default_rng([config.seed, PER_START_STREAM, iteration, seed])
         reseed = getattr(env, "seed", None)
         if callable(reseed):
-            reseed([config.seed, _PER_START_STREAM, iteration, seed, 1])
-        per_start = config.eval_rollouts if rollouts is None else rollouts
-        starts = space.evaluation_starts(per_start, rng)
+            reseed([config.seed, PER_START_STREAM, iteration, seed, 1])
         torch.set_num_threads(1)
         with torch.no_grad():
             episodes = run_episodes(env, policy, starts, rng)
     finally:
+        torch.set_num_threads(threads)
         close = getattr(env, "close", None)
         if callable(close):
             close()
@@ -181,6 +197,7 @@ def evaluate_run(
         lengths=np.asarray(episodes.lengths, dtype=np.int64),
         distance=np.zeros(len(success)),
         distance_unit="state",
+        per_start=per_start,
     )
     cells = space.cells
     if isinstance(cells, GridStartSpace):

@@ -10,15 +10,14 @@ from.
 The commit is read from the files on disk when the run starts, while the process runs the code
 it imported earlier. A sweep worker imports the package once and trains run after run; if the
 package's files change in between (a commit, a checkout, an edit), the later runs would be
-credited to code they do not run. So the package's Python sources are fingerprinted when this
-module is imported (by the training loop), and a record whose fingerprint no longer matches says
-so: ``changed_since_import`` true and ``dirty`` true (what ran is then the files as they were at
-import, which no commit names).
+credited to code they do not run. So the package's Python sources are fingerprinted when the
+package is imported (``startcurriculum._sources``), and a record whose fingerprint no longer
+matches says so: ``changed_since_import`` true and ``dirty`` true (what ran may then differ
+from every commit: the files as imported, and any module imported later as it was then).
 """
 
 from __future__ import annotations
 
-import hashlib
 import platform
 import subprocess
 from datetime import datetime, timezone
@@ -28,6 +27,7 @@ from typing import Any
 import numpy as np
 
 import startcurriculum
+from startcurriculum import _sources
 
 #: seconds allowed for each git query; a slow or missing git leaves the commit unknown
 _GIT_TIMEOUT = 5.0
@@ -59,30 +59,12 @@ def source_commit(source: Path | None = None) -> tuple[str | None, bool | None]:
     return head.stdout.strip(), dirty
 
 
-def package_fingerprint(source: Path | None = None) -> str:
-    """A digest of every ``.py`` file under ``source`` (the package directory by default), by
-    relative path and content."""
-    source = Path(startcurriculum.__file__).parent if source is None else Path(source)
-    digest = hashlib.sha256()
-    for path in sorted(source.rglob("*.py")):
-        digest.update(str(path.relative_to(source)).encode())
-        try:
-            digest.update(hashlib.sha256(path.read_bytes()).digest())
-        except OSError:
-            digest.update(b"unreadable")
-    return digest.hexdigest()
-
-
-#: the package's sources as this process imported them (see the module docstring)
-IMPORTED_FINGERPRINT = package_fingerprint()
-
-
 def code_record(iteration: int) -> dict[str, Any]:
     """What is running now, for a run (re)started at ``iteration``."""
     import torch
 
     commit, dirty = source_commit()
-    changed = package_fingerprint() != IMPORTED_FINGERPRINT
+    changed = _sources.fingerprint() != _sources.AT_IMPORT
     if changed:
         dirty = True
     return {

@@ -40,6 +40,8 @@ DAMAGED_CHECKPOINT = "checkpoint.damaged.pt"
 DONE = "done.json"
 CODE = "code.json"
 MAPS = "maps"
+#: where `startcurriculum evaluate` writes by default (training never does)
+EVALUATION = "evaluation"
 #: held (``flock``) by the one process that writes into a run or sweep directory
 LOCK = ".lock"
 
@@ -195,6 +197,12 @@ class RunDirectory:
             for snapshot in maps.glob("*"):
                 if snapshot.is_file():
                     snapshot.unlink()
+        # `startcurriculum evaluate`'s outputs of the old policy, at their default place
+        evaluations = self.path / EVALUATION
+        if evaluations.is_dir():
+            for written in evaluations.glob("iter_*_seed_*"):
+                if written.is_file() and written.suffix in (".npz", ".png"):
+                    written.unlink()
 
     # -- metrics ----------------------------------------------------------------------------
     def read_metrics(self) -> list[dict[str, str]]:
@@ -313,13 +321,15 @@ class RunDirectory:
             raise
         _sync_directory(self.path)
 
-    def load_checkpoint(self, max_rows: int | None = None) -> LoadedCheckpoint | None:
+    def load_checkpoint(
+        self, max_rows: int | None = None, purpose: str = "resume"
+    ) -> LoadedCheckpoint | None:
         """The newest intact checkpoint (latest, else previous), or None if the run has none.
 
         ``max_rows``: the complete rows of ``metrics.csv``; a checkpoint accounting for more
         rows than that is passed over too, since the rows it expects are gone. If there are
-        checkpoints but none is usable, a :class:`UserError` names what is wrong with each;
-        nothing is changed on disk here.
+        checkpoints but none is usable, a :class:`UserError` names what is wrong with each (and
+        what it stops: ``purpose``, a verb); nothing is changed on disk here.
         """
         skipped: list[str] = []
         for path in (self.checkpoint_path, self.previous_checkpoint_path):
@@ -344,9 +354,10 @@ class RunDirectory:
                 continue
             return LoadedCheckpoint(state, path, tuple(skipped))
         if skipped:
+            advice = "; pass --overwrite to start the run over" if purpose == "resume" else ""
             raise UserError(
-                f"cannot resume {self.path}: no intact checkpoint ({'; '.join(skipped)}); "
-                "nothing was changed; pass --overwrite to start the run over"
+                f"cannot {purpose} {self.path}: no intact checkpoint ({'; '.join(skipped)}); "
+                f"nothing was changed{advice}"
             )
         return None
 

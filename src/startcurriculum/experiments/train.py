@@ -41,7 +41,9 @@ from startcurriculum.spaces import StartSpace
 # Streams of the run's randomness, each derived from the seed so that one never perturbs
 # another: training draws from a checkpointed generator, evaluation and ground-truth maps
 # from generators keyed by the iteration (nothing to checkpoint, identical on resume).
+# PER_START_STREAM is `startcurriculum evaluate`'s (experiments/evaluate.py), after training.
 _EVAL_STREAM, _TRUTH_STREAM, _PROPOSAL_STREAM, _SNAPSHOT_STREAM, _TASK_STREAM = 1, 2, 3, 4, 5
+PER_START_STREAM = 6
 
 
 def _seed_task(task: Any, seed: list[int]) -> None:
@@ -65,10 +67,15 @@ def evaluation_starts(config: TrainConfig, space: StartSpace, iteration: int) ->
     × eval_rollouts (default), or the paper's eval_starts random feasible starts drawn afresh
     at each evaluation."""
     if config.eval_protocol == "grid":
-        rng = np.random.default_rng([config.seed, _EVAL_STREAM, 0])
-        return space.evaluation_starts(config.eval_rollouts, rng)
+        return grid_evaluation_starts(config.seed, space, config.eval_rollouts)
     rng = np.random.default_rng([config.seed, _EVAL_STREAM, iteration, 1])
     return space.sample_uniform(config.eval_starts, rng)
+
+
+def grid_evaluation_starts(seed: int, space: StartSpace, per_start: int) -> np.ndarray:
+    """The grid protocol's fixed evaluation set of a run of ``seed``: the space's evaluation
+    starts (every free cell, a finite set's subset), ``per_start`` times each."""
+    return space.evaluation_starts(per_start, np.random.default_rng([seed, _EVAL_STREAM, 0]))
 
 
 class Trainer:

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from startcurriculum.experiments.rundir import atomic_write
 from startcurriculum.report.curves import new_figure
 from startcurriculum.report.maps import GOAL_COLOUR, _masked_image
 
@@ -16,9 +17,9 @@ if TYPE_CHECKING:
 
 
 def plot_evaluation(evaluation: StartEvaluation, out: Path | str, title: str) -> Path:
-    """One PNG: the success rate of every cell (2-D grids only) beside success by distance."""
+    """One PNG: the success rate of every cell (2-D grids only) beside success by distance;
+    written whole or not at all."""
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
     grid = evaluation.cell_success
     has_map = grid is not None and grid.ndim == 2
     figure = new_figure(10.0 if has_map else 5.0, 4.2)
@@ -32,15 +33,16 @@ def plot_evaluation(evaluation: StartEvaluation, out: Path | str, title: str) ->
             markeredgecolor="white", linestyle="none",
         )  # fmt: skip
         axes.set_title("success rate from each cell")
-        axes.set_xlabel("x cell")
-        axes.set_ylabel("y cell")
+        axes.set_xlabel("x")
+        axes.set_ylabel("y")
         figure.colorbar(image, ax=axes, shrink=0.8)
     axes = figure.add_subplot(1, 2, 2) if has_map else figure.add_subplot(1, 1, 1)
     bands = evaluation.by_distance()
     if bands:
         middles = [(low + high) / 2 for low, high, _, _ in bands]
         rates = [rate for *_, rate in bands]
-        widths = [max(high - low, 1e-9) for low, high, _, _ in bands]
+        # a band of one distance (low == high) is drawn one unit wide
+        widths = [high - low if high > low else 1.0 for low, high, _, _ in bands]
         axes.bar(middles, rates, width=widths, align="center", color="#4c72b0", edgecolor="white")
     unit = "cells, shortest free path" if evaluation.distance_unit == "cells" else "straight line"
     axes.set_xlabel(f"distance from the goal ({unit})")
@@ -51,5 +53,5 @@ def plot_evaluation(evaluation: StartEvaluation, out: Path | str, title: str) ->
         f"{title}, iteration {evaluation.iteration}: success {evaluation.success_rate:.3f} over "
         f"{evaluation.success.size} episodes"
     )
-    figure.savefig(out, dpi=120)
+    atomic_write(out, lambda handle: figure.savefig(handle, format="png", dpi=120))
     return out
