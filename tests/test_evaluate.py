@@ -161,6 +161,14 @@ def test_a_finite_set_is_evaluated_on_trainings_own_subset(tmp_path):
     evaluation = evaluate_run(tmp_path / "run", rollouts=2, seed=9)
     assert training.shape == (10, 1)
     assert np.array_equal(evaluation.starts, np.repeat(training, 2, axis=0))
+    # its outputs at their default place go with the run when it is trained over
+    from startcurriculum.experiments.rundir import EVALUATION
+
+    written = evaluation.save(tmp_path / "run" / EVALUATION / "iter_000005_seed_9.npz")
+    kept = tmp_path / "run" / EVALUATION / "notes.txt"
+    kept.write_text("the user's own file\n")
+    train(config, tmp_path / "run", overwrite=True)
+    assert not written.exists() and kept.exists()
 
 
 def test_a_damaged_latest_checkpoint_is_said_and_the_previous_evaluated(chain_run, tmp_path, capfd):
