@@ -11,7 +11,11 @@ Imported by the tests (and by ``startcurriculum --import chain_task`` with this 
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -97,3 +101,18 @@ class ChainSettings:
 @register_task("chain", ChainSettings, "a 1-D chain: goal at the right end, a pit at the left")
 def make_chain(settings: ChainSettings) -> Chain:
     return Chain(settings.length, settings.horizon, settings.finite, settings.evaluation_size)
+
+
+def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    """``python -m startcurriculum.cli ARGS`` with this directory on ``PYTHONPATH``, so that
+    ``--import chain_task`` (or a run whose config imports it) finds the chain."""
+    here = str(Path(__file__).parent)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([here, os.environ.get("PYTHONPATH", "")]))
+    return subprocess.run(
+        [sys.executable, "-m", "startcurriculum.cli", *args],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )

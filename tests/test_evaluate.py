@@ -4,20 +4,16 @@ by distance from the goal, with the run directory left as it was."""
 from __future__ import annotations
 
 import csv
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-import chain_task  # noqa: F401  (registers "chain")
+import chain_task  # registers "chain"
 from startcurriculum.experiments.config import TrainConfig, TRPOConfig
 from startcurriculum.experiments.evaluate import StartEvaluation, evaluate_run, grid_distances
 from startcurriculum.experiments.train import train
-
-TESTS = Path(__file__).parent
 
 
 def test_grid_distances_follow_free_paths_around_walls():
@@ -189,16 +185,7 @@ def test_a_damaged_latest_checkpoint_is_said_and_the_previous_evaluated(chain_ru
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
-    env = dict(
-        os.environ, PYTHONPATH=os.pathsep.join([str(TESTS), os.environ.get("PYTHONPATH", "")])
-    )
-    return subprocess.run(
-        [sys.executable, "-m", "startcurriculum.cli", *args],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    return chain_task.run_cli(*args)
 
 
 def test_the_command_writes_outcomes_and_a_picture(chain_run, tmp_path):

@@ -5,9 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -34,8 +32,6 @@ from startcurriculum.envs import TaskEnv, VectorTask, check_task, make_task, sta
 from startcurriculum.experiments.config import TrainConfig
 from startcurriculum.experiments.train import train
 from startcurriculum.rl.config import TRPOConfig
-
-TESTS = Path(__file__).parent
 
 
 # -- start spaces -----------------------------------------------------------------------------
@@ -449,17 +445,7 @@ def test_the_chain_trains_through_the_public_api(tmp_path):
 
 
 def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    env = dict(
-        os.environ, PYTHONPATH=os.pathsep.join([str(TESTS), os.environ.get("PYTHONPATH", "")])
-    )
-    return subprocess.run(
-        [sys.executable, "-m", "startcurriculum.cli", *args],
-        cwd=cwd,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    return chain_task.run_cli(*args, cwd=cwd)
 
 
 @pytest.mark.slow
