@@ -226,12 +226,8 @@ def test_time_estimates_match_the_committed_runs():
             if seconds > 1.5 * np.median(np.diff(wall) / np.diff(iterations)):
                 continue
             per_task.setdefault(run.task, []).append(seconds)
-    # maze-ant's figure comes from one measurement (presets.py says which): no sweep of its yet
-    measured = {"maze-ant"}
-    assert set(per_task) | measured == set(SECONDS_PER_ITERATION)
+    assert set(per_task) == set(SECONDS_PER_ITERATION)
     for task, values in per_task.items():
-        if task in measured:
-            continue
         assert np.mean(values) == pytest.approx(SECONDS_PER_ITERATION[task], rel=0.05), task
     # the estimate of a sweep is runs × iterations × that figure over the workers
     fig3 = get_preset("fig3")

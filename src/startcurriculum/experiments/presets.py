@@ -27,10 +27,14 @@ from startcurriculum.errors import UserError
 #: evaluation over the 528 free cells, one rollout each, 2.6–2.7 s every 5 iterations); RC
 #: ASP and SAGG-RIAC ran 2 workers on 2026-12-20's slower machine, 3.3–5.2 s (RC's TRPO
 #: updates alone 2.2 s an iteration there).
-#: maze-ant (batch 80,000, T = 2000): benchmarks/bench_ant_maze.py --iteration, one iteration
-#: after a warm-up, on the 2-core machine while a sweep used the other core: 25.5 s (rollout
-#: 21.6 s at ~3,700 steps/s with 64 parallel episodes, update 3.8 s); fig6b's evaluation (20
-#: uniform starts, one rollout each, at most 40,000 steps every 5 iterations) adds up to ~2 s.
+#: maze-ant (batch 80,000, T = 2000): the finished fig6b-reduced runs (UST and SG PMM, 2 seeds
+#: × 80 iterations), 2 workers on 2026-12-20's slower 2-core machine: 52.7 s per iteration of
+#: wall time, the mean of UST's 72.9 and 71.9 s and SG PMM's 32.8 and 33.1 s. UST ran beside a
+#: test run and other work for half its time, and its episodes run to T = 2000 almost all: 64
+#: parallel episodes of 2000 steps simulate 128,000 steps for a batch of 80,000 (`collect` keeps
+#: the start-order prefix). SG PMM's starts near the goal end sooner. On 2026-12-15's faster
+#: machine, benchmarks/bench_ant_maze.py --iteration measured 25.5 s for one iteration of an
+#: untrained policy.
 #: key-insertion (batch 50,000, T = 500): the finished fig8-reduced runs (UST and SG PMN,
 #: 2 seeds × 200 iterations), 2 workers on a 2-core machine slower than the one of the
 #: other figures (the same curriculum update took 191 ms on it against 52 ms; SG's runs
@@ -43,7 +47,7 @@ SECONDS_PER_ITERATION = {
     "maze-discrete": 0.075,
     "maze-continuous": 0.23,
     "maze-point": 2.8,
-    "maze-ant": 28.0,
+    "maze-ant": 52.7,
     "key-insertion": 17.4,
 }
 
@@ -263,9 +267,9 @@ PRESETS: dict[str, Preset] = {
         common=_ANT_COMMON,
         paper_seeds=10,
         paper_iterations=2500,
-        # The paper's budget is 2500 × 28 s ≈ 19.4 h per run on one core here (50 runs: about
-        # 490 h with 2 workers): a cluster's job. The default, 5 methods × 2 seeds × 150
-        # iterations, is ≈ 5.8 h with 2 workers at 28 s per iteration.
+        # The paper's budget is 2500 × 52.7 s ≈ 36.6 h per run on one core of 2026-12-20's
+        # machine (50 runs: about 915 h with 2 workers): a cluster's job. The default, 5
+        # methods × 2 seeds × 150 iterations, is ≈ 11 h with 2 workers at 52.7 s an iteration.
         default_seeds=2,
         default_iterations=150,
     ),
@@ -282,10 +286,9 @@ PRESETS: dict[str, Preset] = {
         paper_seeds=10,
         paper_iterations=2500,
         # 2 methods × 2 seeds × 80 iterations (6.4 M env steps per run, 3.2 % of the paper's
-        # 200 M) ≈ 1.3 h with 2 workers at 28 s per iteration; a slower machine takes longer
-        # (pass a smaller --iterations there; a larger one extends finished runs). On
-        # 2026-12-20's slower machine its first 10 iterations took 81–87 s each with four runs
-        # sharing the 2 cores (about 42 s per iteration and core): ≈ 1.9 h there.
+        # 200 M). On 2026-12-20's slower machine, 2 workers: UST 72–73 s per iteration (beside
+        # other work half the time), SG PMM 33 s; about 2.1 h of wall time for the 4 runs (a
+        # larger --iterations extends finished runs).
         default_seeds=2,
         default_iterations=80,
     ),
