@@ -30,11 +30,9 @@ from startcurriculum.errors import UserError
 #: maze-ant (batch 80,000, T = 2000): the finished fig6b-reduced runs (UST and SG PMM, 2 seeds
 #: × 80 iterations), 2 workers on 2026-12-20's slower 2-core machine: 52.7 s per iteration of
 #: wall time, the mean of UST's 72.9 and 71.9 s and SG PMM's 32.8 and 33.1 s. UST ran beside a
-#: test run and other work for half its time, and its episodes run to T = 2000 almost all: 64
-#: parallel episodes of 2000 steps simulate 128,000 steps for a batch of 80,000 (`collect` keeps
-#: the start-order prefix). SG PMM's starts near the goal end sooner. On 2026-12-15's faster
-#: machine, benchmarks/bench_ant_maze.py --iteration measured 25.5 s for one iteration of an
-#: untrained policy.
+#: test run and other work for most of its time (docs/results.md, Fig. 6b, on what else may
+#: differ). On 2026-12-15's faster machine, benchmarks/bench_ant_maze.py --iteration measured
+#: 25.5 s for one iteration of an untrained policy.
 #: key-insertion (batch 50,000, T = 500): the finished fig8-reduced runs (UST and SG PMN,
 #: 2 seeds × 200 iterations), 2 workers on a 2-core machine slower than the one of the
 #: other figures (the same curriculum update took 191 ms on it against 52 ms; SG's runs
