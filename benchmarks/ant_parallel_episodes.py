@@ -32,7 +32,7 @@ def main() -> None:
                 rng = np.random.default_rng(repeat)
                 t0 = time.perf_counter()
                 batch = collect(
-                    maze, policy, lambda n: space.sample_uniform(n, rng), 80_000, rng, slots
+                    maze, policy, lambda n, g=rng: space.sample_uniform(n, g), 80_000, rng, slots
                 )
                 seconds[slots].append(time.perf_counter() - t0)
                 print(
