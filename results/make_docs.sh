@@ -29,3 +29,10 @@ for run in rc/seed_0 rc/seed_1 spcrl-pmm/seed_1 sagg-riac/seed_0 sagg-riac/seed_
       --out "docs/results/fig6a/evaluation/${run/\/seed_/_seed_}" > /dev/null
   fi
 done
+# Fig. 6b reduced, cell by cell: each final policy once from every free cell (same caveat).
+for run in ust/seed_0 ust/seed_1 sg-pmm/seed_0 sg-pmm/seed_1; do
+  if [ -f "results/fig6b-reduced/$run/checkpoint.pt" ]; then
+    $SC evaluate "results/fig6b-reduced/$run" --rollouts 1 \
+      --out "docs/results/fig6b-reduced/evaluation/${run/\/seed_/_seed_}" > /dev/null
+  fi
+done
