@@ -182,42 +182,37 @@ def evaluate_run(
         if callable(reseed):
             reseed([config.seed, PER_START_STREAM, iteration, seed, 1])
         torch.set_num_threads(1)
-        with torch.no_grad():
-            episodes = run_episodes(env, policy, starts, rng)
+        episodes = run_episodes(env, policy, starts, rng)
     finally:
         torch.set_num_threads(threads)
         close = getattr(env, "close", None)
         if callable(close):
             close()
+    starts = np.asarray(starts, dtype=float)
     success = np.asarray(episodes.success, dtype=bool)
-    evaluation = StartEvaluation(
-        iteration=iteration,
-        starts=np.asarray(starts, dtype=float),
-        success=success,
-        lengths=np.asarray(episodes.lengths, dtype=np.int64),
-        distance=np.zeros(len(success)),
-        distance_unit="state",
-        per_start=per_start,
-    )
+    common = {
+        "iteration": iteration,
+        "starts": starts,
+        "success": success,
+        "lengths": np.asarray(episodes.lengths, dtype=np.int64),
+        "per_start": per_start,
+    }
     cells = space.cells
-    if isinstance(cells, GridStartSpace):
-        _add_cells(evaluation, cells)
-    else:
+    if not isinstance(cells, GridStartSpace):
         goal = np.asarray(space.goal_state, dtype=float).reshape(1, -1)
-        evaluation.distance = np.linalg.norm(evaluation.starts - goal, axis=1)
-    return evaluation
-
-
-def _add_cells(evaluation: StartEvaluation, cells: GridStartSpace) -> None:
-    index = cells.cell_index(evaluation.starts)
-    distance = grid_distances(cells.free, cells.goal).ravel()
-    evaluation.distance = np.where(index >= 0, distance[np.maximum(index, 0)], -1)
-    evaluation.distance_unit = "cells"
+        distance = np.linalg.norm(starts - goal, axis=1)
+        return StartEvaluation(distance=distance, distance_unit="state", **common)
+    index = cells.cell_index(starts)
     inside = index >= 0
+    distance = np.where(inside, grid_distances(cells.free, cells.goal).ravel()[index], -1)
     counts = np.bincount(index[inside], minlength=cells.n_cells)
-    wins = np.bincount(index[inside], weights=evaluation.success[inside], minlength=cells.n_cells)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        rate = np.where(counts > 0, wins / np.maximum(counts, 1), np.nan)
-    evaluation.cell_success = cells.to_grid(rate)
-    evaluation.free = np.asarray(cells.free)
-    evaluation.goal = np.asarray(cells.goal)
+    wins = np.bincount(index[inside], weights=success[inside], minlength=cells.n_cells)
+    rate = np.where(counts > 0, wins / np.maximum(counts, 1), np.nan)
+    return StartEvaluation(
+        distance=distance,
+        distance_unit="cells",
+        cell_success=cells.to_grid(rate),
+        free=np.asarray(cells.free),
+        goal=np.asarray(cells.goal),
+        **common,
+    )
