@@ -36,3 +36,12 @@ for run in ust/seed_0 ust/seed_1 sg-pmm/seed_0 sg-pmm/seed_1; do
       --out "docs/results/fig6b-reduced/evaluation/${run/\/seed_/_seed_}" > /dev/null
   fi
 done
+# Fig. 6a, ASP: where Alice stops and what Bob does there (needs the runs' checkpoints too).
+if [ -f results/fig6a/asp/seed_0/checkpoint.pt ] && [ -f results/fig6a/asp/seed_1/checkpoint.pt ]; then
+  {
+    echo "# ASP in fig6a: where Alice stops at iteration 500"
+    echo
+    echo 'Written by `python results/probe_asp.py results/fig6a/asp/seed_0 results/fig6a/asp/seed_1` (needs the runs'"'"' checkpoints; `results/make_docs.sh` reruns it where they exist).'
+    .venv/bin/python results/probe_asp.py results/fig6a/asp/seed_0 results/fig6a/asp/seed_1
+  } > docs/results/fig6a/asp_probe.md
+fi
