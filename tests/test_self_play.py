@@ -292,6 +292,39 @@ def test_collect_honours_min_episodes_and_counts_every_step():
     assert run >= int(kept.alice_steps.sum() + kept.bob_steps.sum())
 
 
+@pytest.mark.parametrize("filled_by", ["bob", "alice"])
+def test_collect_fills_the_named_agents_batch_with_the_shortest_prefix(filled_by):
+    asp = make_asp(DiscreteMaze, ROOM)
+    kept, _ = asp.collect(bob_for(DiscreteMaze, ROOM), np.random.default_rng(3), 1, filled_by)
+    rows = kept.bob.lengths if filled_by == "bob" else kept.alice.lengths
+    assert int(rows.sum()) >= TINY.batch_size > int(rows[:-1].sum())
+    assert kept.bob.num_steps == int(kept.bob_steps.sum())
+    with pytest.raises(ValueError, match="filled_by must be one of bob, alice, got 'carol'"):
+        asp.collect(bob_for(DiscreteMaze, ROOM), np.random.default_rng(3), 1, "carol")
+
+
+class WaveScriptedAlice(ScriptedAlice):
+    """ScriptedAlice again in every wave: all her episodes stop together after k + 1 calls."""
+
+    def act(self, obs, rng):
+        self.calls %= self.k + 1
+        return super().act(obs, rng)
+
+
+def test_asp_rc_rounds_fill_alices_batch_not_bobs():
+    # ASP-RC trains only Alice on a round, so her rows fill the batch: with 4 rows an episode
+    # (3 moves and STOP) a batch of 40 takes 10 episodes, whatever Bob's 3 steps back would
+    # make of it (filling his steps took 14).
+    gen = make_asp_rc(DiscreteMaze, ROOM)
+    gen.asp.alice_policy = WaveScriptedAlice(k=3, move=LEFT_D, discrete=True)
+    rounds = capture_rounds(gen)
+    gen.self_play(0, ConstantBob(RIGHT_D), np.random.default_rng(4))
+    (kept,) = rounds
+    np.testing.assert_array_equal(kept.alice.lengths, 4)
+    np.testing.assert_array_equal(kept.bob_steps, 3)
+    assert TINY.batch_size // 4 == kept.num_episodes > gen.n_new
+
+
 @pytest.mark.parametrize("maze", MAZES)
 def test_task_starts_are_uniform_and_feasible(maze):
     asp = make_asp(maze, ROOM)

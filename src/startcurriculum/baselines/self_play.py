@@ -48,10 +48,11 @@ adds no information. She sees no clock either, as in the released implementation
 
 Vectorization: self-play episodes run in waves of many episodes at once, one batched policy
 call per time step for Alice's phase and one for Bob's; episodes whose phase ended are masked
-out (per-episode budgets differ). A round collects waves until Bob's episodes reach the
-learner's batch size and keeps the shortest prefix, in start order, that does — the same rule
-as :func:`~startcurriculum.rl.rollout.collect`, so late, short episodes are not favoured. The
-rollouts are assembled with :mod:`startcurriculum.rl.batches`.
+out (per-episode budgets differ). A round collects waves until the rows of the agent it
+trains reach the TRPO batch size (Bob's steps in ASP, where the learner trains on the round;
+Alice's rows in ASP-RC, where only she does) and keeps the shortest prefix, in start order,
+that does — the same rule as :func:`~startcurriculum.rl.rollout.collect`, so late, short
+episodes are not favoured. The rollouts are assembled with :mod:`startcurriculum.rl.batches`.
 """
 
 from __future__ import annotations
@@ -84,6 +85,13 @@ if TYPE_CHECKING:  # torch stays out of ``import startcurriculum.baselines``
 STOP_TANH = 0.99
 #: the fewest steps Bob is ever given: max(2T − t_A, MIN_BOB_STEPS) (docs/paper-settings.md §7)
 MIN_BOB_STEPS = 5
+#: the agents whose batch a self-play round can fill (AsymmetricSelfPlay.collect)
+_FILLED_BY = ("bob", "alice")
+
+
+def _rows(episodes: SelfPlayEpisodes, agent: str) -> np.ndarray:
+    """Rows per episode of one agent's rollout: Bob's steps, or Alice's moves and STOP rows."""
+    return episodes.bob_steps if agent == "bob" else episodes.alice.lengths
 
 
 def _hidden(value: Any) -> tuple[int, ...]:
@@ -219,8 +227,9 @@ class AsymmetricSelfPlay:
     update_every:
         l: one self-play iteration per l training iterations (paper: 5).
     trpo_config:
-        Alice's TRPO settings; its ``batch_size`` is also the number of Bob steps a round
-        collects (default: the paper's maze settings, batch 3200).
+        Alice's TRPO settings; its ``batch_size`` is also the rows a round collects of the
+        agent it trains (Bob's steps here; Alice's rows in :class:`AsymmetricSelfPlayRC`;
+        :meth:`collect`). Default: the paper's maze settings, batch 3200.
     rng:
         The generator's own random numbers: Alice's actions, her in-cell start offsets, her
         networks' initial weights. Bob's actions draw from the loop's generator passed to
@@ -297,7 +306,8 @@ class AsymmetricSelfPlay:
         self.iteration = 0  # batches observed
         self.updates = 0
         self.extra_steps = 0
-        self._bob_length = math.nan  # mean t_B of the last round: sizes the next first wave
+        # Mean rows per episode of each agent in the last round: they size the next first wave.
+        self._lengths = dict.fromkeys(_FILLED_BY, math.nan)
         self._last = self._summary(None)
 
     # -- self-play episodes -------------------------------------------------------------------
@@ -438,53 +448,72 @@ class AsymmetricSelfPlay:
         )
 
     def collect(
-        self, bob_policy: Any, rng: np.random.Generator, min_episodes: int = 1
+        self,
+        bob_policy: Any,
+        rng: np.random.Generator,
+        min_episodes: int = 1,
+        filled_by: str = "bob",
     ) -> tuple[SelfPlayEpisodes, int]:
-        """Self-play episodes until Bob's steps reach ``trpo_config.batch_size`` (and at least
-        ``min_episodes`` episodes): the shortest such prefix in start order.
+        """Self-play episodes until one agent's rows reach ``trpo_config.batch_size`` (and at
+        least ``min_episodes`` episodes): the shortest such prefix in start order.
+
+        ``filled_by`` names the agent whose batch the round fills: ``"bob"`` (his steps; ASP,
+        where the learner trains on the round) or ``"alice"`` (her rows, moves and STOP
+        decisions; ASP-RC, where only she does). Filling the other agent's batch would tie
+        the trained agent's batch to the other's episode lengths: with a Bob who solves her
+        tasks in 4 steps, 20,000 Bob steps take 5,000 episodes and some 650,000 rows of hers.
 
         Returns the kept episodes and the environment steps of everything run (Alice's moves
-        and Bob's steps, dropped episodes included). The waves are sized from the mean t_B seen
-        so far (this round, else the last one, else 2T) so that one wave usually suffices;
-        the prefix rule keeps the batch unbiased whatever the wave sizes.
+        and Bob's steps, dropped episodes included). The waves are sized from the mean length
+        of that agent's episodes seen so far (this round, else the last one, else 2T) so that
+        one wave usually suffices; the prefix rule keeps the batch unbiased whatever the wave
+        sizes.
         """
+        if filled_by not in _FILLED_BY:
+            raise ValueError(f"filled_by must be one of {', '.join(_FILLED_BY)}, got {filled_by!r}")
         target = int(self.trpo_config.batch_size)
         waves: list[SelfPlayEpisodes] = []
-        bob_total, episodes, run_steps = 0, 0, 0
-        while bob_total < target or episodes < min_episodes:
+        filled, episodes, run_steps = 0, 0, 0
+        while filled < target or episodes < min_episodes:
             if episodes:
-                estimate = bob_total / episodes
-            elif math.isfinite(self._bob_length):
-                estimate = self._bob_length
+                estimate = filled / episodes
+            elif math.isfinite(self._lengths[filled_by]):
+                estimate = self._lengths[filled_by]
             else:
                 estimate = float(self.double_horizon)
             # A 10 % margin: a second wave costs another 2T policy calls.
-            need = math.ceil(1.1 * max(target - bob_total, 0) / max(estimate, 1.0))
+            need = math.ceil(1.1 * max(target - filled, 0) / max(estimate, 1.0))
             n = min(self.max_parallel, max(need, min_episodes - episodes, 1))
             wave = self.play(bob_policy, n, rng)
             waves.append(wave)
             episodes += n
-            bob_total += int(wave.bob_steps.sum())
+            filled += int(_rows(wave, filled_by).sum())
             run_steps += int(wave.alice_steps.sum() + wave.bob_steps.sum())
         played = waves[0] if len(waves) == 1 else SelfPlayEpisodes.concatenate(waves)
-        cumulative = np.cumsum(played.bob_steps)
+        cumulative = np.cumsum(_rows(played, filled_by))
         keep = max(int(np.searchsorted(cumulative, target)) + 1, min_episodes)
         kept = played.head(keep) if keep < played.num_episodes else played
         return kept, run_steps
 
     def play_round(
-        self, bob_policy: Any, rng: np.random.Generator, min_episodes: int = 1
+        self,
+        bob_policy: Any,
+        rng: np.random.Generator,
+        min_episodes: int = 1,
+        filled_by: str = "bob",
     ) -> SelfPlayEpisodes:
-        """One self-play round: collect, one TRPO step of Alice on her episodes, statistics.
+        """One self-play round: collect (``filled_by``: see :meth:`collect`), one TRPO step of
+        Alice on her episodes, statistics.
 
         Counts every environment step of the round in :attr:`extra_steps` except the kept
         episodes' Bob steps, which belong to the learner's batch when it trains on them (ASP-RC
         adds those itself).
         """
-        kept, run_steps = self.collect(bob_policy, rng, min_episodes)
+        kept, run_steps = self.collect(bob_policy, rng, min_episodes, filled_by)
         stats = self.alice_trpo.update(kept.alice)
         self.extra_steps += run_steps - int(kept.bob_steps.sum())
-        self._bob_length = float(kept.bob_steps.mean())
+        for agent in _FILLED_BY:
+            self._lengths[agent] = float(_rows(kept, agent).mean())
         self.updates += 1
         self._last = self._summary(kept, stats)
         return kept
@@ -555,7 +584,8 @@ class AsymmetricSelfPlay:
             "iteration": self.iteration,
             "updates": self.updates,
             "extra_steps": self.extra_steps,
-            "bob_length": self._bob_length,
+            "bob_length": self._lengths["bob"],
+            "alice_length": self._lengths["alice"],
             "last": dict(self._last),
             "alice_policy": {k: v.clone() for k, v in self.alice_policy.state_dict().items()},
             "alice_value": {k: v.clone() for k, v in self.alice_value.state_dict().items()},
@@ -568,7 +598,9 @@ class AsymmetricSelfPlay:
         self.iteration = int(state["iteration"])
         self.updates = int(state["updates"])
         self.extra_steps = int(state["extra_steps"])
-        self._bob_length = float(state["bob_length"])
+        self._lengths["bob"] = float(state["bob_length"])
+        # Checkpoints from before ASP-RC filled Alice's batch have no Alice length.
+        self._lengths["alice"] = float(state.get("alice_length", math.nan))
         self._last = {k: float(v) for k, v in state["last"].items()}
         self.rng.bit_generator.state = state["rng"]
 
@@ -592,7 +624,7 @@ class AsymmetricSelfPlayRC:
 
     One round, every l iterations: after iteration k·l (:meth:`observe`) the starts seen twice
     are labelled and the good ones (``low < p < high``) enter RC's replay buffer; at iteration
-    k·l (:meth:`self_play`, before that iteration's batch) Alice plays a round (Bob steps ≥
+    k·l (:meth:`self_play`, before that iteration's batch) Alice plays a round (her rows ≥
     the batch size and at least ``n_new`` episodes), takes one TRPO step, and the new start
     set is ``n_new`` of her end states (distinct episodes) plus ``n_old`` starts replayed from
     the buffer (none while it is empty), installed with ``rc.next_start_set``. :meth:`begin`
@@ -697,7 +729,8 @@ class AsymmetricSelfPlayRC:
         if iteration % self.update_every:
             return None
         self.begin()
-        kept = self.asp.play_round(bob_policy, rng, min_episodes=self.n_new)
+        # Only Alice trains on the round, so it fills her batch (AsymmetricSelfPlay.collect).
+        kept = self.asp.play_round(bob_policy, rng, min_episodes=self.n_new, filled_by="alice")
         self.bob_self_play_steps += int(kept.bob_steps.sum())
         # Alice's dynamics can end where no start may be (a ball pressed into a wall's
         # margin): those end states are dropped; with none left the start set stays.
