@@ -21,6 +21,12 @@ if finished generality; then
 fi
 # Fig. 1b/1c: the SG PMM run of fig2b, seed 0, after 1000 iterations (its snapshot is committed).
 $SC maps results/fig2b/sg-pmm/seed_0 --iteration 1000 --out docs/results/fig1_maps.png
+# Fig. 6a, what 5 critic L-BFGS iterations cost against the paper's 25 (SG PMM, same seeds).
+if compgen -G "results/critic-iters/*/seed_*/done.json" > /dev/null; then
+  $SC report results/fig6a/sg-pmm results/critic-iters/sg-pmm-critic5 \
+    --group-by trpo.critic_iters --label "SG PMM, critic_iters {critic_iters}" \
+    --out docs/results/critic-iters --finished-only > /dev/null
+fi
 # Fig. 6a, cell by cell: each run's policy at iteration 500 from every free cell, twice. It
 # needs the runs' checkpoints, which git does not keep: without them the committed ones stay.
 for run in rc/seed_0 rc/seed_1 spcrl-pmm/seed_1 sagg-riac/seed_0 sagg-riac/seed_1 asp/seed_0 asp/seed_1; do
