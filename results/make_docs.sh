@@ -29,7 +29,8 @@ if compgen -G "results/critic-iters/*/seed_*/done.json" > /dev/null; then
 fi
 # Fig. 6a, cell by cell: each run's policy at iteration 500 from every free cell, twice. It
 # needs the runs' checkpoints, which git does not keep: without them the committed ones stay.
-for run in rc/seed_0 rc/seed_1 spcrl-pmm/seed_1 sagg-riac/seed_0 sagg-riac/seed_1 asp/seed_0 asp/seed_1; do
+for run in rc/seed_0 rc/seed_1 spcrl-pmm/seed_1 sagg-riac/seed_0 sagg-riac/seed_1 asp/seed_0 asp/seed_1 \
+    asp-rc/seed_0 asp-rc/seed_1; do
   if [ -f "results/fig6a/$run/checkpoint.pt" ]; then
     $SC evaluate "results/fig6a/$run" --rollouts 2 \
       --out "docs/results/fig6a/evaluation/${run/\/seed_/_seed_}" > /dev/null
