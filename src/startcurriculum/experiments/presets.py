@@ -13,7 +13,8 @@ from startcurriculum.errors import UserError
 
 #: Wall-clock seconds per training iteration of one run, by task: the mean over the committed
 #: runs under ``results/`` (fig2a, fig2b, fig3, fig5a, fig5b, goal-cell, long, tpg-gains,
-#: generality, fig6a; 228 maze-discrete, 90 maze-continuous and 8 maze-point runs) of each
+#: generality, fig6a; 226 maze-discrete, 85 maze-continuous and 14 maze-point runs: those
+#: whose wall time is their own, as tests/test_sweep.py selects them) of each
 #: run's last ``wall_time`` in metrics.csv
 #: divided by its iterations. ``wall_time`` covers the whole run — training, PM refits,
 #: ground-truth maps and evaluation; the ``iteration_time`` column alone (0.098 and 0.197 s)
@@ -21,12 +22,13 @@ from startcurriculum.errors import UserError
 #: default batch of 3200 steps; per sweep it ranges 0.06 s (generality: PMM methods only, mazes
 #: of 125–250 cells) to 0.14 s (fig2a: ground-truth maps cost the most), and 0.20–0.26 s
 #: (continuous). tests/test_sweep.py recomputes the figures.
-#: maze-point (batch 20,000, T = 500): the finished fig6a runs, 2.8 s per iteration of wall
+#: maze-point (batch 20,000, T = 500): the finished fig6a runs, 3.1 s per iteration of wall
 #: time. UST, SG PMM and TPG PMM at both η ran one worker on 2026-12-15's 2-core machine
 #: beside other work, 1.5–2.6 s (iterations 1.0–1.5 s: rollout 0.45–0.63, update 0.58–0.84;
-#: evaluation over the 528 free cells, one rollout each, 2.6–2.7 s every 5 iterations); RC
-#: ASP and SAGG-RIAC ran 2 workers on 2026-12-20's slower machine, 3.3–5.2 s (RC's TRPO
-#: updates alone 2.2 s an iteration there).
+#: evaluation over the 528 free cells, one rollout each, 2.6–2.7 s every 5 iterations); RC,
+#: ASP, ASP-RC and SAGG-RIAC ran 2 workers on 2026-12-20's slower machine, 3.3–5.2 s (RC's
+#: TRPO updates alone 2.2 s an iteration there; ASP-RC 4.4 and 5.0 s, partly beside other
+#: runs).
 #: maze-ant (batch 80,000, T = 2000): the finished fig6b-reduced runs (UST and SG PMM, 2 seeds
 #: × 80 iterations), 2 workers on 2026-12-20's slower 2-core machine: 52.7 s per iteration of
 #: wall time, the mean of UST's 72.9 and 71.9 s and SG PMM's 32.8 and 33.1 s. UST ran beside a
@@ -44,7 +46,7 @@ from startcurriculum.errors import UserError
 SECONDS_PER_ITERATION = {
     "maze-discrete": 0.075,
     "maze-continuous": 0.23,
-    "maze-point": 2.8,
+    "maze-point": 3.1,
     "maze-ant": 52.7,
     "key-insertion": 17.4,
 }
@@ -243,9 +245,7 @@ PRESETS: dict[str, Preset] = {
         },
         paper_seeds=10,
         paper_iterations=1500,
-        # 9 methods × 2 seeds × 500 iterations ≈ 3.5 h with 2 workers at 2.8 s per iteration;
-        # ASP-RC costs more: 12.7 s per iteration on 2026-12-20's machine (its Alice collects
-        # about 35,000 steps an iteration), about 1.8 h a run there
+        # 9 methods × 2 seeds × 500 iterations ≈ 3.9 h with 2 workers at 3.1 s per iteration
         default_seeds=2,
         default_iterations=500,
     ),
