@@ -89,7 +89,8 @@ def main() -> None:
         action="append",
         metavar=("X", "Y"),
         help="positions at which to print Bob's mean action (repeatable); default: the goal, "
-        "0.45 behind it along each axis, and 0.5 / 1.0 before it in the corridor",
+        "0.45 behind it along x, along y and along both, and 0.5 / 1.0 before it in the "
+        "corridor",
     )
     args = parser.parse_args()
     default = [[10.0, 10.0], [10.45, 10.0], [10.0, 10.45], [10.45, 10.45], [9.5, 10.0], [9.0, 10.0]]
