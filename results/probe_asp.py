@@ -72,7 +72,7 @@ def probe(run_dir: str, episodes: int, seed: int, positions: np.ndarray) -> None
     solved = np.asarray(played.bob.success, dtype=bool).mean()
     print(f"| Bob solves them in self-play (his budget) | {solved:.2f} |")
     print(f"| Bob solves them as task episodes (T) | {np.asarray(task.success).mean():.2f} |")
-    means = trainer.policy._network_output(trainer.eval_env.reset(positions))
+    means = trainer.policy.mean_action(trainer.eval_env.reset(positions))
     for position, mean in zip(positions, means, strict=True):
         print(f"| Bob's mean action at {_point(position)} | {_point(mean)} |")
 
