@@ -1,0 +1,96 @@
+"""Where a PMM curriculum's frontier stands, from the maps a run saves every 100 iterations,
+and where a policy succeeds, from ``startcurriculum evaluate``'s cell-by-cell files.
+
+    .venv/bin/python results/frontier_maps.py results/fig6a-1500/sg-pmm/seed_0 ... [--split 94]
+    .venv/bin/python results/frontier_maps.py docs/results/fig6a-1500/evaluation/*/*.npz
+
+Reads each run's ``maps/iter_*.npz`` (committed with the run) and prints one markdown table:
+per saved iteration, the cells the PMM covers (J > 0) on the goal's side of a path distance
+``--split`` (in cells, along free face-adjacent cells from the goal's cell) and beyond it, the
+mean J beyond it, and the share of the curriculum's start distribution that lies beyond it.
+On the point G-maze the bottom-right corner lies 94–96 cells from the goal, so the default
+split says whether the frontier has passed it. For an evaluation file (``.npz``) it prints
+the success of the episodes from each side of the split, and over all of them.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from startcurriculum.experiments.evaluate import grid_distances
+
+
+def rows(run: Path, split: int) -> list[str]:
+    out = []
+    for path in sorted((run / "maps").glob("iter_*.npz")):
+        snapshot = np.load(path)
+        free, performance = snapshot["free"], snapshot["performance"]
+        probabilities = snapshot["probabilities"]
+        distance = grid_distances(free, tuple(int(g) for g in snapshot["goal"]))
+        near = free & (distance >= 0) & (distance <= split)
+        far = free & (distance > split)
+        covered = performance > 0
+        out.append(
+            f"| {run} | {int(snapshot['iteration'])} "
+            f"| {int((covered & near).sum())} / {int(near.sum())} "
+            f"| {int((covered & far).sum())} / {int(far.sum())} "
+            f"| {performance[far].mean():.3f} "
+            f"| {probabilities[far].sum() / probabilities[free].sum():.3f} |"
+        )
+    return out
+
+
+def evaluation_row(path: Path, split: int) -> str:
+    evaluation = np.load(path)
+    if str(evaluation["distance_unit"]) != "cells":
+        raise SystemExit(f"{path}: its distances are not path distances in cells")
+    success, distance = evaluation["success"], evaluation["distance"]
+    near, far = (distance >= 0) & (distance <= split), distance > split
+    return (
+        f"| {path} | {int(evaluation['iteration'])} | {success.mean():.3f} "
+        f"| {success[near].mean():.3f} ({int(near.sum())}) "
+        f"| {success[far].mean():.3f} ({int(far.sum())}) |"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument(
+        "runs", nargs="+", type=Path, help="run directories with maps/, or evaluation .npz files"
+    )
+    parser.add_argument("--split", type=int, default=94, help="path distance in cells (default 94)")
+    args = parser.parse_args()
+    if args.split < 0:
+        parser.error(f"--split must be a distance of 0 cells or more, got {args.split}")
+    evaluations = [path for path in args.runs if path.suffix == ".npz"]
+    runs = [path for path in args.runs if path.suffix != ".npz"]
+    for path in evaluations:
+        if not path.is_file():
+            parser.error(f"{path} does not exist")
+    for run in runs:
+        if not sorted((run / "maps").glob("iter_*.npz")):
+            parser.error(f"{run} has no maps/iter_*.npz: is it a PMM run directory?")
+    split = args.split
+    if evaluations:
+        print(
+            f"| evaluation | iteration | success, all | path ≤ {split} (episodes) "
+            "| beyond (episodes) |"
+        )
+        print("|---|---|---|---|---|")
+        print("\n".join(evaluation_row(path, split) for path in evaluations))
+    if not runs:
+        return
+    print(
+        f"| run | iteration | covered, path ≤ {split} | covered, beyond "
+        f"| mean J beyond | start probability beyond |"
+    )
+    print("|---|---|---|---|---|---|")
+    for run in runs:
+        print("\n".join(rows(run, split)))
+
+
+if __name__ == "__main__":
+    main()
