@@ -4,10 +4,11 @@ and where a policy succeeds, from ``startcurriculum evaluate``'s cell-by-cell fi
     .venv/bin/python results/frontier_maps.py results/fig6a-1500/sg-pmm/seed_0 ... [--split 94]
     .venv/bin/python results/frontier_maps.py docs/results/fig6a-1500/evaluation/*/*.npz
 
-Reads each run's ``maps/iter_*.npz`` (committed with the run) and prints one markdown table:
-per saved iteration, the cells the PMM covers (J > 0) on the goal's side of a path distance
-``--split`` (in cells, along free face-adjacent cells from the goal's cell) and beyond it, the
-mean J beyond it, and the share of the curriculum's start distribution that lies beyond it.
+Reads each run's ``maps/iter_*.npz`` (written by training; git ignores ``maps/``, so only
+on the machine that trained it) and prints one markdown table: per saved iteration, the cells
+the PMM covers (J > 0) on the goal's side of a path distance ``--split`` (in cells, along free
+face-adjacent cells from the goal's cell) and beyond it, the mean J beyond it, and the share
+of the curriculum's start distribution that lies beyond it.
 On the point G-maze the bottom-right corner lies 94–96 cells from the goal, so the default
 split says whether the frontier has passed it. For an evaluation file (``.npz``) it prints
 the success of the episodes from each side of the split, and over all of them.

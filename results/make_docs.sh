@@ -4,7 +4,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 SC=${SC:-.venv/bin/startcurriculum}
 finished() { compgen -G "results/$1/*/seed_*/done.json" > /dev/null; }
-for sweep in fig2a fig2b long goal-cell fig3 fig5a tpg-gains fig6a fig6b-reduced fig8-reduced; do
+for sweep in fig2a fig2b long goal-cell fig3 fig5a tpg-gains fig6a fig6a-1500 fig6b-reduced \
+    fig8-reduced; do
   if finished "$sweep"; then
     $SC report "results/$sweep" --out "docs/results/$sweep" --finished-only > /dev/null
   fi
@@ -51,4 +52,22 @@ if [ -f results/fig6a/asp/seed_0/checkpoint.pt ] && [ -f results/fig6a/asp/seed_
     echo 'Written by `python results/probe_asp.py results/fig6a/asp/seed_0 results/fig6a/asp/seed_1` (needs the runs'"'"' checkpoints; `results/make_docs.sh` reruns it where they exist).'
     .venv/bin/python results/probe_asp.py results/fig6a/asp/seed_0 results/fig6a/asp/seed_1
   } > docs/results/fig6a/asp_probe.md
+fi
+# Fig. 6a at 1,500 iterations: SG PMM's policies from every free cell, and where its PMM
+# frontier stood every 100 iterations (the maps and checkpoints stay on the training machine).
+for run in sg-pmm/seed_0 sg-pmm/seed_1 rc/seed_0 rc/seed_1; do
+  if [ -f "results/fig6a-1500/$run/checkpoint.pt" ] && [ -f "results/fig6a-1500/$run/done.json" ]; then
+    $SC evaluate "results/fig6a-1500/$run" --rollouts 2 \
+      --out "docs/results/fig6a-1500/evaluation/${run/\/seed_/_seed_}" > /dev/null
+  fi
+done
+if compgen -G "results/fig6a-1500/sg-pmm/seed_*/maps/iter_*.npz" > /dev/null; then
+  {
+    echo "# Fig. 6a at 1,500 iterations: which side of the bottom-right corner"
+    echo
+    echo 'Written by `python results/frontier_maps.py docs/results/fig6a-1500/evaluation/*/*.npz results/fig6a-1500/sg-pmm/seed_0 results/fig6a-1500/sg-pmm/seed_1` (the maps stay on the training machine; `results/make_docs.sh` reruns it where they exist). The corner lies 94–96 cells along the free path from the goal; 400 free cells lie within 94, 128 beyond.'
+    echo
+    .venv/bin/python results/frontier_maps.py docs/results/fig6a-1500/evaluation/*/*.npz \
+      results/fig6a-1500/sg-pmm/seed_0 results/fig6a-1500/sg-pmm/seed_1
+  } > docs/results/fig6a-1500/frontier.md
 fi
