@@ -89,6 +89,7 @@ def _config_fields() -> dict[str, list[Any]]:
         "gs_high": [0.9, 1.0, 0.05, 2.0],
         "tpg_temperature": [0.2, 0.0, math.inf],
         "pmm_goal_value": [None, 0.5, 2.0],
+        "pmm_unvisited": ["zero", "keep", "forget", 1],
         "map_every": [1, 100],
         "imports": [[], ["startcurriculum"], ["no_such_module_xyz"], [""], ["..x"], "os"],
     }

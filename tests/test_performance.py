@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from startcurriculum.performance import GroundTruthMap, PerformanceMap, VisitedMap
 from startcurriculum.spaces import GridStartSpace
@@ -114,3 +115,62 @@ def test_pmm_goal_value_pins_the_goal_cell():
     pmm.refit()
     assert pmm.values[2, 0] == 1.0 and pmm.values[1, 0] == 1.0
     assert PerformanceMap(space3x2()).values[2, 0] == 0.0
+
+
+def test_pmm_unvisited_keep_holds_a_cell_until_a_trajectory_crosses_it_again():
+    pmm = PerformanceMap(space3x2(), unvisited="keep")
+    pmm.observe(batch([[(0, 0), (1, 0)], [(0, 1)]], [True, False]))
+    pmm.refit()
+    assert pmm.values[0, 0] == 1.0 and pmm.values[1, 0] == 1.0 and pmm.values[0, 1] == 0.0
+    pmm.observe(batch([[(1, 0)], [(0, 1)]], [False, True]))
+    pmm.refit()
+    # (0, 0) was not crossed: kept at 1; the two crossed cells read the new data only
+    assert pmm.values[0, 0] == 1.0 and pmm.values[1, 0] == 0.0 and pmm.values[0, 1] == 1.0
+    assert pmm.values[2, 1] == 0.0  # never visited: 0 as under the paper's rule
+    # the same data under the paper's rule forgets (0, 0)
+    zero = PerformanceMap(space3x2())
+    zero.observe(batch([[(0, 0), (1, 0)]], [True]))
+    zero.refit()
+    zero.observe(batch([[(1, 0)]], [True]))
+    zero.refit()
+    assert zero.values[0, 0] == 0.0 and zero.values[1, 0] == 1.0
+
+
+def test_pmm_unvisited_keep_survives_a_checkpoint_and_bad_values_are_refused():
+    pmm = PerformanceMap(space3x2(), unvisited="keep")
+    pmm.observe(batch([[(0, 0)]], [True]))
+    pmm.refit()
+    other = PerformanceMap(space3x2(), unvisited="keep")
+    other.load_state_dict(pmm.state_dict())
+    other.observe(batch([[(2, 1)]], [False]))
+    other.refit()
+    assert other.values[0, 0] == 1.0 and other.values[2, 1] == 0.0
+    with pytest.raises(ValueError, match="unvisited must be one of"):
+        PerformanceMap(space3x2(), unvisited="forget")
+
+
+def test_config_refuses_an_unknown_pmm_unvisited_rule_in_one_line():
+    from startcurriculum.errors import UserError
+    from startcurriculum.experiments.config import TrainConfig
+
+    assert TrainConfig(pmm_unvisited="keep").validate().pmm_unvisited == "keep"
+    with pytest.raises(UserError, match=r"^pmm_unvisited must be one of zero, keep, got 'x'$"):
+        TrainConfig(pmm_unvisited="x").validate()
+
+
+def test_a_run_builds_its_pmm_with_the_configured_unvisited_rule(tmp_path):
+    pytest.importorskip("torch")
+    from startcurriculum.experiments.config import TrainConfig
+    from startcurriculum.experiments.rundir import RunDirectory
+    from startcurriculum.experiments.train import Trainer
+
+    for rule in ("zero", "keep"):
+        config = TrainConfig(
+            task="chain",
+            imports=["chain_task"],
+            task_options={"length": 12, "horizon": 20},
+            pmm_unvisited=rule,
+        )
+        trainer = Trainer(config, RunDirectory(tmp_path / rule))
+        assert isinstance(trainer.performance, PerformanceMap)
+        assert trainer.performance.unvisited == rule

@@ -403,6 +403,12 @@ def test_method_label_marks_a_pinned_goal_cell() -> None:
     assert method_label({**config, "pmm_goal_value": None}) == "SG PMM"
 
 
+def test_method_label_marks_a_pmm_that_keeps_unvisited_cells() -> None:
+    config = {"curriculum": "sg", "performance": "pmm", "pmm_unvisited": "keep"}
+    assert method_label(config) == "SG PMM (unvisited keep)"
+    assert method_label({**config, "pmm_unvisited": "zero"}) == "SG PMM"
+
+
 def test_method_label_marks_tpg_over_all_gains() -> None:
     config = {"curriculum": "tpg", "performance": "pmm", "tpg_positive_only": False}
     assert method_label(config) == "TPG PMM (all gains)"

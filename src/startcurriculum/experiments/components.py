@@ -97,7 +97,9 @@ def make_performance(
 ) -> PerformanceModel:
     """The PM model of a run; ``critic`` reads the learner's ``value_fn`` through ``env``."""
     if config.performance == "pmm":
-        return PerformanceMap(space, goal_value=config.pmm_goal_value)
+        return PerformanceMap(
+            space, goal_value=config.pmm_goal_value, unvisited=config.pmm_unvisited
+        )
     if config.performance == "pmn":
         from startcurriculum.performance.network import StartValueNetwork
 

@@ -27,6 +27,7 @@ from startcurriculum.envs.registry import (
     task_options,
 )
 from startcurriculum.errors import UserError
+from startcurriculum.performance.map import PMM_UNVISITED
 from startcurriculum.rl.config import TRPOConfig
 
 CURRICULA = ("ust", "gs", "spcrl", "tpg", "sg")
@@ -56,6 +57,8 @@ class TrainConfig:
     truth_rollouts: int = 10
     #: pin the PMM's goal cell to this value (None: the released code's 0, see PerformanceMap)
     pmm_goal_value: float | None = None
+    #: what a PMM cell unvisited since the last refit reads: "zero" (the paper's) or "keep"
+    pmm_unvisited: str = "zero"
     # selectors
     gs_low: float = 0.1
     gs_high: float = 0.9
@@ -146,6 +149,11 @@ class TrainConfig:
             )
         if self.pmm_goal_value is not None and not 0 <= self.pmm_goal_value <= 1:
             raise UserError(f"pmm_goal_value must lie in [0, 1], got {self.pmm_goal_value!r}")
+        if self.pmm_unvisited not in PMM_UNVISITED:
+            raise UserError(
+                f"pmm_unvisited must be one of {', '.join(PMM_UNVISITED)}, "
+                f"got {self.pmm_unvisited!r}"
+            )
         if self.seed < 0:
             raise UserError(f"seed must be a non-negative integer, got {self.seed!r}")
         if not isinstance(self.trpo, TRPOConfig):

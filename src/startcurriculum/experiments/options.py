@@ -22,6 +22,7 @@ from startcurriculum.experiments.config import (
     CURRICULA,
     EVAL_PROTOCOLS,
     PERFORMANCE_MODELS,
+    PMM_UNVISITED,
     TrainConfig,
 )
 from startcurriculum.rl.config import TRPOConfig
@@ -49,6 +50,8 @@ _RUN_HELP = {
     "update_every": "l: iterations between PM updates, evaluations and metrics rows",
     "truth_rollouts": "ground-truth map: rollouts from every free cell per update",
     "pmm_goal_value": "pin the PMM's goal cell to this value (default: not pinned, 0)",
+    "pmm_unvisited": "what a PMM cell no trajectory crossed since the last update reads: zero "
+    "(the paper's) or keep (its last value)",
     "gs_low": "GS: keep cells with J above this",
     "gs_high": "GS: keep cells with J below this",
     "tpg_temperature": "TPG's η",
@@ -66,6 +69,7 @@ _CHOICES = {
     "curriculum": (*CURRICULA, *BASELINE_NAMES),
     "performance": PERFORMANCE_MODELS,
     "eval_protocol": EVAL_PROTOCOLS,
+    "pmm_unvisited": PMM_UNVISITED,
 }
 _TRPO_HELP = {
     "batch_size": "environment steps per TRPO iteration (whole episodes)",

@@ -10,6 +10,9 @@ from startcurriculum.episodes import TrajectoryBatch
 from startcurriculum.performance.base import MapModel, count_visits, ratio_map
 from startcurriculum.spaces import StartSpace
 
+#: what a PMM cell unvisited since the last refit reads (see :class:`PerformanceMap`)
+PMM_UNVISITED = ("zero", "keep")
+
 
 class PerformanceMap(MapModel):
     """PMM: J(cell) = visits by successful trajectories / all visits, over every state of every
@@ -22,13 +25,22 @@ class PerformanceMap(MapModel):
     its cell reads 0 and SG sees a steep gradient around a goal the agent has mastered.
     ``goal_value`` (e.g. 1.0) pins the goal cell's value instead; the default, None, keeps the
     released code's behaviour.
+
+    ``unvisited`` says what a cell that no trajectory crossed since the last refit reads:
+    ``"zero"`` (the paper's rule) or ``"keep"``, its value from the last refit that saw it (0
+    until one did). Under ``"zero"`` a mastered cell that the current starts happen not to
+    cross reads like a failing one, and SG sees a false edge around it (``docs/results.md``,
+    Fig. 6a at 1,500 iterations).
     """
 
-    def __init__(self, space: StartSpace, goal_value: float | None = None):
+    def __init__(self, space: StartSpace, goal_value: float | None = None, unvisited: str = "zero"):
         if goal_value is not None and not 0.0 <= goal_value <= 1.0:
             raise ValueError(f"goal_value must lie in [0, 1] or be None, got {goal_value}")
+        if unvisited not in PMM_UNVISITED:
+            raise ValueError(f"unvisited must be one of {PMM_UNVISITED}, got {unvisited!r}")
         super().__init__(space)
         self.goal_value = goal_value
+        self.unvisited = unvisited
         self._wins = np.zeros(self.space.n_cells)
         self._visits = np.zeros(self.space.n_cells)
 
@@ -43,8 +55,13 @@ class PerformanceMap(MapModel):
         return bool(self._visits.any())
 
     def refit(self) -> None:
-        """Rebuild the map from the data observed since the last refit, then forget that data."""
-        self._values = ratio_map(self.space, self._wins, self._visits)
+        """Rebuild the map from the data observed since the last refit, then forget that data
+        (cells it did not visit read 0, or keep their value under ``unvisited="keep"``)."""
+        values = ratio_map(self.space, self._wins, self._visits)
+        if self.unvisited == "keep":
+            seen = self.space.to_grid(self._visits) > 0
+            values = np.where(seen, values, self._values)
+        self._values = values
         if self.goal_value is not None:
             self._values[self.space.goal] = self.goal_value
         self._wins[:] = 0.0

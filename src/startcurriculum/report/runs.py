@@ -110,6 +110,8 @@ def _base_label(config: dict) -> str:
     goal = _setting(config, "pmm_goal_value")
     if performance == "pmm" and goal is not None:
         suffix += f" (goal={goal:g})"
+    if performance == "pmm" and _setting(config, "pmm_unvisited") == "keep":
+        suffix += " (unvisited keep)"
     if curriculum == "tpg" and _setting(config, "tpg_positive_only") is False:
         suffix += " (all gains)"
     temperature = _setting(config, "tpg_temperature")
