@@ -71,3 +71,14 @@ if compgen -G "results/fig6a-1500/sg-pmm/seed_*/maps/iter_*.npz" > /dev/null; th
       results/fig6a-1500/sg-pmm/seed_0 results/fig6a-1500/sg-pmm/seed_1
   } > docs/results/fig6a-1500/frontier.md
 fi
+# Our PMM option: unvisited cells keep their value (SG PMM on fig6a's settings, 2 seeds × 500).
+if compgen -G "results/pmm-unvisited/*/seed_*/done.json" > /dev/null; then
+  $SC report results/fig6a/sg-pmm results/pmm-unvisited/sg-pmm-keep \
+    --out docs/results/pmm-unvisited --finished-only > /dev/null
+fi
+for seed in 0 1; do
+  if [ -f "results/pmm-unvisited/sg-pmm-keep/seed_$seed/checkpoint.pt" ]; then
+    $SC evaluate "results/pmm-unvisited/sg-pmm-keep/seed_$seed" --rollouts 2 \
+      --out "docs/results/pmm-unvisited/evaluation/sg-pmm-keep_seed_$seed" > /dev/null
+  fi
+done
