@@ -26,19 +26,12 @@ NEAR = 2
 
 def near(mask: np.ndarray, reach: int) -> np.ndarray:
     """Cells within ``reach`` (either axis) of a True cell of ``mask``."""
+    nx, ny = mask.shape
+    padded = np.pad(mask, reach)
     out = np.zeros_like(mask)
-    for dx in range(-reach, reach + 1):
-        for dy in range(-reach, reach + 1):
-            shifted = np.roll(np.roll(mask, dx, axis=0), dy, axis=1)
-            if dx > 0:
-                shifted[:dx] = False
-            elif dx < 0:
-                shifted[dx:] = False
-            if dy > 0:
-                shifted[:, :dy] = False
-            elif dy < 0:
-                shifted[:, dy:] = False
-            out |= shifted
+    for dx in range(2 * reach + 1):
+        for dy in range(2 * reach + 1):
+            out |= padded[dx : dx + nx, dy : dy + ny]
     return out
 
 
