@@ -53,9 +53,18 @@ if [ -f results/fig6a/asp/seed_0/checkpoint.pt ] && [ -f results/fig6a/asp/seed_
     .venv/bin/python results/probe_asp.py results/fig6a/asp/seed_0 results/fig6a/asp/seed_1
   } > docs/results/fig6a/asp_probe.md
 fi
+# Fig. 6a, every run's largest fall of evaluation success (from the committed metrics alone).
+{
+  echo "# Fig. 6a at 500 iterations: each run's largest fall of evaluation success"
+  echo
+  echo 'Written by `python results/curve_drops.py results/fig6a/*/seed_*` from the runs'"'"' metrics.csv.'
+  echo
+  .venv/bin/python results/curve_drops.py results/fig6a/*/seed_*
+} > docs/results/fig6a/curve_drops.md
 # Fig. 6a at 1,500 iterations: SG PMM's policies from every free cell, and where its PMM
 # frontier stood every 100 iterations (the maps and checkpoints stay on the training machine).
-for run in sg-pmm/seed_0 sg-pmm/seed_1 rc/seed_0 rc/seed_1; do
+for run in sg-pmm/seed_0 sg-pmm/seed_1 rc/seed_0 rc/seed_1 tpg-pmm-0.2/seed_0 tpg-pmm-0.2/seed_1 \
+  tpg-pmm-1.0/seed_0 tpg-pmm-1.0/seed_1; do
   if [ -f "results/fig6a-1500/$run/checkpoint.pt" ] && [ -f "results/fig6a-1500/$run/done.json" ]; then
     $SC evaluate "results/fig6a-1500/$run" --rollouts 2 \
       --out "docs/results/fig6a-1500/evaluation/${run/\/seed_/_seed_}" > /dev/null
