@@ -14,18 +14,11 @@ comparison. A run whose success never falls is listed with a drop of 0.
 from __future__ import annotations
 
 import argparse
-import csv
 from pathlib import Path
 
 import numpy as np
 
-
-def columns(run: Path) -> dict[str, np.ndarray]:
-    with (run / "metrics.csv").open(newline="", encoding="utf-8") as handle:
-        rows = list(csv.DictReader(handle))
-    if not rows:
-        raise SystemExit(f"{run}: metrics.csv has no rows")
-    return {key: np.array([float(r[key]) for r in rows]) for key in rows[0]}
+from startcurriculum.report.runs import read_metrics
 
 
 def largest_drop(success: np.ndarray) -> tuple[int, int]:
@@ -41,7 +34,9 @@ def mean_text(values: np.ndarray | None, digits: int) -> str:
 
 
 def row(run: Path) -> str:
-    data = columns(run)
+    data = read_metrics(run / "metrics.csv")
+    if not data or data["success_rate"].size == 0:
+        raise SystemExit(f"{run}: metrics.csv has no rows")
     success = data["success_rate"]
     iteration = data["iteration"].astype(int)
     peak, trough = largest_drop(success)
