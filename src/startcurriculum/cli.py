@@ -92,6 +92,13 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _non_negative_int(text: str) -> int:
+    value = _int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {value}")
+    return value
+
+
 def _int(text: str) -> int:
     try:
         return int(text)
@@ -297,6 +304,26 @@ def build_parser() -> argparse.ArgumentParser:
     )
     bench.add_argument("--repeats", type=_positive_int, default=10)
     bench.add_argument("--only", action="append", default=None, help="benchmark name(s)")
+    bench.add_argument(
+        "--profile",
+        metavar="TASK",
+        default=None,
+        help="instead of the benchmarks, time every part of a training iteration of TASK's "
+        "paper configuration and print the table (maze-discrete, maze-continuous, maze-point, "
+        "maze-ant, key-insertion)",
+    )
+    bench.add_argument(
+        "--iterations",
+        type=_positive_int,
+        default=None,
+        help="--profile: iterations timed (default: 2 curriculum updates' worth)",
+    )
+    bench.add_argument(
+        "--warmup",
+        type=_non_negative_int,
+        default=None,
+        help="--profile: iterations trained untimed first (default: one update's worth)",
+    )
 
     from startcurriculum.envs.generate import GOAL_RULES, KINDS
 
@@ -501,6 +528,20 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from startcurriculum.bench import run_benchmarks
 
+    if args.profile is not None:
+        from startcurriculum.experiments.profile import profile_config, profile_training
+
+        preset, method, config = profile_config(args.profile)
+        every = config.update_every
+        profile = profile_training(
+            config,
+            iterations=args.iterations or 2 * every,
+            warmup=every if args.warmup is None else args.warmup,
+            preset=preset,
+            method=method,
+        )
+        print(profile.table())
+        return 0
     results = run_benchmarks(repeats=args.repeats, only=args.only)
     print(json.dumps(results, indent=2))
     return 0

@@ -336,15 +336,28 @@ class AntMaze:
         """Advance every episode by one step (5 substeps of 0.01) under ``actions`` (N, 8),
         clipped to ±1. Reaching the goal is a success and terminal; a fall (torso height out
         of ``healthy_z``, or a non-finite state) is a failure and terminal."""
+        actions = self._checked_actions(actions, self.num_envs)
+        np.clip(actions[:, None, :], -CONTROL_RANGE, CONTROL_RANGE, out=self._sim.control)
+        self._sim.advance()
+        return self._outcome(self._sim.state)
+
+    def step_rows(self, rows: np.ndarray, actions: np.ndarray) -> StepResult:
+        """:meth:`step` for the episodes ``rows`` alone, ``actions`` (k, 8) theirs; the other
+        episodes stay as they are. The result has one row per row of ``rows``."""
+        rows = np.asarray(rows, dtype=np.int64)
+        actions = self._checked_actions(actions, rows.shape[0])
+        return self._outcome(self._sim.advance_rows(rows, actions, -CONTROL_RANGE, CONTROL_RANGE))
+
+    def _checked_actions(self, actions: np.ndarray, n: int) -> np.ndarray:
         actions = np.asarray(actions, dtype=np.float64)
-        n, nu = self.num_envs, self.model.nu
+        nu = self.model.nu
         if actions.shape != (n, nu):
             raise ValueError(f"actions must have shape {(n, nu)}, got {actions.shape}")
         if np.isnan(actions).any():
             raise ValueError("actions contain NaN")
-        np.clip(actions[:, None, :], -CONTROL_RANGE, CONTROL_RANGE, out=self._sim.control)
-        self._sim.advance()
-        state = self._sim.state
+        return actions
+
+    def _outcome(self, state: np.ndarray) -> StepResult:
         q = self._qpos
         offset = state[:, q : q + 2] - self._goal
         success = np.einsum("ij,ij->i", offset, offset) <= GOAL_TOLERANCE**2

@@ -67,6 +67,17 @@ class VectorTask(Protocol):
     def start_coordinates(self, obs: np.ndarray) -> np.ndarray: ...
 
 
+@runtime_checkable
+class RowStepping(Protocol):
+    """A task that can advance some of its episodes alone: ``step_rows(rows, actions)`` steps
+    the episodes ``rows`` under ``actions`` (one row each) and leaves the others as they are,
+    returning a :class:`StepResult` with one row per stepped episode. Each stepped episode must
+    come out exactly as :meth:`VectorTask.step` would have left it, so that a runner may step
+    only the episodes still running (rollouts with many finished episodes, evaluation)."""
+
+    def step_rows(self, rows: np.ndarray, actions: np.ndarray) -> StepResult: ...
+
+
 def observation_dim(task: VectorTask) -> int:
     return int(task.observation_space.shape[0])
 

@@ -567,15 +567,29 @@ class KeyInsertion:
         """Advance every episode by one step of 0.01 under the torques ``actions`` (N, 7),
         clipped to ±1. Success (9-D distance < 0.03) and a tip outside the 0.4 sphere (a
         failure) terminate."""
+        actions = self._checked_actions(actions, self.num_envs)
+        np.clip(actions[:, None, :], -CONTROL_RANGE, CONTROL_RANGE, out=self._sim.control)
+        self._sim.advance()
+        return self._outcome(self._state)
+
+    def step_rows(self, rows: np.ndarray, actions: np.ndarray) -> StepResult:
+        """:meth:`step` for the episodes ``rows`` alone, ``actions`` (k, 7) theirs; the other
+        episodes stay as they are. The result has one row per row of ``rows``."""
+        rows = np.asarray(rows, dtype=np.int64)
+        actions = self._checked_actions(actions, rows.shape[0])
+        return self._outcome(self._sim.advance_rows(rows, actions, -CONTROL_RANGE, CONTROL_RANGE))
+
+    @staticmethod
+    def _checked_actions(actions: np.ndarray, n: int) -> np.ndarray:
         actions = np.asarray(actions, dtype=np.float64)
-        n = self.num_envs
         if actions.shape != (n, 7):
             raise ValueError(f"actions must have shape {(n, 7)}, got {actions.shape}")
         if np.isnan(actions).any():
             raise ValueError("actions contain NaN")
-        np.clip(actions[:, None, :], -CONTROL_RANGE, CONTROL_RANGE, out=self._sim.control)
-        self._sim.advance()
-        obs, sites = self._observation(self._state)
+        return actions
+
+    def _outcome(self, states: np.ndarray) -> StepResult:
+        obs, sites = self._observation(states)
         success = site_distance(sites) < SUCCESS_DISTANCE
         failed = ~tip_in_sphere(sites) | ~np.isfinite(obs).all(axis=1)
         terminated = success | failed

@@ -189,18 +189,41 @@ class BatchedRollout:
         if self._pool is None:
             raise RuntimeError("the task was closed")
         if self.num_envs:
-            self._pool.rollout(
-                self._models,
-                self._datas,
-                self.state,
-                self.control,
-                control_spec=self._control_spec,
-                skip_checks=True,
-                nstep=self.substeps,
-                initial_warmstart=self._warmstart,
-                state=self._next,
-            )
+            self._rollout(self.state, self.control)
         self.state[:] = self._next[:, -1]
+
+    def advance_rows(
+        self, rows: np.ndarray, actions: np.ndarray, low: float, high: float
+    ) -> np.ndarray:
+        """Step only the episodes ``rows`` (the others keep their states) under ``actions``
+        (k, nu) clipped to [low, high] and held for the substeps; the rows' new states (k,
+        nstate). Each row steps exactly as in :meth:`advance` (rows are independent), and
+        :attr:`substates` then holds the k rows' substeps in its first k rows."""
+        if self._pool is None:
+            raise RuntimeError("the task was closed")
+        k = int(rows.shape[0])
+        control = np.empty((k, self.substeps, self.model.nu))
+        np.clip(actions[:, None, :], low, high, out=control)
+        state = self.state[rows]
+        if k:
+            self._rollout(state, control)
+            state = self._next[:k, -1].copy()
+            self.state[rows] = state
+        return state
+
+    def _rollout(self, state: np.ndarray, control: np.ndarray) -> None:
+        k = int(state.shape[0])
+        self._pool.rollout(
+            self._models[:k],
+            self._datas,
+            state,
+            control,
+            control_spec=self._control_spec,
+            skip_checks=True,
+            nstep=self.substeps,
+            initial_warmstart=self._warmstart[:k],
+            state=self._next[:k],
+        )
 
     def close(self) -> None:
         """Stop the rollout pool's threads (also done when collected)."""

@@ -307,20 +307,32 @@ class PointMaze:
     def step(self, actions: np.ndarray) -> StepResult:
         """Advance every episode by one step (5 substeps of 0.02) under the forces
         ``actions`` (N, 2), clipped to ±5; reaching the goal is a success and terminal."""
+        actions = self._checked_actions(actions, self.num_envs)
+        np.clip(actions[:, None, :], -CONTROL_RANGE, CONTROL_RANGE, out=self._sim.control)
+        self._sim.advance()
+        return self._outcome(self._state)
+
+    def step_rows(self, rows: np.ndarray, actions: np.ndarray) -> StepResult:
+        """:meth:`step` for the episodes ``rows`` alone, ``actions`` (k, 2) theirs; the other
+        episodes stay as they are. The result has one row per row of ``rows``."""
+        rows = np.asarray(rows, dtype=np.int64)
+        actions = self._checked_actions(actions, rows.shape[0])
+        return self._outcome(self._sim.advance_rows(rows, actions, -CONTROL_RANGE, CONTROL_RANGE))
+
+    @staticmethod
+    def _checked_actions(actions: np.ndarray, n: int) -> np.ndarray:
         actions = np.asarray(actions, dtype=np.float64)
-        n = self.num_envs
         if actions.shape != (n, 2):
             raise ValueError(f"actions must have shape {(n, 2)}, got {actions.shape}")
         if np.isnan(actions).any():
             raise ValueError("actions contain NaN")
-        np.clip(actions[:, None, :], -CONTROL_RANGE, CONTROL_RANGE, out=self._sim.control)
-        self._sim.advance()
-        pos = self._state[:, self._qpos : self._qpos + 2]
+        return actions
+
+    def _outcome(self, states: np.ndarray) -> StepResult:
+        pos = states[:, self._qpos : self._qpos + 2]
         offset = pos - self._goal
         success = np.einsum("ij,ij->i", offset, offset) <= GOAL_TOLERANCE**2
-        return StepResult(
-            self._observation(self._state), success.astype(np.float32), success, success
-        )
+        return StepResult(self._observation(states), success.astype(np.float32), success, success)
 
 
 class PointGMazeEnv(TaskEnv):

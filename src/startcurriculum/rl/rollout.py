@@ -27,7 +27,13 @@ from typing import Any
 
 import numpy as np
 
-from startcurriculum.envs.base import action_shape, discrete_actions, observation_dim
+from startcurriculum.envs.base import (
+    RowStepping,
+    StepResult,
+    action_shape,
+    discrete_actions,
+    observation_dim,
+)
 from startcurriculum.episodes import StartQueue, TrajectoryBatch
 from startcurriculum.rl.policies import Policy
 
@@ -174,6 +180,43 @@ class _StepLog:
         )
 
 
+class _Stepper:
+    """Steps a task's running episodes: every row (idle ones under placeholder actions), or,
+    for a :class:`~startcurriculum.envs.base.RowStepping` task, the running rows alone. Keeps
+    a full (n, obs_dim) observation array of its own, whose idle rows hold stale values, and
+    returns the running rows' reward, termination and success."""
+
+    def __init__(self, env: Any, obs: np.ndarray, action_buf: np.ndarray):
+        self.env = env
+        self.rows_alone = isinstance(env, RowStepping)
+        self.obs = obs
+        self._owned = False
+        self._action_buf = action_buf
+
+    def step(
+        self, rows: np.ndarray, actions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if rows.shape[0] == self._action_buf.shape[0]:  # every row runs
+            result: StepResult = self.env.step(actions)
+            self.obs, self._owned = result.obs, False
+            return result.reward, result.terminated, result.success
+        if self.rows_alone:
+            result = self.env.step_rows(rows, actions)
+            if not self._owned:  # never write into an array the task handed out
+                self.obs, self._owned = np.array(self.obs), True
+            self.obs[rows] = result.obs
+            return result.reward, result.terminated, result.success
+        self._action_buf[rows] = actions
+        result = self.env.step(self._action_buf)
+        self.obs, self._owned = result.obs, False
+        return result.reward[rows], result.terminated[rows], result.success[rows]
+
+    def restart(self, rows: np.ndarray, observations: np.ndarray) -> None:
+        if not self._owned:
+            self.obs, self._owned = np.array(self.obs), True
+        self.obs[rows] = observations
+
+
 # Below this many episodes, finding the distinct observations costs more than it saves.
 _DEDUPLICATE_MIN_ROWS = 512
 
@@ -218,7 +261,6 @@ def collect(
         else StartQueue(sample_starts, chunk=n_slots)
     )
 
-    obs = env.reset(queue.take(n_slots))
     slot_ep = np.arange(n_slots, dtype=np.int64)  # episode in each slot, -1 when idle
     slot_t = np.zeros(n_slots, dtype=np.int64)  # steps the slot's episode has taken
     slot_success = np.zeros(n_slots, dtype=bool)  # the slot's episode reached the goal
@@ -231,32 +273,30 @@ def collect(
     completed_steps = 0
     prefix, prefix_steps = 0, 0  # shortest finished start-order prefix, and its steps
     log = _StepLog(record_obs=True)
-    # Idle slots still step (the environment steps every slot); their actions are ignored.
+    # Idle slots step under placeholder actions (ignored), unless the task steps rows alone.
     action_buf = np.zeros((n_slots, *action_shape), dtype=action_dtype)
+    stepper = _Stepper(env, env.reset(queue.take(n_slots)), action_buf)
     everyone = np.arange(n_slots)
     active = everyone
 
     while True:
-        all_active = active.shape[0] == n_slots
         states = env.controllable[active]
-        act_obs = obs[active]
+        act_obs = stepper.obs[active]
         actions = policy.act(act_obs, rng)
-        if not all_active:
-            action_buf[active] = actions
-        next_obs, rewards, terminated, success = env.step(actions if all_active else action_buf)
-        log.add(slot_ep[active], slot_t[active], states, rewards[active], act_obs, actions)
+        rewards, terminated, success = stepper.step(active, actions)
+        log.add(slot_ep[active], slot_t[active], states, rewards, act_obs, actions)
         slot_t[active] += 1
-        slot_success[active] |= success[active]
-        ended = active[terminated[active] | (slot_t[active] >= horizon)]
+        slot_success[active] |= success
+        ending = terminated | (slot_t[active] >= horizon)
+        ended = active[ending]
         if ended.shape[0] == 0:
-            obs = next_obs
             continue
 
         done_eps = slot_ep[ended]
         ep_lengths[done_eps] = slot_t[ended]
         ep_success[done_eps] = slot_success[ended]
-        ep_terminated[done_eps] = terminated[ended]
-        ep_final[done_eps] = next_obs[ended]
+        ep_terminated[done_eps] = terminated[ending]
+        ep_final[done_eps] = stepper.obs[ended]
         completed_steps += int(slot_t[ended].sum())
         while prefix < started and ep_lengths[prefix] >= 0 and prefix_steps < min_steps:
             prefix_steps += int(ep_lengths[prefix])
@@ -283,12 +323,10 @@ def collect(
             slot_t[relaunch] = 0
             slot_success[relaunch] = False
             started += n_new
-            next_obs = np.array(next_obs)
-            next_obs[relaunch] = env.reset_some(relaunch, new_starts)
+            stepper.restart(relaunch, env.reset_some(relaunch, new_starts))
         active = everyone[slot_ep >= 0]
         if active.shape[0] == 0:  # cannot happen: the bound guarantees a finished prefix
             raise RuntimeError("collect: every slot idle before the batch was complete")
-        obs = next_obs
 
     return log.assemble(
         lengths=ep_lengths[:prefix].copy(),
@@ -342,38 +380,34 @@ def run_episodes(
             final_obs=np.empty((0, *obs_shape), np.float32),
             horizon_is_terminal=bool(env.horizon_is_terminal),
         )
-    obs = env.reset(starts)
     lengths = np.zeros(n, dtype=np.int64)
     success = np.zeros(n, dtype=bool)
     terminated_at = np.zeros(n, dtype=bool)
     final_obs = np.zeros((n, obs_dim), dtype=np.float32)
     alive = np.arange(n)
     action_buf = np.zeros((n, *action_shape), dtype=action_dtype)
+    stepper = _Stepper(env, env.reset(starts), action_buf)
     log = _StepLog(record_obs=record_obs)
     if deduplicate is None:
         deduplicate = n >= _DEDUPLICATE_MIN_ROWS and not env.start_space.continuous
     for t in range(int(env.horizon)):
-        all_alive = alive.shape[0] == n
         # Fancy indexing copies, so the log never aliases buffers the environment may reuse.
         states = env.controllable[alive]
         state_dim = int(states.shape[1])
-        act_obs = obs[alive]
+        act_obs = stepper.obs[alive]
         actions = policy.act(act_obs, rng, deduplicate=deduplicate)
-        if not all_alive:
-            action_buf[alive] = actions
-        obs, rewards, terminated, reached = env.step(actions if all_alive else action_buf)
-        log.add(alive, np.full(alive.shape[0], t), states, rewards[alive], act_obs, actions)
+        rewards, ends, reached = stepper.step(alive, actions)
+        log.add(alive, np.full(alive.shape[0], t), states, rewards, act_obs, actions)
         lengths[alive] += 1
-        success[alive] |= reached[alive]
-        ends = terminated[alive]
+        success[alive] |= reached
         if ends.any():
             gone = alive[ends]
             terminated_at[gone] = True
-            final_obs[gone] = obs[gone]
+            final_obs[gone] = stepper.obs[gone]
             alive = alive[~ends]
             if alive.shape[0] == 0:
                 break
-    final_obs[alive] = obs[alive]
+    final_obs[alive] = stepper.obs[alive]
     return log.assemble(
         lengths,
         success,

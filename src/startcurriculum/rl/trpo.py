@@ -30,6 +30,7 @@ continuous observations nothing repeats and the batch is used as is.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -219,8 +220,18 @@ class TRPO:
         adv_t = torch.from_numpy(advantages.astype(np.float32))
         actions_t = torch.from_numpy(np.ascontiguousarray(rollout.actions))
 
-        stats = self._policy_step(obs_t, index_t, weights_t, actions_t, adv_t)
+        times = {"policy_gradient_time": 0.0, "conjugate_gradient_time": 0.0}
+        start = time.perf_counter()
+        stats = self._policy_step(obs_t, index_t, weights_t, actions_t, adv_t, times)
+        policy_done = time.perf_counter()
         stats.update(self._fit_critic(obs_t, index, counts, returns, values))
+        # Wall time of the parts (for profiles): the line search is what the policy step
+        # spent after the conjugate gradient.
+        stats.update(
+            times,
+            line_search_time=policy_done - start - sum(times.values()),
+            critic_time=time.perf_counter() - policy_done,
+        )
         stats.update(
             num_steps=float(n),
             num_episodes=float(rollout.num_episodes),
@@ -250,8 +261,10 @@ class TRPO:
         weights: torch.Tensor | None,
         actions: torch.Tensor,
         adv: torch.Tensor,
+        times: dict[str, float],
     ) -> dict[str, float]:
         cfg, policy, params = self.config, self.policy, self._params.params
+        start = time.perf_counter()
         dist = policy.distribution(obs)
         logp = policy.log_prob_params(dist, actions, index)
         logp_old = logp.detach()
@@ -268,6 +281,7 @@ class TRPO:
         surr = surrogate(logp)
         surr_old = float(surr.detach())
         g = self._params.flat(torch.autograd.grad(surr, params))
+        times["policy_gradient_time"] = time.perf_counter() - start
         rejected = {
             "kl": 0.0,
             "surrogate_gain": 0.0,
@@ -281,6 +295,7 @@ class TRPO:
             return rejected
 
         # Fisher-vector products (the Hessian of the mean KL at θ_old), plus damping.
+        start = time.perf_counter()
         if cfg.fisher == "analytic":
             fisher = policy.fisher_product(obs, weights)
         else:
@@ -290,6 +305,7 @@ class TRPO:
             return fisher(v).add_(v, alpha=cfg.damping)
 
         direction, f_direction = _conjugate_gradient(fisher_vector, g, cfg.cg_iters)
+        times["conjugate_gradient_time"] = time.perf_counter() - start
         shs = float(direction @ f_direction)
         if not (math.isfinite(shs) and shs > 0):
             return rejected
