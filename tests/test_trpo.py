@@ -24,7 +24,7 @@ from startcurriculum.rl import (
     run_episodes,
 )
 from startcurriculum.rl.policies import kl_hessian_product
-from startcurriculum.rl.trpo import _conjugate_gradient, conjugate_gradient
+from startcurriculum.rl.trpo import _conjugate_gradient, _subsample, conjugate_gradient
 
 CORRIDOR = "G.......\n"  # 8 × 1, goal at the left end
 
@@ -103,6 +103,7 @@ def test_gae_rejects_inconsistent_episodes() -> None:
         ("hidden", (), "hidden"),
         ("hidden", (64, 0), "hidden"),
         ("fisher", "exact", "fisher"),
+        ("fisher_subsample", 0, "fisher_subsample"),
     ],
 )
 def test_config_validation(field: str, value: object, message: str) -> None:
@@ -386,6 +387,35 @@ def test_both_fisher_products_give_the_same_step(rng: np.random.Generator) -> No
     )
 
 
+def test_fisher_subsample_takes_every_kth_row_with_renormalised_weights() -> None:
+    obs = torch.arange(14.0).reshape(7, 2)
+    weights = torch.tensor([0.1, 0.2, 0.1, 0.3, 0.1, 0.1, 0.1])
+    rows, kept = _subsample(obs, weights, 3)
+    torch.testing.assert_close(rows, obs[[0, 3, 6]])
+    torch.testing.assert_close(kept, torch.tensor([0.2, 0.6, 0.2]))  # 0.1, 0.3, 0.1 over 0.5
+    rows, kept = _subsample(obs, None, 5)
+    assert kept is None and rows.shape == (2, 2)
+    assert _subsample(obs, weights, 1)[0] is obs
+
+
+def test_fisher_on_a_subsample_keeps_the_trust_region(
+    rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    torch.manual_seed(0)
+    policy = GaussianPolicy(3, 2, hidden=(16,))
+    config = TRPOConfig(max_kl=1e-3, hidden=(16,), fisher_subsample=5)
+    trpo = TRPO(policy, ValueFunction(3, hidden=(16,)), config)
+    seen = []
+    product = policy.fisher_product
+    monkeypatch.setattr(
+        policy, "fisher_product", lambda o, w: seen.append(o.shape) or product(o, w)
+    )
+    ro = fake_gaussian_batch(rng)
+    stats = trpo.update(ro)
+    assert seen == [(6, 3)]  # rows 0, 5, ..., 25 of the 30
+    assert stats["accepted"] == 1.0 and stats["kl"] <= 1e-3  # the line search checks all rows
+
+
 def test_update_needs_observations(rng: np.random.Generator) -> None:
     env, trpo = corridor_setup()
     ro = run_episodes(env, trpo.policy, env.start_space.sample_uniform(5, rng), rng)
@@ -418,7 +448,11 @@ def test_runs_are_deterministic_and_resume_exactly() -> None:
     rng_b = np.random.default_rng(0)
     rng_b.bit_generator.state = snapshot[2]
     stats_b = train_iterations(env_b, trpo_b, rng_b, 2)
-    assert stats_a == stats_b
+
+    def computed(stats: list[dict[str, float]]) -> list[dict[str, float]]:  # not wall times
+        return [{k: v for k, v in row.items() if not k.endswith("_time")} for row in stats]
+
+    assert computed(stats_a) == computed(stats_b)
     assert torch.equal(params_a, flat_params(trpo_b.policy))
 
 

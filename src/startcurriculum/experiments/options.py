@@ -80,6 +80,7 @@ _TRPO_HELP = {
     "hidden": "hidden layer sizes of policy and critic, comma separated",
     "cg_iters": "conjugate-gradient steps",
     "critic_iters": "critic L-BFGS iterations",
+    "fisher_subsample": "Fisher-vector products on every k-th sample (1: all, the paper's)",
 }
 
 

@@ -44,6 +44,9 @@ class TRPOConfig:
     # Fisher-vector products: "analytic" (Jᵀ H J from cached activations, the fast path of
     # Policy.fisher_product) or "autograd" (the KL differentiated twice); the same matrix.
     fisher: str = "analytic"
+    #: Fisher-vector products on every k-th sample of the batch only (an opt-in speed setting,
+    #: as OpenAI baselines' TRPO uses every 5th; 1, the paper's, uses every sample)
+    fisher_subsample: int = 1
 
     def __post_init__(self) -> None:
         self.hidden = tuple(self.hidden)
@@ -51,7 +54,7 @@ class TRPOConfig:
 
     def validate(self) -> TRPOConfig:
         """Raise a ValueError naming the first invalid setting; return self."""
-        positive_ints = ("batch_size", "cg_iters", "critic_iters")
+        positive_ints = ("batch_size", "cg_iters", "critic_iters", "fisher_subsample")
         for name in positive_ints:
             value = getattr(self, name)
             if not _is_int(value) or value <= 0:

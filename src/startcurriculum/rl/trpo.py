@@ -174,6 +174,19 @@ def _weighted(per_row: torch.Tensor, weights: torch.Tensor | None) -> torch.Tens
     return per_row.mean() if weights is None else (per_row * weights).sum()
 
 
+def _subsample(
+    obs: torch.Tensor, weights: torch.Tensor | None, every: int
+) -> tuple[torch.Tensor, torch.Tensor | None]:
+    """Every ``every``-th row of ``obs`` and its weight, renormalised to sum to 1 (the
+    Fisher matrix estimated on a subsample: ``TRPOConfig.fisher_subsample``)."""
+    if every == 1 or obs.shape[0] <= every:
+        return obs, weights
+    if weights is None:
+        return obs[::every], None
+    kept = weights[::every]
+    return obs[::every], kept / kept.sum()
+
+
 class TRPO:
     """TRPO for a :class:`Policy` with a :class:`ValueFunction` baseline (see the module
     docstring for the algorithm). :meth:`update` draws no random numbers."""
@@ -296,10 +309,11 @@ class TRPO:
 
         # Fisher-vector products (the Hessian of the mean KL at θ_old), plus damping.
         start = time.perf_counter()
+        fisher_obs, fisher_weights = _subsample(obs, weights, cfg.fisher_subsample)
         if cfg.fisher == "analytic":
-            fisher = policy.fisher_product(obs, weights)
+            fisher = policy.fisher_product(fisher_obs, fisher_weights)
         else:
-            fisher = kl_hessian_product(policy, obs, weights, params)
+            fisher = kl_hessian_product(policy, fisher_obs, fisher_weights, params)
 
         def fisher_vector(v: torch.Tensor) -> torch.Tensor:
             return fisher(v).add_(v, alpha=cfg.damping)
