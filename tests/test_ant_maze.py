@@ -27,8 +27,8 @@ from startcurriculum.envs.ant_maze import (  # noqa: E402
     AntMazeSettings,
     rotation_matrices,
 )
+from startcurriculum.envs.registry import component_defaults  # noqa: E402
 from startcurriculum.errors import UserError  # noqa: E402
-from startcurriculum.experiments.components import baseline_settings  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -238,10 +238,7 @@ def test_registered_task_and_baseline_constants():
     with pytest.raises(UserError, match="integrator"):
         make_task("maze-ant", {"integrator": "rk45"})
 
-    class Config:
-        task = "maze-ant"
-
-    assert baseline_settings(Config, "rc") == {
+    assert component_defaults("maze-ant", "rc") == {
         "n_new": 200,
         "n_old": 100,
         "walk_steps": 50,
@@ -278,7 +275,7 @@ def test_fig6b_preset():
     assert list(preset.methods) == ["ust", "sg-pmm", "tpg-pmm", "spcrl-pmm", "rc"]
     assert (preset.paper_seeds, preset.paper_iterations) == (10, 2500)
     assert preset.tasks == ["maze-ant"] and "maze-ant" in SECONDS_PER_ITERATION
-    assert preset.methods["tpg-pmm"]["tpg_temperature"] == 1.0
+    assert preset.methods["tpg-pmm"]["selector_options"] == {"temperature": 1.0}
     trpo = preset.common["trpo"]
     assert (trpo["batch_size"], trpo["discount"], trpo["max_kl"], trpo["damping"]) == (
         80000,

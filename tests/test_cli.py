@@ -86,7 +86,8 @@ def test_tpg_all_gains_flag_reaches_the_config(tmp_path, tiny_layout):
         "--iterations", "5", "--batch-size", "200", "--out", str(out), "--no-progress",
     )  # fmt: skip
     assert result.returncode == 0, result.stderr
-    assert json.loads((out / "config.json").read_text())["tpg_positive_only"] is False
+    config = json.loads((out / "config.json").read_text())
+    assert config["selector_options"] == {"temperature": 0.2, "positive_only": False}
 
 
 def test_existing_run_is_not_overwritten(tmp_path, tiny_layout):
@@ -113,7 +114,7 @@ def test_existing_run_is_not_overwritten(tmp_path, tiny_layout):
         (["train", "--iterations", "0", "--out", "x"], ["positive integer", "0"]),
         (["train", "--iterations", "-3", "--out", "x"], ["positive integer"]),
         (["train", "--seed", "-1", "--out", "x"], ["--seed", "non-negative integer"]),
-        (["train", "--sg-delta", "-1", "--out", "x"], ["sg_delta (Δ) must be positive"]),
+        (["train", "--sg-delta", "-1", "--out", "x"], ["delta (Δ) must be positive"]),
         (
             ["train", "--task", "maze-continuous", "--asymmetry", "1.5", "--out", "x"],
             ["asymmetry must be in (0, 1]"],
@@ -124,7 +125,14 @@ def test_existing_run_is_not_overwritten(tmp_path, tiny_layout):
             ["ust ignores J"],
         ),
         (["train", "--curriculum", "rc", "--performance", "pmn", "--out", "x"], ["rc proposes"]),
-        (["train", "--tpg-temperature", "0", "--out", "x"], ["tpg_temperature (η)"]),
+        (
+            ["train", "--curriculum", "tpg", "--tpg-temperature", "0", "--out", "x"],
+            ["temperature (η) must be positive"],
+        ),
+        (
+            ["train", "--tpg-temperature", "1", "--out", "x"],
+            ["--tpg-temperature is an option of tpg, not of --curriculum sg"],
+        ),
         (["train", "--proposals", "0", "--out", "x"], ["--proposals", "positive integer"]),
         (["train", "--sg-delta", "abc", "--out", "x"], ["--sg-delta", "must be a number"]),
         (["train", "--layout", "missing.txt", "--out", "x"], ["missing.txt does not exist"]),
@@ -221,7 +229,7 @@ def test_report_group_by_and_label(tmp_path):
         ("report", ["default: DIR/report", "default: by task and method only"]),
         ("maps", ["default: the latest"]),
         ("reproduce", ["parallel runs (default: 2)", "default: the paper's 3200"]),
-        ("bench", ["--repeats REPEATS  default: 10"]),
+        ("bench", ["--repeats REPEATS", "default: 10", "--profile TASK"]),
     ],
 )
 def test_help_shows_defaults(command, shown):

@@ -453,11 +453,11 @@ def test_pmn_curriculum_selects_among_proposals_of_the_set(task):
 
 def test_rc_walks_through_the_arms_dynamics(task):
     from startcurriculum.baselines.reverse_curriculum import ReverseCurriculum
-    from startcurriculum.experiments.components import baseline_settings
     from startcurriculum.experiments.config import TrainConfig
 
-    config = TrainConfig(task="key-insertion", task_options={"starts": COUNT})
-    assert baseline_settings(config, "rc") == {
+    config = TrainConfig(task="key-insertion", task_options={"starts": COUNT}, curriculum="rc")
+    options = config.validate().baseline_options
+    assert {key: options[key] for key in ("n_new", "n_old", "walk_steps", "walk_states")} == {
         "n_new": 600, "n_old": 300, "walk_steps": 50, "walk_states": 10000,
     }  # fmt: skip
     rc = ReverseCurriculum(
@@ -495,7 +495,9 @@ def test_fig8_presets(tmp_path):
         assert config.task == "key-insertion" and config.task_options["horizon"] == 500
         assert config.trpo.batch_size == 50000 and config.trpo.discount == 0.998
         assert (config.trpo.max_kl, config.trpo.damping) == (5e-4, 5e-3)
-        assert (config.update_every, config.proposals, config.sg_delta) == (2, 1000, 0.03)
+        assert (config.update_every, config.proposals) == (2, 1000)
+        if method == "sg-pmn":
+            assert config.selector_options["delta"] == 0.03
         # a PMM needs cells, which a finite start set has not: UST fits a PMN for its maps,
         # RC builds no PM model at all
         expected = "pmm" if method == "rc" else "pmn"
@@ -529,20 +531,26 @@ def test_train_smoke_sg_pmn_through_the_cli(tmp_path, cache):
 
 def test_train_starts_from_the_tasks_own_defaults_and_options_win():
     from startcurriculum.cli import build_parser
+    from startcurriculum.experiments.config import TrainConfig
     from startcurriculum.experiments.options import config_from_args
 
     parser = build_parser()
     config = config_from_args(parser.parse_args(["train", "--task", "key-insertion", "--out", "r"]))
-    assert (config.update_every, config.proposals, config.sg_delta) == (2, 1000, 0.03)
+    assert (config.update_every, config.proposals) == (2, 1000)
+    assert config.selector_options["delta"] == 0.03
     assert (config.trpo.batch_size, config.trpo.discount) == (50000, 0.998)
     given = parser.parse_args(
         ["train", "--task", "key-insertion", "--sg-delta", "0.1", "--batch-size", "500",
          "--out", "r"]
     )  # fmt: skip
     config = config_from_args(given)
-    assert (config.sg_delta, config.trpo.batch_size, config.proposals) == (0.1, 500, 1000)
+    assert config.selector_options["delta"] == 0.1
+    assert (config.trpo.batch_size, config.proposals) == (500, 1000)
     maze = config_from_args(parser.parse_args(["train", "--out", "r"]))
-    assert (maze.sg_delta, maze.proposals) != (0.03, 1000)  # other tasks keep theirs
+    assert (maze.selector_options["delta"], maze.proposals) == (1.0, 100)  # other tasks' own
+    # the library gets the task's SG Δ too: defaults in one place
+    library = TrainConfig(task="key-insertion", task_options={"starts": COUNT}).validate()
+    assert library.selector_options["delta"] == 0.03
 
 
 def test_walks_restart_evenly_over_tip_heights_so_the_set_leaves_the_lock(monkeypatch):

@@ -153,9 +153,14 @@ def test_config_refuses_an_unknown_pmm_unvisited_rule_in_one_line():
     from startcurriculum.errors import UserError
     from startcurriculum.experiments.config import TrainConfig
 
-    assert TrainConfig(pmm_unvisited="keep").validate().pmm_unvisited == "keep"
-    with pytest.raises(UserError, match=r"^pmm_unvisited must be one of zero, keep, got 'x'$"):
-        TrainConfig(pmm_unvisited="x").validate()
+    keep = TrainConfig(performance_options={"unvisited": "keep"}).validate()
+    assert keep.performance_options == {"goal_value": None, "unvisited": "keep"}
+    message = r"^performance model 'pmm': unvisited must be one of zero, keep, got 'x'$"
+    with pytest.raises(UserError, match=message):
+        TrainConfig(performance_options={"unvisited": "x"}).validate()
+    old = TrainConfig.from_dict({"pmm_unvisited": "keep", "tpg_temperature": 0.5}).validate()
+    assert old.performance_options["unvisited"] == "keep"  # an old config's flat key
+    assert old.selector_options == {"half_one_sided": True, "delta": 1.0}  # SG's, not TPG's
 
 
 def test_a_run_builds_its_pmm_with_the_configured_unvisited_rule(tmp_path):
@@ -169,7 +174,7 @@ def test_a_run_builds_its_pmm_with_the_configured_unvisited_rule(tmp_path):
             task="chain",
             imports=["chain_task"],
             task_options={"length": 12, "horizon": 20},
-            pmm_unvisited=rule,
+            performance_options={"unvisited": rule},
         )
         trainer = Trainer(config, RunDirectory(tmp_path / rule))
         assert isinstance(trainer.performance, PerformanceMap)

@@ -22,8 +22,8 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 import startcurriculum  # noqa: E402, F401  (registers the Gymnasium ids)
 from startcurriculum.envs import TaskEnv, make_task  # noqa: E402
 from startcurriculum.envs.point_maze import G_MAZE, PointMaze, PointMazeSettings  # noqa: E402
+from startcurriculum.envs.registry import component_defaults  # noqa: E402
 from startcurriculum.errors import UserError  # noqa: E402
-from startcurriculum.experiments.components import baseline_settings  # noqa: E402
 
 # flag order: NW, N, NE, W, E, SW, S, SE
 NW, N, NE, W, E, SW, S, SE = range(8)
@@ -200,18 +200,14 @@ def test_registered_task_and_baseline_constants():
     assert task.horizon_is_terminal and not task.walk_resets_state
     assert PointMazeSettings().horizon == 500
 
-    class Config:
-        task = "maze-point"
-
-    assert baseline_settings(Config, "rc") == {
+    assert component_defaults("maze-point", "rc") == {
         "n_new": 200,
         "n_old": 100,
         "walk_steps": 50,
         "walk_states": 10000,
     }
-    assert baseline_settings(Config, "sagg-riac") == {"new_starts": 300}
-    Config.task = "maze-continuous"
-    assert baseline_settings(Config, "rc") == {}
+    assert component_defaults("maze-point", "sagg-riac") == {"new_starts": 300}
+    assert component_defaults("maze-continuous", "rc") == {}
 
 
 def test_gymnasium_face():
@@ -261,7 +257,7 @@ def test_train_smoke_through_the_cli(tmp_path):
 
 
 def test_fig6a_preset_and_the_baselines_it_builds(tmp_path):
-    from startcurriculum.experiments.components import BASELINES
+    from startcurriculum.experiments.components import make_baseline
     from startcurriculum.experiments.presets import get_preset
     from startcurriculum.experiments.sweep import plan
 
@@ -276,13 +272,15 @@ def test_fig6a_preset_and_the_baselines_it_builds(tmp_path):
         assert config.task == "maze-point" and config.task_options["horizon"] == 500
         assert config.trpo.batch_size == 20000 and config.trpo.discount == 0.998
         assert (config.trpo.max_kl, config.trpo.damping) == (5e-4, 5e-3)
-    assert jobs["tpg-pmm-0.2"].tpg_temperature == 0.2
-    assert jobs["tpg-pmm-1.0"].tpg_temperature == 1.0
+    assert jobs["tpg-pmm-0.2"].selector_options["temperature"] == 0.2
+    assert jobs["tpg-pmm-1.0"].selector_options["temperature"] == 1.0
+    # the task's RC constants reach config.json
+    assert jobs["rc"].baseline_options["n_new"] == 200 and jobs["rc"].selector_options == {}
     space = PointMaze().start_space
     rng = np.random.default_rng(0)
-    rc = BASELINES["rc"](jobs["rc"], space, rng)
+    rc = make_baseline(jobs["rc"], space, rng)
     assert (rc.n_new, rc.n_old, rc.walk_steps, rc.walk_states) == (200, 100, 50, 10000)
-    assert BASELINES["sagg-riac"](jobs["sagg-riac"], space, rng).new_starts == 300
+    assert make_baseline(jobs["sagg-riac"], space, rng).new_starts == 300
 
 
 def test_rc_walks_from_the_goal_go_on_through_it():

@@ -542,8 +542,9 @@ def test_a_space_without_cells_trains_with_a_network_model_or_a_baseline(
     assert snapshot["candidates"].shape[1] == 1
     np.testing.assert_allclose(snapshot["probabilities"].sum(), 1.0)
     with pytest.raises(UserError, match="use a network PM model"):
-        train(TrainConfig(**{**config.__dict__, "curriculum": "sg", "performance": "pmm"}),
-              tmp_path / "map")  # fmt: skip
+        fresh = {"selector_options": {}, "performance_options": {}, "baseline_options": {}}
+        fresh |= {"curriculum": "sg", "performance": "pmm"}
+        train(TrainConfig(**{**config.__dict__, **fresh}), tmp_path / "map")
     assert not (tmp_path / "map").exists()  # refused before anything was written
 
 

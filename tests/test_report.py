@@ -409,6 +409,18 @@ def test_method_label_marks_a_pmm_that_keeps_unvisited_cells() -> None:
     assert method_label({**config, "pmm_unvisited": "zero"}) == "SG PMM"
 
 
+def test_method_label_reads_the_settings_blocks() -> None:
+    # today's layout; the flat keys of the tests around it are configs of earlier versions
+    tpg = {"curriculum": "tpg", "performance": "pmm"}
+    assert method_label({**tpg, "selector_options": {"temperature": 1.0}}) == "TPG PMM (η=1)"
+    keep = {"curriculum": "sg", "performance": "pmm", "performance_options": {"unvisited": "keep"}}
+    assert method_label(keep) == "SG PMM (unvisited keep)"
+    assert method_label({"curriculum": "ust", "performance": "pmn"}) == "UST"
+    assert method_label({"curriculum": "sg", "performance": "critic"}) == "SG PMN"
+    assert method_label({"curriculum": "asp-rc", "baseline_options": {"n_new": 9}}) == "ASP-RC"
+    assert method_label({"curriculum": "mine", "performance": "theirs"}) == "MINE THEIRS"
+
+
 def test_method_label_marks_tpg_over_all_gains() -> None:
     config = {"curriculum": "tpg", "performance": "pmm", "tpg_positive_only": False}
     assert method_label(config) == "TPG PMM (all gains)"
@@ -484,7 +496,8 @@ def test_variants_compare_at_common_iterations(tmp_path: Path) -> None:
     rows = [(0, 0, 0, 0.0), (5, 1, 0, 0.3), (10, 2, 0, 0.6), (15, 3, 0, 0.9)]
     write_run(tmp_path / "base", "maze/tpg/pmm", 0, rows)
     variant = write_run(tmp_path / "all", "maze/tpg/pmm", 0, rows[:3])
-    config = json.loads((variant / "config.json").read_text()) | {"tpg_positive_only": False}
+    config = json.loads((variant / "config.json").read_text())
+    config["selector_options"] = {**config.get("selector_options", {}), "positive_only": False}
     (variant / "config.json").write_text(json.dumps(config))
     write_report(tmp_path, tmp_path / "out")
     (row,) = _table_rows(tmp_path / "out" / "variants.md")

@@ -31,7 +31,7 @@ def test_presets_are_the_papers_grids(tmp_path):
     assert fig2b[0].path == tmp_path / "sg" / "seed_0"
     assert {job.config.iterations for job in fig2b} == {10}
     gains = plan(get_preset("tpg-gains"), seeds=1, iterations=10, out=tmp_path)
-    assert [job.config.tpg_positive_only for job in gains] == [True, False]
+    assert [job.config.selector_options["positive_only"] for job in gains] == [True, False]
     assert {job.config.task for job in gains} == {"maze-continuous"}
     with pytest.raises(UserError, match="valid are: " + ", ".join(PRESETS)):
         get_preset("fig9")

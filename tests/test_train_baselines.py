@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import csv
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
-from startcurriculum.baselines import StartGenerator
-from startcurriculum.experiments.components import BASELINES, make_env
+from startcurriculum.baselines import BASELINES, StartGenerator
+from startcurriculum.experiments.components import build_context, make_env
 from startcurriculum.experiments.config import TrainConfig
 from startcurriculum.experiments.train import train
 from startcurriculum.rl.config import TRPOConfig
@@ -16,13 +17,18 @@ from startcurriculum.rl.config import TRPOConfig
 OBSERVED: list[int] = []
 
 
+@dataclass
+class NoSettings:
+    pass
+
+
 class CornerStarts:
     """A toy baseline: starts in the bottom-left cell, pretends to walk 7 steps per update."""
 
-    def __init__(self, config, space, rng):
-        self.space, self.updates, self.extra_steps = space, 0, 0
-        self.update_every, self.seen = config.update_every, 0
-        self.walk_env = make_env(config)
+    def __init__(self, settings, context):
+        self.space, self.updates, self.extra_steps = context.space, 0, 0
+        self.update_every, self.seen = context.update_every, 0
+        self.walk_env = context.make_env()
 
     def begin(self):
         pass
@@ -52,9 +58,9 @@ class CornerStarts:
 
 @pytest.fixture
 def toy_baseline():
-    BASELINES["toy"] = CornerStarts
+    BASELINES.register("toy", NoSettings)(CornerStarts)
     yield
-    del BASELINES["toy"]
+    BASELINES.remove("toy")
 
 
 def test_a_baseline_trains_through_the_seam(tmp_path, toy_baseline):
@@ -74,7 +80,8 @@ def test_a_baseline_trains_through_the_seam(tmp_path, toy_baseline):
     assert extra == [7, 14]
     snapshot = np.load(tmp_path / "run" / "maps" / "iter_000010.npz")
     assert snapshot["probabilities"][0, 1] == 1.0  # every start in cell (0, 1)
-    assert isinstance(CornerStarts(config, None, None), StartGenerator)
+    context = build_context(config.validate(), make_env(config).start_space)
+    assert isinstance(CornerStarts(NoSettings(), context), StartGenerator)
 
 
 class SelfPlayToy(CornerStarts):
@@ -91,7 +98,7 @@ class SelfPlayToy(CornerStarts):
 
 
 def test_a_self_play_hook_can_supply_the_learners_batch(tmp_path):
-    BASELINES["toy-self-play"] = SelfPlayToy
+    BASELINES.register("toy-self-play", NoSettings)(SelfPlayToy)
     OBSERVED.clear()
     try:
         layout = tmp_path / "maze.txt"
@@ -110,4 +117,4 @@ def test_a_self_play_hook_can_supply_the_learners_batch(tmp_path):
         assert 20 <= OBSERVED[1] <= 100 and 20 <= OBSERVED[3] <= 100
         assert int(rows[-1]["env_steps"]) > 0
     finally:
-        del BASELINES["toy-self-play"]
+        BASELINES.remove("toy-self-play")

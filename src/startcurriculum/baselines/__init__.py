@@ -4,12 +4,13 @@ They plug into the training loop at the same seam as :class:`~startcurriculum.St
 (see :class:`~startcurriculum.baselines.base.StartGenerator`).
 """
 
-from startcurriculum.baselines.base import StartGenerator
+from startcurriculum.baselines.base import BASELINES, StartGenerator
 from startcurriculum.baselines.reverse_curriculum import ReverseCurriculum
 from startcurriculum.baselines.sagg_riac import SaggRiac
 from startcurriculum.baselines.self_play import AsymmetricSelfPlay, AsymmetricSelfPlayRC
 
 __all__ = [
+    "BASELINES",
     "AsymmetricSelfPlay",
     "AsymmetricSelfPlayRC",
     "ReverseCurriculum",

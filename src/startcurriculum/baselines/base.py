@@ -9,7 +9,13 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from startcurriculum.episodes import TrajectoryBatch
+from startcurriculum.registry import Registry
 from startcurriculum.spaces import StartSpace
+
+#: the start generators that are not a PM model plus a selector, by name (``--curriculum``);
+#: their options in ``baseline_options`` (a task's own constants fill the defaults, e.g. the
+#: point maze's RC N_new = 200); factories ``(settings, BuildContext) -> StartGenerator``
+BASELINES = Registry("baseline", "baseline_options")
 
 
 @runtime_checkable

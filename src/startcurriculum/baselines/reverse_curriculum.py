@@ -35,13 +35,15 @@ from __future__ import annotations
 
 import math
 import numbers
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from startcurriculum.baselines.base import check_integer
+from startcurriculum.baselines.base import BASELINES, check_integer
 from startcurriculum.envs.base import VectorTask, action_shape, check_task, discrete_actions
 from startcurriculum.episodes import TrajectoryBatch
+from startcurriculum.registry import BuildContext
 from startcurriculum.spaces import StartSpace
 
 #: mean training success below which the no-good-start fallback replays old starts
@@ -580,3 +582,35 @@ class ReverseCurriculum:
         self.last_labelled = int(state["last_labelled"])
         self.last_fallback = int(state["last_fallback"])
         self.rng.bit_generator.state = state["rng"]
+
+
+@dataclass
+class ReverseCurriculumSettings:
+    """RC's constants (docs/paper-settings.md §7); a task's own values fill the defaults."""
+
+    n_new: int = field(default=50, metadata={"help": "RC: N_new new starts per round"})
+    n_old: int = field(default=25, metadata={"help": "RC: N_old starts replayed per round"})
+    walk_steps: int = field(default=20, metadata={"help": "RC: T_B, steps of a Brownian walk"})
+    walk_states: int = field(default=1000, metadata={"help": "RC: M, walk states per round"})
+    low: float = field(default=0.1, metadata={"help": "RC: a good start has success above"})
+    high: float = field(default=0.9, metadata={"help": "RC: a good start has success below"})
+    replay_distance: float = field(
+        default=0.1, metadata={"help": "RC: replayed starts kept this far apart"}
+    )
+
+
+@BASELINES.register(
+    "rc",
+    ReverseCurriculumSettings,
+    "reverse curriculum (Florensa et al. 2017): Brownian walks from good starts",
+)
+def _reverse_curriculum(
+    settings: ReverseCurriculumSettings, context: BuildContext
+) -> ReverseCurriculum:
+    return ReverseCurriculum(
+        context.space,
+        context.make_env(),
+        update_every=context.update_every,
+        rng=context.rng,
+        **vars(settings),
+    )

@@ -11,13 +11,15 @@ states instead of goals. This module is the same idea written against the
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from numbers import Integral, Real
 from typing import Any
 
 import numpy as np
 
+from startcurriculum.baselines.base import BASELINES
 from startcurriculum.episodes import TrajectoryBatch
+from startcurriculum.registry import BuildContext
 from startcurriculum.spaces import StartSpace
 
 #: Labels of :attr:`SaggRiac.start_modes`: where each current start came from.
@@ -556,3 +558,26 @@ class SaggRiac:
             np.array(c, dtype=float).reshape(-1) for c in state["pending_competences"]
         ]
         self.rng.bit_generator.state = state["rng"]
+
+
+@dataclass
+class SaggRiacSettings:
+    """SAGG-RIAC's constants (docs/paper-settings.md §7); a task's own values fill the
+    defaults."""
+
+    new_starts: int = field(default=50, metadata={"help": "SAGG-RIAC: new starts per update"})
+    max_goals: int = field(default=100, metadata={"help": "SAGG-RIAC: goals before a split"})
+    cuts: int = field(default=50, metadata={"help": "SAGG-RIAC: split candidates per axis"})
+    window: int = field(default=100, metadata={"help": "SAGG-RIAC: competence window"})
+    sigma: float = field(default=0.1, metadata={"help": "SAGG-RIAC: local-mode noise"})
+
+
+@BASELINES.register(
+    "sagg-riac",
+    SaggRiacSettings,
+    "SAGG-RIAC (Baranes and Oudeyer 2013): starts from regions of high competence progress",
+)
+def _sagg_riac(settings: SaggRiacSettings, context: BuildContext) -> SaggRiac:
+    return SaggRiac(
+        context.space, update_every=context.update_every, rng=context.rng, **vars(settings)
+    )

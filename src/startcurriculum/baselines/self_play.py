@@ -60,12 +60,12 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from startcurriculum.baselines.base import check_integer
+from startcurriculum.baselines.base import BASELINES, check_integer
 from startcurriculum.baselines.reverse_curriculum import ReverseCurriculum
 from startcurriculum.envs.base import (
     VectorTask,
@@ -75,6 +75,7 @@ from startcurriculum.envs.base import (
     observation_dim,
 )
 from startcurriculum.episodes import TrajectoryBatch
+from startcurriculum.registry import BuildContext
 from startcurriculum.spaces import StartSpace
 
 if TYPE_CHECKING:  # torch stays out of ``import startcurriculum.baselines``
@@ -810,3 +811,61 @@ class AsymmetricSelfPlayRC:
         self.rc.last_labelled = int(state["last_labelled"])
         self.rc.last_good = int(state["last_good"])
         self._begun = bool(state["begun"])
+
+
+@dataclass
+class SelfPlaySettings:
+    """ASP's settings live in its TRPO (the run's); nothing to set here."""
+
+
+@BASELINES.register(
+    "asp",
+    SelfPlaySettings,
+    "asymmetric self-play (Sukhbaatar et al. 2018): Alice's end states are Bob's starts",
+)
+def _self_play(settings: SelfPlaySettings, context: BuildContext) -> AsymmetricSelfPlay:
+    return AsymmetricSelfPlay(
+        context.space,
+        context.make_env(),
+        policy_hidden=context.trpo.hidden,
+        update_every=context.update_every,
+        trpo_config=context.trpo,
+        rng=context.rng,
+    )
+
+
+@dataclass
+class SelfPlayRCSettings:
+    """ASP-RC's RC constants (docs/paper-settings.md §7, §9); a task's own values fill the
+    defaults."""
+
+    n_new: int = field(default=50, metadata={"help": "ASP-RC: N_new of Alice's end states"})
+    n_old: int = field(default=25, metadata={"help": "ASP-RC: N_old starts replayed"})
+    low: float = field(default=0.1, metadata={"help": "ASP-RC: a good start has success above"})
+    high: float = field(default=0.9, metadata={"help": "ASP-RC: a good start has success below"})
+    replay_distance: float = field(
+        default=0.1, metadata={"help": "ASP-RC: replayed starts kept this far apart"}
+    )
+    walk_steps: int = field(default=20, metadata={"help": "ASP-RC: T_B of RC's walks"})
+    walk_states: int = field(default=1000, metadata={"help": "ASP-RC: M of RC's walks"})
+    expand_alice: bool = field(
+        default=False, metadata={"help": "ASP-RC: also walk from Alice's end states"}
+    )
+
+
+@BASELINES.register(
+    "asp-rc",
+    SelfPlayRCSettings,
+    "ASP-RC: Alice's end states as the starts of a reverse curriculum",
+)
+def _self_play_rc(settings: SelfPlayRCSettings, context: BuildContext) -> AsymmetricSelfPlayRC:
+    return AsymmetricSelfPlayRC(
+        context.space,
+        context.make_env(),
+        context.make_env(),
+        policy_hidden=context.trpo.hidden,
+        update_every=context.update_every,
+        trpo_config=context.trpo,
+        rng=context.rng,
+        **vars(settings),
+    )

@@ -406,9 +406,9 @@ class AntUMazeEnv(TaskEnv):
 class AntMazeSettings:
     """The ant maze's options (a run's ``task_options``) and its baselines' constants."""
 
-    #: keyword arguments of the baselines' constructors on this task (docs/paper-settings.md
+    #: this task's defaults for the settings of components (docs/paper-settings.md
     #: §7): RC's N_new, N_old, T_B and M for the ant, the same as the point mass's
-    baselines: ClassVar[dict[str, dict[str, Any]]] = {
+    component_defaults: ClassVar[dict[str, dict[str, Any]]] = {
         "rc": {"n_new": 200, "n_old": 100, "walk_steps": 50, "walk_states": 10000},
         "asp-rc": {"n_new": 200, "n_old": 100, "walk_steps": 50, "walk_states": 10000},
     }

@@ -655,11 +655,13 @@ class KeyInsertionEnv(TaskEnv):
 class KeyInsertionSettings:
     """The key insertion's options (a run's ``task_options``) and its baselines' constants."""
 
-    #: keyword arguments of the baselines' constructors on this task (docs/paper-settings.md
+    #: this task's defaults for the settings of components (docs/paper-settings.md
     #: §7): RC's N_new, N_old, T_B and M for the key
-    baselines: ClassVar[dict[str, dict[str, Any]]] = {
+    component_defaults: ClassVar[dict[str, dict[str, Any]]] = {
         "rc": {"n_new": 600, "n_old": 300, "walk_steps": 50, "walk_states": 10000},
         "asp-rc": {"n_new": 600, "n_old": 300, "walk_steps": 50, "walk_states": 10000},
+        # SG's probe step for the 7 joint angles (docs/paper-settings.md §6)
+        "sg": {"delta": 0.03},
     }
 
     horizon: int = field(default=500, metadata={"help": "episode length T"})
@@ -701,7 +703,6 @@ class KeyInsertionSettings:
     run_defaults={
         "update_every": 2,
         "proposals": 1000,
-        "sg_delta": 0.03,
         "trpo": {"batch_size": 50000, "discount": 0.998, "max_kl": 5e-4, "damping": 5e-3},
     },
 )

@@ -358,9 +358,9 @@ class PointGMazeEnv(TaskEnv):
 class PointMazeSettings:
     """The point maze's options (a run's ``task_options``) and its baselines' constants."""
 
-    #: keyword arguments of the baselines' constructors on this task (docs/paper-settings.md
+    #: this task's defaults for the settings of components (docs/paper-settings.md
     #: §7, §9): RC's N_new, N_old, T_B and M for the point mass, SAGG-RIAC's 300 new starts
-    baselines: ClassVar[dict[str, dict[str, Any]]] = {
+    component_defaults: ClassVar[dict[str, dict[str, Any]]] = {
         "rc": {"n_new": 200, "n_old": 100, "walk_steps": 50, "walk_states": 10000},
         "asp-rc": {"n_new": 200, "n_old": 100, "walk_steps": 50, "walk_states": 10000},
         "sagg-riac": {"new_starts": 300},

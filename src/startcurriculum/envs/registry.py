@@ -23,15 +23,28 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
-import types
 import typing
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 from startcurriculum.envs.base import VectorTask, check_task
 from startcurriculum.errors import UserError
+from startcurriculum.registry import coerce, jsonable, key_name, parse_text
+
+__all__ = [
+    "TASKS",
+    "TaskSpec",
+    "coerce",
+    "component_defaults",
+    "get_task",
+    "import_task_modules",
+    "key_name",
+    "make_task",
+    "parse_text",
+    "register_task",
+    "task_options",
+]
 
 
 @dataclass(frozen=True)
@@ -94,7 +107,8 @@ def register_task(
 
 
 def import_task_modules(modules: Iterable[str]) -> None:
-    """Import modules that register tasks; an unknown module is a one-line error."""
+    """Import modules that register tasks or other components (selectors, PM models,
+    baselines); an unknown module is a one-line error."""
     for module in modules:
         if not isinstance(module, str) or not all(
             part.isidentifier() for part in module.split(".")
@@ -120,91 +134,15 @@ def make_task(name: str, options: dict[str, Any] | None = None) -> VectorTask:
     return get_task(name).make(options or {})
 
 
+def component_defaults(task: str, component: str) -> dict[str, Any]:
+    """A task's own defaults for the settings of a selector, PM model or baseline: the
+    ``component_defaults`` class attribute of its settings dataclass (``{"rc": {"n_new":
+    200, ...}, "sg": {"delta": 0.03}}``), empty where it has none."""
+    table = getattr(get_task(task).settings, "component_defaults", None) or {}
+    return dict(table.get(component, {}))
+
+
 def task_options(name: str, options: dict[str, Any]) -> dict[str, Any]:
     """Every option of task ``name``, defaults filled in, as JSON-ready values."""
     settings = get_task(name).build_settings(options)
-    return {f.name: _jsonable(getattr(settings, f.name)) for f in dataclasses.fields(settings)}
-
-
-def key_name(key: object) -> str:
-    """A key from user input, quoted only where it would not read as one word on one line."""
-    text = str(key)
-    return text if text.isidentifier() else repr(text)
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, Path):
-        return str(value)
-    if isinstance(value, tuple):
-        return list(value)
-    return value
-
-
-# -- typed values from JSON or the command line --------------------------------------------
-def _base_types(annotation: Any) -> tuple[list[Any], bool]:
-    """The non-None members of an annotation and whether None is allowed."""
-    origin = typing.get_origin(annotation)
-    if origin in (typing.Union, types.UnionType):
-        members = [a for a in typing.get_args(annotation) if a is not type(None)]
-        return members, len(members) < len(typing.get_args(annotation))
-    return [annotation], False
-
-
-def coerce(name: str, annotation: Any, value: Any) -> Any:
-    """``value`` as the annotated type (int, float, bool, str, Path, tuple[int, ...] and
-    ``X | None``), or a one-line :class:`UserError` saying what was expected."""
-    members, optional = _base_types(annotation)
-    if value is None:
-        if optional:
-            return None
-        raise UserError(f"{name} may not be null")
-    for kind in members:
-        origin = typing.get_origin(kind) or kind
-        if kind is bool:
-            if isinstance(value, bool):
-                return value
-        elif kind is int:
-            if isinstance(value, int) and not isinstance(value, bool):
-                return value
-        elif kind is float:
-            if isinstance(value, (int, float)) and not isinstance(value, bool):
-                return float(value)
-        elif kind in (str, Path):
-            if isinstance(value, (str, Path)):
-                return str(value) if kind is str else Path(value)
-        elif origin is tuple:
-            if isinstance(value, (list, tuple)) and all(
-                isinstance(v, int) and not isinstance(v, bool) for v in value
-            ):
-                return tuple(value)
-        else:
-            return value
-    expected = " or ".join(getattr(k, "__name__", str(k)) for k in members)
-    raise UserError(f"{name} must be {expected}{' or null' if optional else ''}, got {value!r}")
-
-
-def parse_text(name: str, annotation: Any, text: str) -> Any:
-    """A command-line string as the annotated type (see :func:`coerce`)."""
-    members, optional = _base_types(annotation)
-    kind = members[0]
-    origin = typing.get_origin(kind) or kind
-    try:
-        if kind is bool:
-            lowered = text.lower()
-            if lowered not in ("true", "false", "1", "0", "yes", "no"):
-                raise ValueError
-            value: Any = lowered in ("true", "1", "yes")
-        elif kind is int:
-            value = int(text)
-        elif kind is float:
-            value = float(text)
-        elif origin is tuple:
-            value = tuple(int(part) for part in text.split(","))
-        else:
-            value = text
-    except ValueError:
-        expected = {bool: "true or false", int: "an integer", float: "a number"}.get(
-            kind, "comma-separated integers" if origin is tuple else str(kind)
-        )
-        raise UserError(f"{name} must be {expected}, got {text!r}") from None
-    return coerce(name, annotation, value)
+    return {f.name: jsonable(getattr(settings, f.name)) for f in dataclasses.fields(settings)}

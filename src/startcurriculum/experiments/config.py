@@ -5,10 +5,16 @@ A run's settings are three kinds, each in one place:
 - the task and its own options (``task``, ``task_options``: the fields of the task's
   settings dataclass, see :mod:`startcurriculum.envs.registry`);
 - the learner, :class:`~startcurriculum.rl.config.TRPOConfig` under ``trpo``, every field;
-- the curriculum (selector, PM model, their parameters) and the evaluation, below.
+- the curriculum: the selector or baseline (``curriculum``) and the PM model
+  (``performance``) by their registered names, each with its settings dataclass's fields in a
+  block (``selector_options`` or ``baseline_options``, ``performance_options``; see
+  :mod:`startcurriculum.registry`), and the evaluation, below.
 
-``config.json`` written by earlier versions (maze options at the top level, a ``learner``
-block) is read too: :meth:`TrainConfig.from_dict` moves those keys where they live now.
+A task may give defaults for a component's settings (the key insertion's SG probe step Δ =
+0.03, the point maze's RC N_new = 200): :meth:`TrainConfig.validate` fills every block from
+the component's defaults, the task's and what was given, in that order, so the library, the
+CLI, presets and ``train --from`` agree. ``config.json`` written by earlier versions is read
+too (:mod:`startcurriculum.experiments.migrations`).
 """
 
 from __future__ import annotations
@@ -19,24 +25,23 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from startcurriculum.baselines.base import BASELINES
 from startcurriculum.envs.registry import (
     coerce,
+    component_defaults,
     get_task,
     import_task_modules,
     key_name,
     task_options,
 )
 from startcurriculum.errors import UserError
-from startcurriculum.performance.map import PMM_UNVISITED
+from startcurriculum.experiments.migrations import migrate
+from startcurriculum.performance import PERFORMANCE_MODELS
+from startcurriculum.registry import Component, Registry
 from startcurriculum.rl.config import TRPOConfig
+from startcurriculum.selection import SELECTORS
 
-CURRICULA = ("ust", "gs", "spcrl", "tpg", "sg")
-BASELINE_NAMES = ("rc", "asp", "asp-rc", "sagg-riac")
-PERFORMANCE_MODELS = ("pmm", "truth", "visited", "pmn", "critic")
 EVAL_PROTOCOLS = ("grid", "paper")
-
-#: keys of configs written before task options and TRPOConfig had their own blocks
-_LEGACY_TASK_KEYS = ("layout", "horizon", "asymmetric", "asymmetry")
 
 
 @dataclass
@@ -53,22 +58,14 @@ class TrainConfig:
     iterations: int = 1000
     seed: int = 0
     update_every: int = 5
-    # performance models
-    truth_rollouts: int = 10
-    #: pin the PMM's goal cell to this value (None: the released code's 0, see PerformanceMap)
-    pmm_goal_value: float | None = None
-    #: what a PMM cell unvisited since the last refit reads: "zero" (the paper's) or "keep"
-    pmm_unvisited: str = "zero"
-    # selectors
-    gs_low: float = 0.1
-    gs_high: float = 0.9
-    tpg_temperature: float = 0.2
-    tpg_positive_only: bool = True
-    sg_half_one_sided: bool = True
-    # network PM models: proposals per update and SG's probe step Δ (paper §5.2.1)
+    #: the selector's settings (every field after :meth:`validate`); empty for a baseline
+    selector_options: dict[str, Any] = field(default_factory=dict)
+    #: the PM model's settings (every field after :meth:`validate`)
+    performance_options: dict[str, Any] = field(default_factory=dict)
+    #: the baseline's settings (every field after :meth:`validate`); empty for a selector
+    baseline_options: dict[str, Any] = field(default_factory=dict)
+    # network PM models: proposal states per update (paper §5.2.1)
     proposals: int = 100
-    sg_delta: float = 1.0
-    pmn_fit_iters: int = 25
     # evaluation: "grid" = the space's fixed evaluation set (every free cell of a grid),
     # eval_rollouts stochastic rollouts each; "paper" = eval_starts uniform random starts,
     # one rollout each (the paper's protocol)
@@ -95,31 +92,7 @@ class TrainConfig:
         import_task_modules(self.imports)
         get_task(self.task)
         self.task_options = task_options(self.task, self.task_options)
-        from startcurriculum.experiments.components import BASELINES
-
-        baselines = tuple(BASELINES)
-        curricula = (*CURRICULA, *baselines)
-        if self.curriculum not in curricula:
-            raise UserError(
-                f"unknown curriculum {self.curriculum!r}; valid are: {', '.join(curricula)}"
-            )
-        if self.performance not in PERFORMANCE_MODELS:
-            raise UserError(
-                f"unknown performance model {self.performance!r}; "
-                f"valid are: {', '.join(PERFORMANCE_MODELS)}"
-            )
-        if self.curriculum in baselines and self.performance != "pmm":
-            raise UserError(
-                f"{self.curriculum} proposes starts itself and uses no PM model; "
-                f"--performance {self.performance} does not apply (leave it at pmm)"
-            )
-        if self.curriculum == "ust" and self.performance not in ("pmm", "pmn"):
-            # UST ignores J; a PMM or PMN, fit to the training rollouts anyway, only records
-            # it in the maps (a PMN where the start space has no cells, e.g. the key insertion)
-            raise UserError(
-                f"ust ignores J, so --performance {self.performance} would be fit for nothing; "
-                "leave it at pmm (or pmn on a start space without cells)"
-            )
+        self._validate_components()
         if self.eval_protocol not in EVAL_PROTOCOLS:
             raise UserError(
                 f"unknown evaluation protocol {self.eval_protocol!r}; "
@@ -128,32 +101,15 @@ class TrainConfig:
         for name in (
             "iterations",
             "update_every",
-            "truth_rollouts",
             "eval_rollouts",
             "eval_starts",
             "map_every",
             "proposals",
-            "pmn_fit_iters",
             "parallel_episodes",
         ):
             value = getattr(self, name)
             if value <= 0:
                 raise UserError(f"{name} must be a positive integer, got {value!r}")
-        if not self.tpg_temperature > 0:
-            raise UserError(f"tpg_temperature (η) must be positive, got {self.tpg_temperature!r}")
-        if not self.sg_delta > 0:
-            raise UserError(f"sg_delta (Δ) must be positive, got {self.sg_delta!r}")
-        if not 0 <= self.gs_low < self.gs_high <= 1:
-            raise UserError(
-                f"GS needs 0 <= gs_low < gs_high <= 1, got {self.gs_low}, {self.gs_high}"
-            )
-        if self.pmm_goal_value is not None and not 0 <= self.pmm_goal_value <= 1:
-            raise UserError(f"pmm_goal_value must lie in [0, 1], got {self.pmm_goal_value!r}")
-        if self.pmm_unvisited not in PMM_UNVISITED:
-            raise UserError(
-                f"pmm_unvisited must be one of {', '.join(PMM_UNVISITED)}, "
-                f"got {self.pmm_unvisited!r}"
-            )
         if self.seed < 0:
             raise UserError(f"seed must be a non-negative integer, got {self.seed!r}")
         if not isinstance(self.trpo, TRPOConfig):
@@ -163,6 +119,60 @@ class TrainConfig:
         except ValueError as exc:
             raise UserError(str(exc)) from None
         return self
+
+    @property
+    def baseline(self) -> bool:
+        """The run's curriculum is a baseline (it proposes starts itself), not a selector."""
+        return self.curriculum in BASELINES
+
+    def component(self, kind: str) -> Component:
+        """The registered component of ``kind`` ("selector", "performance", "baseline")."""
+        return {"selector": SELECTORS, "performance": PERFORMANCE_MODELS, "baseline": BASELINES}[
+            kind
+        ].get(self.performance if kind == "performance" else self.curriculum)
+
+    def _validate_components(self) -> None:
+        for block in ("selector_options", "performance_options", "baseline_options"):
+            if not isinstance(getattr(self, block), dict):
+                raise UserError(f"{block} must be a mapping, got {getattr(self, block)!r}")
+        if self.curriculum in BASELINES:
+            chosen, unused = BASELINES, SELECTORS
+        elif self.curriculum in SELECTORS:
+            chosen, unused = SELECTORS, BASELINES
+        else:
+            valid = ", ".join([*SELECTORS, *BASELINES])
+            raise UserError(f"unknown curriculum {self.curriculum!r}; valid are: {valid}")
+        if getattr(self, unused.block):
+            raise UserError(
+                f"{unused.block} do not apply to curriculum {self.curriculum!r} (a "
+                f"{chosen.kind}); its options go in {chosen.block}"
+            )
+        selector = self._fill(chosen, self.curriculum)
+        performance = self._fill(PERFORMANCE_MODELS, self.performance)
+        if chosen is BASELINES and "side-map" not in performance.tags:
+            maps = [c.name for c in PERFORMANCE_MODELS.components() if "side-map" in c.tags]
+            raise UserError(
+                f"{self.curriculum} proposes starts itself and uses no PM model; "
+                f"--performance {self.performance} does not apply (leave it at "
+                f"{' or '.join(maps)})"
+            )
+        if "ignores-performance" in selector.tags and "from-training" not in performance.tags:
+            # A selector that ignores J: a model fit to the training rollouts anyway only
+            # records J in the maps (a PMN where the start space has no cells)
+            fits = [c.name for c in PERFORMANCE_MODELS.components() if "from-training" in c.tags]
+            raise UserError(
+                f"{self.curriculum} ignores J, so --performance {self.performance} would be fit "
+                f"for nothing; use one fit from the training rollouts: {', '.join(fits)}"
+            )
+
+    def _fill(self, registry: Registry, name: str) -> Component:
+        """Fill ``registry``'s block with every setting of component ``name``: its defaults,
+        the task's defaults for it, then what was given."""
+        component = registry.get(name)
+        given = getattr(self, registry.block)
+        options = {**component_defaults(self.task, name), **given}
+        setattr(self, registry.block, component.options(options))
+        return component
 
     def to_dict(self) -> dict[str, Any]:
         data = dataclasses.asdict(self)
@@ -174,7 +184,7 @@ class TrainConfig:
         """A config from its JSON form (current or legacy), unknown keys refused by name."""
         if not isinstance(data, dict):
             raise UserError(f"a run configuration must be a JSON object, got {type(data).__name__}")
-        data = _migrate(dict(data))
+        data = migrate(dict(data))
         trpo = data.pop("trpo", {})
         if not isinstance(trpo, dict):
             raise UserError(f"trpo must be a mapping of TRPO settings, got {trpo!r}")
@@ -218,32 +228,6 @@ def _resolved_hints() -> dict[str, Any]:
     import typing
 
     return typing.get_type_hints(TrainConfig)
-
-
-def _migrate(data: dict[str, Any]) -> dict[str, Any]:
-    """Move the keys of configs written before version 0.2 to where they live now: maze
-    options into ``task_options`` (those the task has; the discrete maze never had an
-    asymmetry), ``learner`` into ``trpo`` and ``parallel_episodes``."""
-    legacy = {key: data.pop(key) for key in _LEGACY_TASK_KEYS if key in data}
-    if legacy:
-        imports = data.get("imports", [])
-        if isinstance(imports, list):
-            import_task_modules(str(m) for m in imports)
-        options = dict(data.get("task_options", {}))
-        task = data.get("task", "maze-discrete")
-        names = {f.name for f in get_task(task).fields()} if isinstance(task, str) else set()
-        for key, value in legacy.items():
-            if key in names:
-                options.setdefault(key, value)
-            elif key == "asymmetric" and value:
-                raise UserError(f"asymmetric dynamics are not an option of task {task!r}")
-        data["task_options"] = options
-    if "learner" in data:
-        learner = dict(data.pop("learner"))
-        if "parallel_episodes" in learner:
-            data.setdefault("parallel_episodes", learner.pop("parallel_episodes"))
-        data["trpo"] = {**learner, **data.get("trpo", {})}
-    return data
 
 
 def config_differences(a: dict[str, Any], b: dict[str, Any], prefix: str = "") -> list[str]:

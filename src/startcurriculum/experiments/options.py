@@ -1,8 +1,9 @@
 """``train``'s options, generated from the dataclasses they set.
 
 Each option names one setting: a :class:`TrainConfig` field, a
-:class:`~startcurriculum.rl.config.TRPOConfig` field, or a field of a registered task's
-settings dataclass (so a new task brings its options with its registration). Options default
+:class:`~startcurriculum.rl.config.TRPOConfig` field, or a field of the settings dataclass of a
+registered task, selector, PM model or baseline (so a new component brings its options with its
+registration). Options default
 to "not given": what is not on the command line comes from ``--from CONFIG`` or the
 dataclasses' defaults, which the help shows.
 """
@@ -15,23 +16,30 @@ import typing
 from dataclasses import dataclass
 from typing import Any
 
+from startcurriculum.baselines.base import BASELINES
 from startcurriculum.envs.registry import TASKS, parse_text
 from startcurriculum.errors import UserError
-from startcurriculum.experiments.config import (
-    BASELINE_NAMES,
-    CURRICULA,
-    EVAL_PROTOCOLS,
-    PERFORMANCE_MODELS,
-    PMM_UNVISITED,
-    TrainConfig,
-)
+from startcurriculum.experiments.config import EVAL_PROTOCOLS, TrainConfig
+from startcurriculum.performance import PERFORMANCE_MODELS
+from startcurriculum.registry import Component, Registry
 from startcurriculum.rl.config import TRPOConfig
+from startcurriculum.selection import SELECTORS
+
+#: option scopes of components: the registries, keyed by the config field that names the one
+#: a run uses
+_COMPONENT_SCOPES: dict[str, tuple[Registry, str]] = {
+    "selector": (SELECTORS, "curriculum"),
+    "baseline": (BASELINES, "curriculum"),
+    "performance": (PERFORMANCE_MODELS, "performance"),
+}
 
 
 @dataclass(frozen=True)
 class Option:
     flag: str
-    #: "run" (TrainConfig), "trpo" (TRPOConfig) or "task"
+    #: "run" (TrainConfig), "trpo" (TRPOConfig), "task", or a component's kind ("selector",
+    #: "baseline", "performance": then ``key`` is the flag, shared by the components that
+    #: have it)
     scope: str
     key: str
     help: str
@@ -48,16 +56,7 @@ _RUN_HELP = {
     "iterations": "TRPO iterations (with --resume: a larger value extends a finished run)",
     "seed": "random seed",
     "update_every": "l: iterations between PM updates, evaluations and metrics rows",
-    "truth_rollouts": "ground-truth map: rollouts from every free cell per update",
-    "pmm_goal_value": "pin the PMM's goal cell to this value (default: not pinned, 0)",
-    "pmm_unvisited": "what a PMM cell no trajectory crossed since the last update reads: zero "
-    "(the paper's) or keep (its last value)",
-    "gs_low": "GS: keep cells with J above this",
-    "gs_high": "GS: keep cells with J below this",
-    "tpg_temperature": "TPG's η",
     "proposals": "network PM models: proposal starts per update",
-    "sg_delta": "SG with a network PM: probe step Δ per axis",
-    "pmn_fit_iters": "PMN: L-BFGS iterations per batch",
     "eval_protocol": "grid: the space's fixed evaluation set × --eval-rollouts; paper: "
     "--eval-starts random starts, one rollout each",
     "eval_rollouts": "rollouts per evaluation start (grid protocol)",
@@ -66,10 +65,9 @@ _RUN_HELP = {
     "parallel_episodes": "episodes stepped side by side while collecting a batch",
 }
 _CHOICES = {
-    "curriculum": (*CURRICULA, *BASELINE_NAMES),
-    "performance": PERFORMANCE_MODELS,
+    "curriculum": (*SELECTORS, *BASELINES),
+    "performance": tuple(PERFORMANCE_MODELS),
     "eval_protocol": EVAL_PROTOCOLS,
-    "pmm_unvisited": PMM_UNVISITED,
 }
 _TRPO_HELP = {
     "batch_size": "environment steps per TRPO iteration (whole episodes)",
@@ -96,27 +94,8 @@ def train_options() -> list[Option]:
         for key in _RUN_HELP
         if key != "task"
     ]
-    # Two switches of the defaults' opposite, named after what they do.
-    options.append(
-        Option(
-            "--sg-full-one-sided",
-            "run",
-            "sg_half_one_sided",
-            "SG: drop the ½ on one-sided differences at walls (the released code keeps it)",
-            constant=False,
-        )
-    )
-    options.append(
-        Option(
-            "--tpg-all-gains",
-            "run",
-            "tpg_positive_only",
-            "TPG: Boltzmann over every cell's gain (default: positive gains only, the paper's "
-            "footnote 2)",
-            constant=False,
-        )
-    )
     options += [Option(_flag(key), "trpo", key, text) for key, text in _TRPO_HELP.items()]
+    options += _component_options()
     seen: dict[str, Option] = {}
     for spec in TASKS.values():
         for f in spec.fields():
@@ -133,6 +112,37 @@ def train_options() -> list[Option]:
                     _flag(f.name), "task", f.name, text, tuple(choices) if choices else None
                 )
     return options + list(seen.values())
+
+
+def _component_options() -> list[Option]:
+    """One option per flag of the components' settings (a flag shared by several components,
+    such as ``--truth-rollouts``, once)."""
+    seen: dict[str, Option] = {}
+    for scope, (registry, _) in _COMPONENT_SCOPES.items():
+        for component in registry.components():
+            for f in component.fields():
+                flag = component.flag(f)
+                if flag in seen:
+                    continue
+                text = f.metadata.get("help", "") if f.metadata else ""
+                if isinstance(f.default, bool):
+                    seen[flag] = Option(flag, scope, flag, text, constant=not f.default)
+                else:
+                    choices = f.metadata.get("choices") if f.metadata else None
+                    seen[flag] = Option(
+                        flag, scope, flag, text, tuple(choices) if choices else None
+                    )
+    return list(seen.values())
+
+
+def _component_owners(scope: str, flag: str) -> list[tuple[Component, dataclasses.Field]]:
+    registry, _ = _COMPONENT_SCOPES[scope]
+    return [
+        (component, f)
+        for component in registry.components()
+        for f in component.fields()
+        if component.flag(f) == flag
+    ]
 
 
 def _defaults() -> dict[tuple[str, str], Any]:
@@ -169,7 +179,13 @@ def add_train_options(parser: argparse.ArgumentParser) -> None:
     defaults = _defaults()
     for option in train_options():
         dest = f"{option.scope}:{option.key}"
-        if option.scope == "task":
+        if option.scope in _COMPONENT_SCOPES:
+            owners = _component_owners(option.scope, option.key)
+            text = f"{option.help} [{', '.join(c.name for c, _ in owners)}]"
+            default = owners[0][1].default
+            if option.constant is None and default is not None:
+                text += f" (default: {default}, or the task's own)"
+        elif option.scope == "task":
             owners = ", ".join(_task_owners(option.key))
             text = f"{option.help} [{owners}]" if option.help else f"[{owners}]"
             shown = _task_defaults(option.key)
@@ -197,9 +213,28 @@ def add_train_options(parser: argparse.ArgumentParser) -> None:
                 dest=dest,
                 default=argparse.SUPPRESS,
                 choices=option.choices,
-                metavar=None if option.choices else option.key.upper(),
+                metavar=None
+                if option.choices
+                else option.key.lstrip("-").replace("-", "_").upper(),
                 help=text,
             )
+
+
+def _set_component_option(data: dict[str, Any], scope: str, flag: str, value: Any) -> None:
+    """Put a component option's value into the block of the run's own component."""
+    registry, name_key = _COMPONENT_SCOPES[scope]
+    name = data[name_key]
+    owners = _component_owners(scope, flag)
+    match = [(component, f) for component, f in owners if component.name == name]
+    if not match:
+        others = ", ".join(component.name for component, _ in owners)
+        raise UserError(f"{flag} is an option of {others}, not of --{name_key} {name}")
+    component, f = match[0]
+    hints = typing.get_type_hints(component.settings)
+    parsed = value if not isinstance(value, str) else parse_text(flag, hints[f.name], value)
+    block = dict(data.get(registry.block) or {})
+    block[f.name] = list(parsed) if isinstance(parsed, tuple) else parsed
+    data[registry.block] = block
 
 
 def config_from_args(args: argparse.Namespace, base: TrainConfig | None = None) -> TrainConfig:
@@ -210,10 +245,14 @@ def config_from_args(args: argparse.Namespace, base: TrainConfig | None = None) 
     run_hints = typing.get_type_hints(TrainConfig)
     trpo_hints = typing.get_type_hints(TRPOConfig)
     task_values: dict[str, str] = {}
+    component_values: list[tuple[str, str, Any]] = []
     for dest, value in given.items():
         scope, key = dest.split(":", 1)
         if scope == "task":
             task_values[key] = value
+            continue
+        if scope in _COMPONENT_SCOPES:
+            component_values.append((scope, key, value))
             continue
         hints = run_hints if scope == "run" else trpo_hints
         # a switch stores its constant; an option with an argument a string to parse
@@ -225,6 +264,15 @@ def config_from_args(args: argparse.Namespace, base: TrainConfig | None = None) 
     task = data["task"]
     if "run:task" in given and base is not None and given["run:task"] != base.task:
         data["task_options"] = {}  # another task: the base's options do not apply
+    if base is not None:
+        # another component (or task, whose defaults they hold): the base's settings of it
+        # do not apply
+        if data["curriculum"] != base.curriculum or task != base.task:
+            data["selector_options"], data["baseline_options"] = {}, {}
+        if data["performance"] != base.performance or task != base.task:
+            data["performance_options"] = {}
+    for scope, flag, value in component_values:
+        _set_component_option(data, scope, flag, value)
     if base is None and task in TASKS:
         # the task's own defaults (e.g. the key insertion's Δ), where no option was given
         for key, value in TASKS[task].run_defaults.items():

@@ -57,7 +57,6 @@ _KEY_COMMON: dict[str, Any] = {
     "task": "key-insertion",
     "update_every": 2,
     "proposals": 1000,
-    "sg_delta": 0.03,
     "eval_rollouts": 1,
     "trpo": {"batch_size": 50000, "discount": 0.998, "max_kl": 5e-4, "damping": 5e-3},
 }
@@ -230,8 +229,16 @@ PRESETS: dict[str, Preset] = {
         methods={
             "ust": {"curriculum": "ust", "performance": "pmm"},
             "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
-            "tpg-pmm-0.2": {"curriculum": "tpg", "performance": "pmm", "tpg_temperature": 0.2},
-            "tpg-pmm-1.0": {"curriculum": "tpg", "performance": "pmm", "tpg_temperature": 1.0},
+            "tpg-pmm-0.2": {
+                "curriculum": "tpg",
+                "performance": "pmm",
+                "selector_options": {"temperature": 0.2},
+            },
+            "tpg-pmm-1.0": {
+                "curriculum": "tpg",
+                "performance": "pmm",
+                "selector_options": {"temperature": 1.0},
+            },
             "spcrl-pmm": {"curriculum": "spcrl", "performance": "pmm"},
             "rc": {"curriculum": "rc", "performance": "pmm"},
             "asp": {"curriculum": "asp", "performance": "pmm"},
@@ -258,7 +265,11 @@ PRESETS: dict[str, Preset] = {
         methods={
             "ust": {"curriculum": "ust", "performance": "pmm"},
             "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
-            "tpg-pmm": {"curriculum": "tpg", "performance": "pmm", "tpg_temperature": 1.0},
+            "tpg-pmm": {
+                "curriculum": "tpg",
+                "performance": "pmm",
+                "selector_options": {"temperature": 1.0},
+            },
             "spcrl-pmm": {"curriculum": "spcrl", "performance": "pmm"},
             "rc": {"curriculum": "rc", "performance": "pmm"},
         },
@@ -302,7 +313,11 @@ PRESETS: dict[str, Preset] = {
             # finite start set has not)
             "ust": {"curriculum": "ust", "performance": "pmn"},
             "sg-pmn": {"curriculum": "sg", "performance": "pmn"},
-            "tpg-pmn": {"curriculum": "tpg", "performance": "pmn", "tpg_temperature": 1.0},
+            "tpg-pmn": {
+                "curriculum": "tpg",
+                "performance": "pmn",
+                "selector_options": {"temperature": 1.0},
+            },
             "spcrl-pmn": {"curriculum": "spcrl", "performance": "pmn"},
             "rc": {"curriculum": "rc", "performance": "pmm"},
         },
@@ -339,7 +354,11 @@ PRESETS: dict[str, Preset] = {
         "goal is always terminal, against SG PMM with the goal cell pinned to J = 1.",
         methods={
             "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
-            "sg-pmm-goal1": {"curriculum": "sg", "performance": "pmm", "pmm_goal_value": 1.0},
+            "sg-pmm-goal1": {
+                "curriculum": "sg",
+                "performance": "pmm",
+                "performance_options": {"goal_value": 1.0},
+            },
         },
         common={"task": "maze-discrete"},
         paper_seeds=0,
@@ -352,7 +371,11 @@ PRESETS: dict[str, Preset] = {
         "gain, which keeps cells that no recent trajectory visited (gain 0) in play.",
         methods={
             "tpg-pmm": {"curriculum": "tpg", "performance": "pmm"},
-            "tpg-pmm-all": {"curriculum": "tpg", "performance": "pmm", "tpg_positive_only": False},
+            "tpg-pmm-all": {
+                "curriculum": "tpg",
+                "performance": "pmm",
+                "selector_options": {"positive_only": False},
+            },
         },
         common={"task": "maze-continuous"},
         paper_seeds=0,
@@ -397,7 +420,11 @@ GENERALITY_MAZES = (
 GENERALITY_METHODS = {
     "ust": {"curriculum": "ust", "performance": "pmm"},
     "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
-    "tpg-pmm-all": {"curriculum": "tpg", "performance": "pmm", "tpg_positive_only": False},
+    "tpg-pmm-all": {
+        "curriculum": "tpg",
+        "performance": "pmm",
+        "selector_options": {"positive_only": False},
+    },
     "gs-pmm": {"curriculum": "gs", "performance": "pmm"},
 }
 #: The success-rule factor: UST and SG PMM again on the corner-goal mazes with the rule

@@ -26,7 +26,7 @@ from startcurriculum.envs.base import observation_dim
 from startcurriculum.episodes import StartQueue, TrajectoryBatch, check_batch
 from startcurriculum.errors import UserError, warn
 from startcurriculum.experiments.components import (
-    BASELINES,
+    make_baseline,
     make_env,
     make_performance,
     make_selector,
@@ -34,7 +34,7 @@ from startcurriculum.experiments.components import (
 from startcurriculum.experiments.config import TrainConfig, config_differences
 from startcurriculum.experiments.provenance import code_record
 from startcurriculum.experiments.rundir import RunDirectory
-from startcurriculum.performance import GroundTruthMap, PerformanceMap, VisitedMap
+from startcurriculum.performance import GroundTruthMap, VisitedMap
 from startcurriculum.selection import grid_gradient_norm
 from startcurriculum.spaces import StartSpace
 
@@ -103,13 +103,13 @@ class Trainer:
         generator_rng = np.random.default_rng([config.seed, _PROPOSAL_STREAM])
         self.curriculum: StartGenerator
         self.performance: Any
-        if config.curriculum in BASELINES:
-            # A baseline proposes starts itself; a PMM on the side draws its maps (where the
-            # space has cells).
+        if config.baseline:
+            # A baseline proposes starts itself; a map on the side (config.performance, a
+            # "side-map" model) draws its maps where the space has cells.
             has_map = self.space.cells is not None
-            self.performance = PerformanceMap(self.space) if has_map else None
+            self.performance = make_performance(config, self.space) if has_map else None
             self.baseline = True
-            self.curriculum = BASELINES[config.curriculum](config, self.space, generator_rng)
+            self.curriculum = make_baseline(config, self.space, generator_rng)
         else:
             self.performance = make_performance(config, self.space, self.value_fn, self.eval_env)
             self.baseline = False
@@ -232,11 +232,17 @@ class Trainer:
         self.run.save_map(
             self.iteration,
             performance=values,
-            score=grid_gradient_norm(values, space.free, self.config.sg_half_one_sided),
+            score=grid_gradient_norm(values, space.free, self._half_one_sided),
             probabilities=probabilities,
             free=space.free,
             goal=np.asarray(space.goal),
         )
+
+    @property
+    def _half_one_sided(self) -> bool:
+        """SG's rule at walls for the maps' gradient score: the run's SG setting, else the
+        default (the released code's ½)."""
+        return bool(self.config.selector_options.get("half_one_sided", True))
 
     def _save_proposals(self) -> None:
         """A space without cells: the curriculum's proposals, their J and probabilities."""

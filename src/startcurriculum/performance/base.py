@@ -7,7 +7,12 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from startcurriculum.episodes import TrajectoryBatch
+from startcurriculum.registry import Registry
 from startcurriculum.spaces import GridStartSpace, StartSpace, require_cells
+
+#: the performance measure models by name (``--performance``); their options in
+#: ``performance_options``; factories ``(settings, BuildContext) -> model``
+PERFORMANCE_MODELS = Registry("performance model", "performance_options")
 
 
 @runtime_checkable

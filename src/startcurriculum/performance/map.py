@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from startcurriculum.episodes import TrajectoryBatch
-from startcurriculum.performance.base import MapModel, count_visits, ratio_map
+from startcurriculum.performance.base import PERFORMANCE_MODELS, MapModel, count_visits, ratio_map
+from startcurriculum.registry import BuildContext
 from startcurriculum.spaces import StartSpace
 
 #: what a PMM cell unvisited since the last refit reads (see :class:`PerformanceMap`)
@@ -78,3 +80,46 @@ class PerformanceMap(MapModel):
         self._values = np.array(state["values"], dtype=float)
         self._wins = np.array(state["wins"], dtype=float)
         self._visits = np.array(state["visits"], dtype=float)
+
+
+@dataclass
+class PerformanceMapSettings:
+    goal_value: float | None = field(
+        default=None,
+        metadata={"help": "pin the PMM's goal cell to this value (default: not pinned, 0)"},
+    )
+    unvisited: str = field(
+        default="zero",
+        metadata={
+            "help": "what a PMM cell no trajectory crossed since the last update reads: zero "
+            "(the paper's) or keep (its last value)",
+            "choices": PMM_UNVISITED,
+        },
+    )
+
+    def __post_init__(self) -> None:
+        if self.goal_value is not None and not 0.0 <= self.goal_value <= 1.0:
+            raise ValueError(f"goal_value must lie in [0, 1], got {self.goal_value!r}")
+        if self.unvisited not in PMM_UNVISITED:
+            raise ValueError(
+                f"unvisited must be one of {', '.join(PMM_UNVISITED)}, got {self.unvisited!r}"
+            )
+
+
+def _pmm_variant(settings: PerformanceMapSettings) -> str:
+    text = "" if settings.goal_value is None else f" (goal={settings.goal_value:g})"
+    return text + (" (unvisited keep)" if settings.unvisited == "keep" else "")
+
+
+@PERFORMANCE_MODELS.register(
+    "pmm",
+    PerformanceMapSettings,
+    "the performance measure map over the start space's cells (§4.1.2)",
+    label=lambda settings: " PMM",
+    variant=_pmm_variant,
+    tags=("from-training", "side-map"),
+)
+def _performance_map(settings: PerformanceMapSettings, context: BuildContext) -> PerformanceMap:
+    return PerformanceMap(
+        context.space, goal_value=settings.goal_value, unvisited=settings.unvisited
+    )

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from startcurriculum.episodes import TrajectoryBatch
-from startcurriculum.performance.base import MapModel, count_visits, ratio_map
+from startcurriculum.performance.base import PERFORMANCE_MODELS, MapModel, count_visits, ratio_map
 from startcurriculum.performance.map import PerformanceMap
+from startcurriculum.registry import BuildContext
 from startcurriculum.spaces import StartSpace
 
 #: Runs the current policy once from each given start and returns the episodes.
@@ -112,3 +114,43 @@ class VisitedMap(MapModel):
         self._values = np.array(state["values"], dtype=float)
         self.truth.load_state_dict(state["truth"])
         self.pmm.load_state_dict(state["pmm"])
+
+
+@dataclass
+class GroundTruthSettings:
+    rollouts: int = field(
+        default=10,
+        metadata={
+            "help": "ground-truth map: rollouts from every free cell per update",
+            "flag": "truth-rollouts",
+        },
+    )
+
+    def __post_init__(self) -> None:
+        if self.rollouts <= 0:
+            raise ValueError(f"rollouts must be a positive integer, got {self.rollouts!r}")
+
+
+def _ground_truth(settings: GroundTruthSettings, context: BuildContext) -> GroundTruthMap:
+    # Its own stream for in-cell start offsets (continuous spaces), derived from the seed;
+    # the training loop attaches the rollouts (it owns the policy).
+    rng = np.random.default_rng([context.seed, 2, 1])
+    return GroundTruthMap(context.space, rollouts_per_cell=settings.rollouts, rng=rng)
+
+
+PERFORMANCE_MODELS.register(
+    "truth",
+    GroundTruthSettings,
+    "ground-truth map from extra rollouts of every free cell (§5.1)",
+    label=lambda settings: "",
+)(_ground_truth)
+
+
+@PERFORMANCE_MODELS.register(
+    "visited",
+    GroundTruthSettings,
+    "the ground-truth map restricted to the cells training visited (§5.1)",
+    label=lambda settings: " VISITED",
+)
+def _visited(settings: GroundTruthSettings, context: BuildContext) -> VisitedMap:
+    return VisitedMap(_ground_truth(settings, context))

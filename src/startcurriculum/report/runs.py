@@ -11,6 +11,7 @@ sections).
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
@@ -29,10 +30,6 @@ from startcurriculum.experiments.rundir import METRICS as METRICS_FILE
 
 #: The columns the report needs; a metrics file without them cannot be summarised.
 REQUIRED_COLUMNS = ("iteration", "env_steps", "extra_steps", "success_rate")
-#: Start-state baselines from other papers: they have no performance-measure variant.
-BASELINES = frozenset({"rc", "asp", "asp-rc", "sagg-riac"})
-_PERFORMANCE_SUFFIX = {"truth": "", "pmm": " PMM", "visited": " VISITED", "pmn": " PMN"}
-_PERFORMANCE_SUFFIX["critic"] = " PMN"  # the paper's PMN is the TRPO critic
 #: the one setting that is expected to differ between the runs of one report row
 SEED_KEY = "seed"
 
@@ -70,10 +67,6 @@ class Run:
         return method_label(self.config)
 
 
-#: TPG's default temperature (grids, docs/paper-settings.md §6); other values name a variant
-_TPG_TEMPERATURE = 0.2
-
-
 def method_label(config: dict) -> str:
     """The paper's name for a run's method, e.g. ``"UST"``, ``"SG"``, ``"SG PMM"``, ``"RC"``;
     runs under the asymmetric dynamics of Fig. 5b get `` (asym)``."""
@@ -92,32 +85,43 @@ def _setting(config: dict, name: str) -> Any:
 
 
 def _base_label(config: dict) -> str:
-    """The method's name from its curriculum and performance model."""
+    """The method's name from its components' registered labels: the selector's (or the
+    baseline's, which has no PM model), the PM model's, then what their non-default settings
+    add (e.g. ``"TPG PMM (η=1)"``). A component that is not registered (its module not
+    imported) is named by its name in capitals."""
+    from startcurriculum.baselines.base import BASELINES
+    from startcurriculum.experiments.migrations import migrate
+    from startcurriculum.performance import PERFORMANCE_MODELS
+    from startcurriculum.selection import SELECTORS
+
     curriculum = _setting(config, "curriculum")
     if curriculum is None:
         raise UserError("run config has no 'curriculum' key")
+    with contextlib.suppress(UserError):  # a config that did not normalize: flat keys
+        config = migrate(dict(config))
     curriculum = str(curriculum).strip().lower()
-    if curriculum == "ust":
-        return "UST"
-    name = curriculum.upper()
     if curriculum in BASELINES:
+        return _parts(BASELINES, curriculum, config.get("baseline_options"))[0]
+    name, selector_variant = _parts(SELECTORS, curriculum, config.get("selector_options"))
+    if curriculum in SELECTORS and "ignores-performance" in SELECTORS.get(curriculum).tags:
         return name
     performance = _setting(config, "performance")
     if performance is None:
         return name
     performance = str(performance).strip().lower()
-    suffix = _PERFORMANCE_SUFFIX.get(performance, " " + performance.upper())
-    goal = _setting(config, "pmm_goal_value")
-    if performance == "pmm" and goal is not None:
-        suffix += f" (goal={goal:g})"
-    if performance == "pmm" and _setting(config, "pmm_unvisited") == "keep":
-        suffix += " (unvisited keep)"
-    if curriculum == "tpg" and _setting(config, "tpg_positive_only") is False:
-        suffix += " (all gains)"
-    temperature = _setting(config, "tpg_temperature")
-    if curriculum == "tpg" and temperature is not None and temperature != _TPG_TEMPERATURE:
-        suffix += f" (η={temperature:g})"  # a variant of TPG at the default η (Fig. 6a)
-    return name + suffix
+    label, variant = _parts(PERFORMANCE_MODELS, performance, config.get("performance_options"))
+    if performance not in PERFORMANCE_MODELS:
+        label = " " + label
+    return name + label + variant + selector_variant
+
+
+def _parts(registry: Any, name: str, options: Any) -> tuple[str, str]:
+    if name not in registry:
+        return name.upper(), ""
+    try:
+        return registry.get(name).name_parts(options if isinstance(options, dict) else {})
+    except UserError:
+        return registry.get(name).name_parts({})
 
 
 def load_run(path: Path | str) -> Run:

@@ -1,34 +1,27 @@
 """Start selection policies, each a probability vector over the cells of the start space."""
 
-from startcurriculum.errors import UserError
-from startcurriculum.selection.base import SelectionContext, Selector, normalize
+from startcurriculum.selection.base import SELECTORS, SelectionContext, Selector, normalize
+
+# The registration order is the order names are listed in.
+# isort: off
+from startcurriculum.selection.uniform import Uniform
 from startcurriculum.selection.good_starts import GoodStarts
 from startcurriculum.selection.self_paced import SelfPaced, self_paced_temperature
+from startcurriculum.selection.temporal_gain import TemporalGain
 from startcurriculum.selection.spatial_gradient import (
     SpatialGradient,
     grid_gradient_norm,
     probe_gradient_norm,
 )
-from startcurriculum.selection.temporal_gain import TemporalGain
-from startcurriculum.selection.uniform import Uniform
 
-SELECTORS: dict[str, type] = {
-    "ust": Uniform,
-    "gs": GoodStarts,
-    "spcrl": SelfPaced,
-    "tpg": TemporalGain,
-    "sg": SpatialGradient,
-}
+# isort: on
 
 
 def make_selector(name: str, **options: object) -> Selector:
-    """A selector by its short name (``ust``, ``gs``, ``spcrl``, ``tpg``, ``sg``)."""
-    try:
-        cls = SELECTORS[name]
-    except KeyError:
-        valid = ", ".join(SELECTORS)
-        raise UserError(f"unknown curriculum {name!r}; valid are: {valid}") from None
-    return cls(**options)
+    """A registered selector by its name (:data:`SELECTORS`: ``ust``, ``gs``, ``spcrl``,
+    ``tpg``, ``sg``, and any registered outside the package), built from its settings."""
+    selector: Selector = SELECTORS.build(name, dict(options))
+    return selector
 
 
 __all__ = [

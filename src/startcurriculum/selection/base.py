@@ -8,6 +8,11 @@ from typing import Protocol
 
 import numpy as np
 
+from startcurriculum.registry import Registry
+
+#: the start selection policies by name (``--curriculum``); options in ``selector_options``
+SELECTORS = Registry("selector", "selector_options", by_fields=True)
+
 
 @dataclass(frozen=True)
 class SelectionContext:

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-from startcurriculum.selection.base import SelectionContext, boltzmann, normalize
+from startcurriculum.selection.base import SELECTORS, SelectionContext, boltzmann, normalize
 
 
 def self_paced_temperature(iteration: int, total_iterations: int, n_cells: int) -> float:
@@ -25,6 +26,12 @@ def self_paced_temperature(iteration: int, total_iterations: int, n_cells: int) 
     return math.exp(rate * (k - 1))
 
 
+@dataclass
+class SelfPacedSettings:
+    """SPCRL's temperature follows the run's length; it has no settings of its own."""
+
+
+@SELECTORS.register("spcrl", SelfPacedSettings, "self-paced: Boltzmann over J, η rising (eq. 8)")
 class SelfPaced:
     """P(s₀ = s) ∝ exp(J(s) / η) (eq. 8), with η increasing over the run towards uniform."""
 

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from startcurriculum.selection.base import SelectionContext, normalize
+from startcurriculum.selection.base import SELECTORS, SelectionContext, normalize
 from startcurriculum.spaces import probe_states
 
 
@@ -112,6 +113,25 @@ def _difference(
     )
 
 
+@dataclass
+class SpatialGradientSettings:
+    half_one_sided: bool = field(
+        default=True,
+        metadata={
+            "help": "SG: drop the ½ on one-sided differences at walls (the released code keeps it)",
+            "flag": "sg-full-one-sided",
+        },
+    )
+    delta: float = field(
+        default=1.0, metadata={"help": "SG with a network PM: probe step Δ per axis"}
+    )
+
+    def __post_init__(self) -> None:
+        if not self.delta > 0:
+            raise ValueError(f"delta (Δ) must be positive, got {self.delta!r}")
+
+
+@SELECTORS.register("sg", SpatialGradientSettings, "spatial gradient: P ∝ ‖∇J‖ (eq. 10, 11)")
 class SpatialGradient:
     """P(s₀ = s) ∝ ‖∇_s J(s)‖₂ (eq. 10), by finite differences (eq. 11).
 

@@ -2,11 +2,46 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
-from startcurriculum.selection.base import SelectionContext, boltzmann, normalize
+from startcurriculum.selection.base import SELECTORS, SelectionContext, boltzmann, normalize
+
+#: η of the grid worlds (docs/paper-settings.md §6); another value names a variant in reports
+DEFAULT_TEMPERATURE = 0.2
 
 
+@dataclass
+class TemporalGainSettings:
+    temperature: float = field(default=DEFAULT_TEMPERATURE, metadata={"help": "TPG's η"})
+    positive_only: bool = field(
+        default=True,
+        metadata={
+            "help": "TPG: Boltzmann over every cell's gain (default: positive gains only, the "
+            "paper's footnote 2)",
+            "flag": "tpg-all-gains",
+        },
+    )
+
+    def __post_init__(self) -> None:
+        if not self.temperature > 0:
+            raise ValueError(f"temperature (η) must be positive, got {self.temperature!r}")
+
+
+def _tpg_variant(settings: TemporalGainSettings) -> str:
+    text = "" if settings.positive_only else " (all gains)"
+    if settings.temperature != DEFAULT_TEMPERATURE:
+        text += f" (η={settings.temperature:g})"
+    return text
+
+
+@SELECTORS.register(
+    "tpg",
+    TemporalGainSettings,
+    "temporal prediction gain, Boltzmann over J_i − J_{i−l} (eq. 9)",
+    variant=_tpg_variant,
+)
 class TemporalGain:
     """P(s₀ = s) ∝ exp((J_i(s) − J_{i−l}(s)) / η) (eq. 9).
 

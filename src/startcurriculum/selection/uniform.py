@@ -2,11 +2,25 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from startcurriculum.selection.base import SelectionContext, normalize
+from startcurriculum.selection.base import SELECTORS, SelectionContext, normalize
 
 
+@dataclass
+class UniformSettings:
+    """UST has no settings."""
+
+
+@SELECTORS.register(
+    "ust",
+    UniformSettings,
+    "uniform starts over the feasible space",
+    label=lambda settings: "UST",
+    tags=("ignores-performance",),
+)
 class Uniform:
     """P(s₀ = s) = 1 / |S̄| over the feasible cells, whatever J says."""
 
