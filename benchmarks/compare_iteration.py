@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import os
 import shutil
 import statistics
@@ -26,16 +25,24 @@ import sys
 import tempfile
 from pathlib import Path
 
-#: run in a source tree: resume (or start) the run in argv[1] and train argv[2] more iterations
+#: run in a source tree: resume the run in argv[1] (or start the preset run argv[4], argv[5])
+#: and train argv[2] more iterations; each tree writes its own config layout
 TRAIN = """
 import json, sys
 from pathlib import Path
 from startcurriculum.experiments.config import TrainConfig
 from startcurriculum.experiments.train import train
 out, more = Path(sys.argv[1]), int(sys.argv[2])
-data = json.loads((out / "config.json").read_text())
 start = int(sys.argv[3])
-data["iterations"] = start + more
+if len(sys.argv) > 4:
+    from startcurriculum.experiments.presets import get_preset
+    from startcurriculum.experiments.sweep import plan
+    (job,) = [j for j in plan(get_preset(sys.argv[4]), 1, 1, out) if j.method == sys.argv[5]]
+    out.mkdir(parents=True, exist_ok=True)
+    job.config.save(out / "config.json")
+data = json.loads((out / "config.json").read_text())
+data["iterations"] = start + more  # the run's saved length too: a resume, not an extension
+(out / "config.json").write_text(json.dumps(data))
 train(TrainConfig.from_dict(data), out, resume=start > 0, overwrite=start == 0)
 """
 
@@ -50,28 +57,22 @@ def checkpoint_iteration(run: Path) -> int:
     return max(times) if times else 0
 
 
-def one_round(source: Path, template: Path, iterations: int) -> float:
+def one_round(source: Path, template: Path | None, preset: list[str], iterations: int) -> float:
     with tempfile.TemporaryDirectory() as scratch:
         run = Path(scratch) / "run"
-        shutil.copytree(template, run, ignore=shutil.ignore_patterns("maps", ".lock", "*.prev.pt"))
-        start = checkpoint_iteration(run) if (run / "checkpoint.pt").exists() else 0
+        start = 0
+        if template is not None:
+            ignore = shutil.ignore_patterns("maps", ".lock", "*.prev.pt")
+            shutil.copytree(template, run, ignore=ignore)
+            start = checkpoint_iteration(run)
         env = dict(os.environ, PYTHONPATH=str(source.resolve()))
-        command = [sys.executable, "-c", TRAIN, str(run), str(iterations), str(start)]
-        subprocess.run(command, env=env, check=True, capture_output=True)
+        command = [sys.executable, "-c", TRAIN, str(run), str(iterations), str(start), *preset]
+        done = subprocess.run(command, env=env, capture_output=True, text=True)
+        if done.returncode:
+            raise SystemExit(f"training under {source} failed:\n{done.stderr[-3000:]}")
         times = wall_times(run / "metrics.csv")
         before = times.get(start, 0.0)
         return (times[max(times)] - before) / (max(times) - start)
-
-
-def preset_template(preset: str, method: str, folder: Path) -> Path:
-    from startcurriculum.experiments.presets import get_preset
-    from startcurriculum.experiments.sweep import plan
-
-    (job,) = [j for j in plan(get_preset(preset), 1, 1, folder) if j.method == method]
-    folder.mkdir(parents=True, exist_ok=True)
-    data = job.config.to_dict()
-    (folder / "config.json").write_text(json.dumps(data))
-    return folder
 
 
 def main() -> int:
@@ -84,16 +85,12 @@ def main() -> int:
     parser.add_argument("--iterations", type=int, default=10)
     parser.add_argument("--rounds", type=int, default=2)
     args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as scratch:
-        if args.run is not None:
-            template = args.run
-        else:
-            template = preset_template(args.preset, args.method, Path(scratch) / "template")
-        a, b = [], []
-        for _ in range(args.rounds):
-            a.append(one_round(args.source_a, template, args.iterations))
-            b.append(one_round(args.source_b, template, args.iterations))
-            print(f"round: A {a[-1]:.3f} s, B {b[-1]:.3f} s per iteration", flush=True)
+    preset = [] if args.run is not None else [args.preset, args.method]
+    a, b = [], []
+    for _ in range(args.rounds):
+        a.append(one_round(args.source_a, args.run, preset, args.iterations))
+        b.append(one_round(args.source_b, args.run, preset, args.iterations))
+        print(f"round: A {a[-1]:.3f} s, B {b[-1]:.3f} s per iteration", flush=True)
     median_a, median_b = statistics.median(a), statistics.median(b)
     print(
         f"{args.run or f'{args.preset} {args.method}'}: A {median_a:.3f} s, B {median_b:.3f} s "

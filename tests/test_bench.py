@@ -20,3 +20,31 @@ def test_on_all_cores_measures_with_every_core_and_names_its_figures(monkeypatch
     assert seen == [3]
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0}, raising=False)
     assert on_all_cores(measure) == {} and len(seen) == 1  # one core: nothing to add
+
+
+def test_the_iteration_profile_books_every_part_once(monkeypatch):
+    import time
+
+    import pytest
+
+    pytest.importorskip("torch")
+    from startcurriculum.errors import UserError
+    from startcurriculum.experiments.config import TrainConfig
+    from startcurriculum.experiments.profile import PARTS, profile_config, profile_training
+    from startcurriculum.rl.config import TRPOConfig
+
+    config = TrainConfig(iterations=1, trpo=TRPOConfig(batch_size=400))
+    start = time.perf_counter()
+    profile = profile_training(config, iterations=5, warmup=5)
+    wall = time.perf_counter() - start
+    assert (profile.iterations, profile.warmup) == (5, 5)
+    assert set(profile.seconds) == set(PARTS)
+    # exclusive timers: the parts add up to the timed iterations, never more than the wall
+    assert 0 < profile.total * 5 < wall
+    for part in ("rollout: policy inference", "TRPO: critic fit", "evaluation: policy inference"):
+        assert profile.seconds[part] > 0, part
+    assert profile.seconds["rollout: physics"] == 0.0  # the discrete maze has no simulator
+    assert "| **total** |" in profile.table()
+    assert profile_config("maze-point")[:2] == ("fig6a", "sg-pmm")
+    with pytest.raises(UserError, match="no profile for task 'nope'; valid are: maze-discrete"):
+        profile_config("nope")

@@ -213,10 +213,16 @@ def profile_training(
 def _instrument(trainer: Any, clock: _Clock) -> None:
     """Put every part of ``trainer``'s loop behind ``clock``."""
     for env, section in ((trainer.env, "rollout"), (trainer.eval_env, "evaluation")):
-        env.step = clock.timed(env.step, f"{section}: task step (observations, success)")
+        for name in ("step", "step_rows"):  # every row, or the running ones (RowStepping)
+            if hasattr(env, name):
+                timed = clock.timed(
+                    getattr(env, name), f"{section}: task step (observations, success)"
+                )
+                setattr(env, name, timed)
         sim = getattr(env, "_sim", None)
-        if sim is not None and hasattr(sim, "advance"):
-            sim.advance = clock.timed(sim.advance, f"{section}: physics")
+        for name in ("advance", "advance_rows"):
+            if sim is not None and hasattr(sim, name):
+                setattr(sim, name, clock.timed(getattr(sim, name), f"{section}: physics"))
     trainer.policy.act = clock.timed(
         trainer.policy.act, lambda: f"{clock.section}: policy inference"
     )
