@@ -1,13 +1,13 @@
 """startcurriculum: performance-based start-state curricula for reinforcement learning.
 
-The core (start spaces, performance models, selection policies, the curriculum) needs numpy
-alone; the learner (``startcurriculum.rl``) needs torch. Importing the package registers the
-Gymnasium ids ``startcurriculum/DiscreteMaze-v0``.
+The core (start spaces, performance models, selection policies, the curriculum, the
+registries) needs numpy alone; the tasks (``startcurriculum.envs``) need gymnasium, the learner
+(``startcurriculum.rl``) torch. Where gymnasium is installed, importing the package registers
+the Gymnasium ids ``startcurriculum/DiscreteMaze-v0``.
 """
 
 from startcurriculum import _sources  # noqa: F401  (first: the sources as imported)
 from startcurriculum.curriculum import StartCurriculum
-from startcurriculum.envs.registration import register_envs
 from startcurriculum.episodes import (
     EpisodeRecorder,
     StartDistribution,
@@ -30,7 +30,13 @@ from startcurriculum.spaces import BoxStartSpace, FiniteStartSet, GridStartSpace
 
 __version__ = "0.1.0"
 
-register_envs()
+try:
+    from startcurriculum.envs.registration import register_envs
+except ModuleNotFoundError as missing:  # the core works without gymnasium; the tasks do not
+    if missing.name != "gymnasium":
+        raise
+else:
+    register_envs()
 
 __all__ = [
     "BoxStartSpace",
