@@ -21,8 +21,9 @@ import numpy as np
 from startcurriculum.errors import UserError, warn
 from startcurriculum.experiments.config import TrainConfig
 from startcurriculum.experiments.rundir import RunDirectory, atomic_write
-from startcurriculum.experiments.train import PER_START_STREAM, grid_evaluation_starts
+from startcurriculum.experiments.train import grid_evaluation_starts
 from startcurriculum.spaces import GridStartSpace
+from startcurriculum.streams import PER_START, seed_key, stream
 
 
 @dataclass
@@ -177,10 +178,10 @@ def evaluate_run(
         # inside continuous cells); the episodes from a stream of their own.
         per_start = config.eval_rollouts if rollouts is None else rollouts
         starts = grid_evaluation_starts(config.seed, space, per_start)
-        rng = np.random.default_rng([config.seed, PER_START_STREAM, iteration, seed])
+        rng = stream(config.seed, PER_START, iteration, seed)
         reseed = getattr(env, "seed", None)
         if callable(reseed):
-            reseed([config.seed, PER_START_STREAM, iteration, seed, 1])
+            reseed(seed_key(config.seed, PER_START, iteration, seed, 1))
         torch.set_num_threads(1)
         episodes = run_episodes(env, policy, starts, rng)
     finally:

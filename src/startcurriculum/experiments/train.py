@@ -37,15 +37,20 @@ from startcurriculum.experiments.rundir import RunDirectory
 from startcurriculum.performance import GroundTruthMap, VisitedMap
 from startcurriculum.selection import grid_gradient_norm
 from startcurriculum.spaces import StartSpace
+from startcurriculum.streams import (
+    EVALUATION,
+    GENERATOR,
+    SNAPSHOT,
+    TASK,
+    TRUTH_ROLLOUTS,
+    seed_key,
+    stream,
+    training,
+)
 
-# Streams of the run's randomness, each derived from the seed so that one never perturbs
-# another: training draws from a checkpointed generator, evaluation and ground-truth maps
-# from generators keyed by the iteration (nothing to checkpoint, identical on resume).
-# PER_START_STREAM is `startcurriculum evaluate`'s (experiments/evaluate.py), after training.
-_EVAL_STREAM, _TRUTH_STREAM, _PROPOSAL_STREAM, _SNAPSHOT_STREAM, _TASK_STREAM = 1, 2, 3, 4, 5
-PER_START_STREAM = 6
 
-
+# The run's random streams: startcurriculum/streams.py (training draws from a checkpointed
+# generator, evaluation and ground-truth maps from generators keyed by the iteration).
 def _seed_task(task: Any, seed: list[int]) -> None:
     """Seed a task whose resets are random (the ant's joint noise: it has ``seed(seed)``) from
     the run's seed, one stream per task instance; tasks with deterministic resets have none."""
@@ -68,14 +73,14 @@ def evaluation_starts(config: TrainConfig, space: StartSpace, iteration: int) ->
     at each evaluation."""
     if config.eval_protocol == "grid":
         return grid_evaluation_starts(config.seed, space, config.eval_rollouts)
-    rng = np.random.default_rng([config.seed, _EVAL_STREAM, iteration, 1])
+    rng = stream(config.seed, EVALUATION, iteration, 1)
     return space.sample_uniform(config.eval_starts, rng)
 
 
 def grid_evaluation_starts(seed: int, space: StartSpace, per_start: int) -> np.ndarray:
     """The grid protocol's fixed evaluation set of a run of ``seed``: the space's evaluation
     starts (every free cell, a finite set's subset), ``per_start`` times each."""
-    return space.evaluation_starts(per_start, np.random.default_rng([seed, _EVAL_STREAM, 0]))
+    return space.evaluation_starts(per_start, stream(seed, EVALUATION, 0))
 
 
 class Trainer:
@@ -93,14 +98,14 @@ class Trainer:
         torch.set_num_threads(1)
         self.env = make_env(config)
         self.eval_env = make_env(config)
-        _seed_task(self.env, [config.seed, _TASK_STREAM, 0])
-        _seed_task(self.eval_env, [config.seed, _TASK_STREAM, 1])
+        _seed_task(self.env, seed_key(config.seed, TASK, 0))
+        _seed_task(self.eval_env, seed_key(config.seed, TASK, 1))
         self.space = self.env.start_space
         hidden = config.trpo.hidden
         self.policy = make_policy(self.env, hidden=hidden)
         self.value_fn = ValueFunction(observation_dim(self.env), hidden=hidden)
         self.trpo = TRPO(self.policy, self.value_fn, config.trpo)
-        generator_rng = np.random.default_rng([config.seed, _PROPOSAL_STREAM])
+        generator_rng = stream(config.seed, GENERATOR)
         self.curriculum: StartGenerator
         self.performance: Any
         if config.baseline:
@@ -125,7 +130,7 @@ class Trainer:
         truth = self._truth_model()
         if truth is not None:
             truth.rollout = self._truth_rollout
-        self.rng = np.random.default_rng(config.seed)
+        self.rng = training(config.seed)
         self.iteration = 0
         self.env_steps = 0
         self.eval_steps = 0
@@ -153,7 +158,7 @@ class Trainer:
 
         # Keyed by the update about to happen (0 = before training), unique for every l.
         update = self.curriculum.updates
-        rng = np.random.default_rng([self.config.seed, _TRUTH_STREAM, update])
+        rng = stream(self.config.seed, TRUTH_ROLLOUTS, update)
         return run_episodes(self.eval_env, self.policy, starts, rng).to_batch()
 
     def evaluate(self) -> tuple[float, int]:
@@ -161,7 +166,7 @@ class Trainer:
         from startcurriculum.rl import run_episodes
 
         starts = evaluation_starts(self.config, self.space, self.iteration)
-        rng = np.random.default_rng([self.config.seed, _EVAL_STREAM, self.iteration])
+        rng = stream(self.config.seed, EVALUATION, self.iteration)
         episodes = run_episodes(self.eval_env, self.policy, starts, rng)
         return float(episodes.success.mean()), int(episodes.lengths.sum())
 
@@ -209,7 +214,7 @@ class Trainer:
             return
         if self.baseline:
             # The start distribution of a baseline, estimated from draws of a side stream.
-            rng = np.random.default_rng([self.config.seed, _SNAPSHOT_STREAM, self.iteration])
+            rng = stream(self.config.seed, SNAPSHOT, self.iteration)
             cells = space.cell_index(self.curriculum.sample(4096, rng))
             probabilities = space.to_grid(np.bincount(cells, minlength=space.n_cells) / 4096)
             values = self.performance.values
@@ -249,7 +254,7 @@ class Trainer:
         curriculum = self.curriculum
         candidates = getattr(curriculum, "candidates", None)
         if candidates is None:
-            rng = np.random.default_rng([self.config.seed, _SNAPSHOT_STREAM, self.iteration])
+            rng = stream(self.config.seed, SNAPSHOT, self.iteration)
             candidates = curriculum.sample(1024, rng)
             probabilities = np.full(candidates.shape[0], 1.0 / candidates.shape[0])
         else:

@@ -13,6 +13,7 @@ from startcurriculum.performance.base import PERFORMANCE_MODELS, MapModel, count
 from startcurriculum.performance.map import PerformanceMap
 from startcurriculum.registry import BuildContext
 from startcurriculum.spaces import StartSpace
+from startcurriculum.streams import TRUTH_CELLS, stream
 
 #: Runs the current policy once from each given start and returns the episodes.
 RolloutFn = Callable[[np.ndarray], TrajectoryBatch]
@@ -132,9 +133,9 @@ class GroundTruthSettings:
 
 
 def _ground_truth(settings: GroundTruthSettings, context: BuildContext) -> GroundTruthMap:
-    # Its own stream for in-cell start offsets (continuous spaces), derived from the seed;
-    # the training loop attaches the rollouts (it owns the policy).
-    rng = np.random.default_rng([context.seed, 2, 1])
+    # Its own stream for in-cell start offsets (continuous spaces); the training loop
+    # attaches the rollouts (it owns the policy).
+    rng = stream(context.seed, TRUTH_CELLS)
     return GroundTruthMap(context.space, rollouts_per_cell=settings.rollouts, rng=rng)
 
 
