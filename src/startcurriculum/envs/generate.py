@@ -119,12 +119,6 @@ def generate_maze(
     return parse_layout(layout.to_ascii(), name=name)  # the layout checks, once more
 
 
-def layout_spec(kind: str, width: int, height: int, seed: int, goal: str | None = None) -> str:
-    """The ``gen:`` text that :func:`maze_from_spec` turns back into this maze."""
-    text = f"{SPEC_PREFIX}{kind}:{width}x{height}:{seed}"
-    return text if goal is None else f"{text}:{goal}"
-
-
 def maze_from_spec(text: str) -> MazeLayout:
     """The maze that a ``gen:KIND:WxH:SEED[:GOAL]`` text names; a malformed one is a UserError."""
     parts = text[len(SPEC_PREFIX) :].split(":") if text.startswith(SPEC_PREFIX) else []

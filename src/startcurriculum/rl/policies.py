@@ -327,12 +327,6 @@ class Policy(nn.Module, metaclass=abc.ABCMeta):
         """Draw one action per row from the network output ``out`` with ``rng``."""
 
     # -- conveniences on observations -------------------------------------------------------
-    def old_params(self, obs: torch.Tensor) -> DistParams:
-        """Detached distribution parameters: the "old" policy of a TRPO step."""
-        with torch.no_grad():
-            # Cloned so that later in-place parameter updates cannot change them.
-            return tuple(p.detach().clone() for p in self.distribution(obs))
-
     def log_prob(self, obs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
         return self.log_prob_params(self.distribution(obs), actions)
 
