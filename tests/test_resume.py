@@ -114,3 +114,37 @@ def test_metrics_rows_with_new_columns_keep_the_file_aligned(tmp_path):
         "10,0.6,7",
         "15,0.7,",
     ]
+
+
+def test_evaluating_every_other_update_trains_the_same_run(tmp_path):
+    """``eval_every`` thins the rows (evaluations, checkpoints), not the training: the rows it
+    keeps equal the every-update run's, a resume from its checkpoint included."""
+    pytest.importorskip("torch")
+    from startcurriculum.experiments.config import TrainConfig
+    from startcurriculum.experiments.train import train
+    from startcurriculum.rl.config import TRPOConfig
+
+    def run(out: Path, iterations: int, every: int, resume: bool = False) -> list[dict[str, str]]:
+        config = TrainConfig(
+            iterations=iterations, eval_every=every, trpo=TRPOConfig(batch_size=300)
+        )
+        train(config, out, resume=resume)
+        return [
+            {k: v for k, v in r.items() if not k.endswith("_time")}
+            for r in rows(out / "metrics.csv")
+        ]
+
+    every = run(tmp_path / "every", 22, 1)
+    thin = run(tmp_path / "thin", 22, 2)
+    assert [r["iteration"] for r in every] == ["5", "10", "15", "20", "22"]
+    assert [r["iteration"] for r in thin] == ["10", "20", "22"]
+    keep = ("iteration", "env_steps", "success_rate", "start_support", "pm_mean")
+    for row in thin:
+        (same,) = [r for r in every if r["iteration"] == row["iteration"]]
+        assert {k: row[k] for k in keep} == {k: same[k] for k in keep}
+    # a thin run stopped at 20 and extended to 22 from its checkpoint ends the same
+    run(tmp_path / "short", 20, 2)
+    extended = run(tmp_path / "short", 22, 2, resume=True)
+    assert {k: extended[-1][k] for k in keep} == {k: thin[-1][k] for k in keep}
+    with pytest.raises(Exception, match="eval_every must be a positive integer"):
+        TrainConfig(eval_every=0).validate()

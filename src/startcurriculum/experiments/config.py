@@ -74,6 +74,11 @@ class TrainConfig:
     eval_starts: int = 10
     #: a map snapshot every this many iterations (plus iteration 0 and the last)
     map_every: int = 100
+    #: a metrics row (evaluation, checkpoint) at every this-many-th curriculum update and at
+    #: the end; 1 (every update, the default) is the paper's cadence. Evaluation never
+    #: touches training, so a larger value changes no trained number, only the curves'
+    #: resolution (and how far back a resume may have to go)
+    eval_every: int = 1
     #: episodes stepped side by side while a batch is collected
     parallel_episodes: int = 64
     trpo: TRPOConfig = field(default_factory=TRPOConfig)
@@ -104,6 +109,7 @@ class TrainConfig:
             "eval_rollouts",
             "eval_starts",
             "map_every",
+            "eval_every",
             "proposals",
             "parallel_episodes",
         ):

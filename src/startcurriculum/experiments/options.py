@@ -62,6 +62,8 @@ _RUN_HELP = {
     "eval_rollouts": "rollouts per evaluation start (grid protocol)",
     "eval_starts": "random evaluation starts (paper protocol)",
     "map_every": "a map snapshot every this many iterations",
+    "eval_every": "a metrics row (evaluation, checkpoint) every this many curriculum updates "
+    "(1: every update, the paper's)",
     "parallel_episodes": "episodes stepped side by side while collecting a batch",
 }
 _CHOICES = {

@@ -135,6 +135,8 @@ class Trainer:
         self.env_steps = 0
         self.eval_steps = 0
         self.rows = 0
+        #: curriculum updates since training began (rows are written every eval_every)
+        self.updates_seen = 0
         self.wall_time = 0.0
         self._window: list[dict[str, float]] = []
         #: a TensorBoard SummaryWriter receiving every metrics row (see :func:`train`)
@@ -180,6 +182,7 @@ class Trainer:
             "env_steps": self.env_steps,
             "eval_steps": self.eval_steps,
             "rows": self.rows,
+            "updates_seen": self.updates_seen,
             "wall_time": self.wall_time,
             "rng": self.rng.bit_generator.state,
             "policy": self.policy.state_dict(),
@@ -194,6 +197,8 @@ class Trainer:
         self.env_steps = int(state["env_steps"])
         self.eval_steps = int(state["eval_steps"])
         self.rows = int(state["rows"])
+        # checkpoints written before eval_every: a row at every update
+        self.updates_seen = int(state.get("updates_seen", self.rows))
         self.wall_time = float(state["wall_time"])
         self.rng.bit_generator.state = state["rng"]
         self.policy.load_state_dict(state["policy"])
@@ -323,7 +328,9 @@ class Trainer:
             )
             if bar is not None:
                 bar.update(1)
-            if updated or self.iteration == config.iterations:
+            self.updates_seen += int(updated)
+            due = updated and self.updates_seen % config.eval_every == 0
+            if due or self.iteration == config.iterations:
                 success_rate = self._checkpoint_point(start_wall)
                 if bar is not None:
                     bar.set_postfix(success=f"{success_rate:.3f}")
