@@ -78,24 +78,7 @@ class Component:
 
     def build_settings(self, options: dict[str, Any]) -> Any:
         """The settings dataclass from ``options`` (missing keys: defaults), checked."""
-        if not isinstance(options, dict):
-            raise UserError(f"{self.kind} options must be a mapping, got {type(options).__name__}")
-        names = [f.name for f in self.fields()]
-        unknown = sorted(set(options) - set(names))
-        if unknown:
-            valid = ", ".join(names) if names else "none"
-            raise UserError(
-                f"{self.kind} {self.name!r} has no option {', '.join(map(key_name, unknown))}; "
-                f"its options are: {valid}"
-            )
-        hints = typing.get_type_hints(self.settings)
-        values = {key: coerce(f"{self.name} {key}", hints[key], v) for key, v in options.items()}
-        try:
-            return self.settings(**values)
-        except (TypeError, ValueError) as exc:
-            if isinstance(exc, UserError):
-                raise
-            raise UserError(f"{self.kind} {self.name!r}: {exc}") from None
+        return build_settings(self.kind, self.name, self.settings, options, f"{self.kind} options")
 
     def options(self, options: dict[str, Any]) -> dict[str, Any]:
         """Every option, defaults filled in, as JSON-ready values (a config block)."""
@@ -177,6 +160,33 @@ class Registry:
 
     def components(self) -> list[Component]:
         return list(self._entries.values())
+
+
+def build_settings(
+    kind: str, name: str, settings: type, options: dict[str, Any], block: str
+) -> Any:
+    """The settings dataclass ``settings`` of the ``kind`` named ``name`` (a task, a selector,
+    ...) from ``options`` (missing keys: defaults), each value coerced to its field's type;
+    an unknown key, a value of the wrong type or one the dataclass refuses is a one-line
+    :class:`UserError` (``block`` names the options in the message about a non-mapping)."""
+    if not isinstance(options, dict):
+        raise UserError(f"{block} must be a mapping, got {type(options).__name__}")
+    names = [f.name for f in dataclasses.fields(settings)]
+    unknown = sorted(set(options) - set(names))
+    if unknown:
+        valid = ", ".join(names) if names else "none"
+        raise UserError(
+            f"{kind} {name!r} has no option {', '.join(map(key_name, unknown))}; "
+            f"its options are: {valid}"
+        )
+    hints = typing.get_type_hints(settings)
+    values = {key: coerce(f"{name} {key}", hints[key], v) for key, v in options.items()}
+    try:
+        return settings(**values)
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, UserError):
+            raise
+        raise UserError(f"{kind} {name!r}: {exc}") from None
 
 
 def key_name(key: object) -> str:

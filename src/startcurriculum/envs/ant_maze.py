@@ -46,6 +46,7 @@ from startcurriculum.envs.base import StepResult, TaskEnv
 from startcurriculum.envs.layout import MazeLayout, load_layout, parse_layout
 from startcurriculum.envs.mujoco_maze import (
     BatchedRollout,
+    RowSteps,
     add_blocks,
     chebyshev_clear,
     check_threads,
@@ -151,7 +152,7 @@ def rotation_matrices(quaternions: np.ndarray) -> np.ndarray:
     )  # fmt: skip
 
 
-class AntMaze:
+class AntMaze(RowSteps):
     """A batch of ant maze episodes, a :class:`~startcurriculum.envs.base.VectorTask`.
 
     Parameters
@@ -174,6 +175,7 @@ class AntMaze:
 
     #: rllab ends every path at the horizon and bootstraps with 0 there (as in the point maze)
     horizon_is_terminal = True
+    control_range = CONTROL_RANGE
     #: RC's walks run the dynamics from their seed, as in the point maze (a velocity reset
     #: before every walk step would leave an ant standing where it was put)
     walk_resets_state = False
@@ -336,26 +338,7 @@ class AntMaze:
         """Advance every episode by one step (5 substeps of 0.01) under ``actions`` (N, 8),
         clipped to ±1. Reaching the goal is a success and terminal; a fall (torso height out
         of ``healthy_z``, or a non-finite state) is a failure and terminal."""
-        actions = self._checked_actions(actions, self.num_envs)
-        np.clip(actions[:, None, :], -CONTROL_RANGE, CONTROL_RANGE, out=self._sim.control)
-        self._sim.advance()
-        return self._outcome(self._sim.state)
-
-    def step_rows(self, rows: np.ndarray, actions: np.ndarray) -> StepResult:
-        """:meth:`step` for the episodes ``rows`` alone, ``actions`` (k, 8) theirs; the other
-        episodes stay as they are. The result has one row per row of ``rows``."""
-        rows = np.asarray(rows, dtype=np.int64)
-        actions = self._checked_actions(actions, rows.shape[0])
-        return self._outcome(self._sim.advance_rows(rows, actions, -CONTROL_RANGE, CONTROL_RANGE))
-
-    def _checked_actions(self, actions: np.ndarray, n: int) -> np.ndarray:
-        actions = np.asarray(actions, dtype=np.float64)
-        nu = self.model.nu
-        if actions.shape != (n, nu):
-            raise ValueError(f"actions must have shape {(n, nu)}, got {actions.shape}")
-        if np.isnan(actions).any():
-            raise ValueError("actions contain NaN")
-        return actions
+        return self._outcome(self._advance_all(actions))
 
     def _outcome(self, state: np.ndarray) -> StepResult:
         q = self._qpos

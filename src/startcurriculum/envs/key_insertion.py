@@ -54,6 +54,7 @@ from startcurriculum.envs.base import StepResult, TaskEnv
 from startcurriculum.envs.key_geometry import UNDECIDED, WITHIN, LockGeometry
 from startcurriculum.envs.mujoco_maze import (
     BatchedRollout,
+    RowSteps,
     check_threads,
     positive,
     require_mujoco,
@@ -399,7 +400,7 @@ def feasible_configurations(
     return ok
 
 
-class KeyInsertion:
+class KeyInsertion(RowSteps):
     """A batch of key-insertion episodes, a :class:`~startcurriculum.envs.base.VectorTask`.
 
     Parameters
@@ -424,6 +425,7 @@ class KeyInsertion:
     #: rllab, which the authors' released implementation trains with, ends every path at the
     #: horizon and bootstraps with 0 there: the time limit is part of the task
     horizon_is_terminal = True
+    control_range = CONTROL_RANGE
     #: RC's walks run the arm's dynamics from their seed (joint speeds carry over)
     walk_resets_state = False
 
@@ -567,26 +569,7 @@ class KeyInsertion:
         """Advance every episode by one step of 0.01 under the torques ``actions`` (N, 7),
         clipped to ±1. Success (9-D distance < 0.03) and a tip outside the 0.4 sphere (a
         failure) terminate."""
-        actions = self._checked_actions(actions, self.num_envs)
-        np.clip(actions[:, None, :], -CONTROL_RANGE, CONTROL_RANGE, out=self._sim.control)
-        self._sim.advance()
-        return self._outcome(self._state)
-
-    def step_rows(self, rows: np.ndarray, actions: np.ndarray) -> StepResult:
-        """:meth:`step` for the episodes ``rows`` alone, ``actions`` (k, 7) theirs; the other
-        episodes stay as they are. The result has one row per row of ``rows``."""
-        rows = np.asarray(rows, dtype=np.int64)
-        actions = self._checked_actions(actions, rows.shape[0])
-        return self._outcome(self._sim.advance_rows(rows, actions, -CONTROL_RANGE, CONTROL_RANGE))
-
-    @staticmethod
-    def _checked_actions(actions: np.ndarray, n: int) -> np.ndarray:
-        actions = np.asarray(actions, dtype=np.float64)
-        if actions.shape != (n, 7):
-            raise ValueError(f"actions must have shape {(n, 7)}, got {actions.shape}")
-        if np.isnan(actions).any():
-            raise ValueError("actions contain NaN")
-        return actions
+        return self._outcome(self._advance_all(actions))
 
     def _outcome(self, states: np.ndarray) -> StepResult:
         obs, sites = self._observation(states)

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from startcurriculum.envs.base import StepResult
 from startcurriculum.errors import UserError
 
 
@@ -230,3 +231,44 @@ class BatchedRollout:
         pool, self._pool = self._pool, None
         if pool is not None:
             pool.close()
+
+
+class RowSteps:
+    """Stepping for a task on a :class:`BatchedRollout` (``_sim``) whose actions, one row of
+    ``action_space.shape[0]`` per episode, are clipped to ±``control_range``: every episode
+    (:meth:`_advance_all`, for the task's ``step``) or some alone (:meth:`step_rows`, the
+    :class:`~startcurriculum.envs.base.RowStepping` capability). The task gives
+    ``_outcome(states) -> StepResult`` for full-physics states."""
+
+    control_range: float
+    _sim: BatchedRollout
+    action_space: Any
+    num_envs: int
+
+    def _outcome(self, states: np.ndarray) -> StepResult:
+        raise NotImplementedError
+
+    def step_rows(self, rows: np.ndarray, actions: np.ndarray) -> StepResult:
+        """The task's ``step`` for the episodes ``rows`` alone, ``actions`` theirs (one row
+        each); the other episodes stay as they are. One result row per row of ``rows``."""
+        rows = np.asarray(rows, dtype=np.int64)
+        actions = self._checked_actions(actions, rows.shape[0])
+        limit = self.control_range
+        return self._outcome(self._sim.advance_rows(rows, actions, -limit, limit))
+
+    def _advance_all(self, actions: np.ndarray) -> np.ndarray:
+        """Step every episode under ``actions`` (clipped); the states after the step."""
+        actions = self._checked_actions(actions, self.num_envs)
+        limit = self.control_range
+        np.clip(actions[:, None, :], -limit, limit, out=self._sim.control)
+        self._sim.advance()
+        return self._sim.state
+
+    def _checked_actions(self, actions: np.ndarray, n: int) -> np.ndarray:
+        actions = np.asarray(actions, dtype=np.float64)
+        shape = (n, int(self.action_space.shape[0]))
+        if actions.shape != shape:
+            raise ValueError(f"actions must have shape {shape}, got {actions.shape}")
+        if np.isnan(actions).any():
+            raise ValueError("actions contain NaN")
+        return actions

@@ -49,6 +49,7 @@ from startcurriculum.envs.discrete_maze import NEIGHBOUR_OFFSETS
 from startcurriculum.envs.layout import MazeLayout, load_layout, parse_layout
 from startcurriculum.envs.mujoco_maze import (
     BatchedRollout,
+    RowSteps,
     add_blocks,
     chebyshev_clear,
     check_threads,
@@ -122,7 +123,7 @@ def build_model(layout: MazeLayout, mass: float) -> Any:
     return spec.compile()
 
 
-class PointMaze:
+class PointMaze(RowSteps):
     """A batch of point-mass maze episodes, a :class:`~startcurriculum.envs.base.VectorTask`.
 
     Parameters
@@ -141,6 +142,7 @@ class PointMaze:
     #: rllab, which the authors' released implementation trains with, ends every path at the
     #: horizon and bootstraps with 0 there: the time limit is part of the task, as in the mazes
     horizon_is_terminal = True
+    control_range = CONTROL_RANGE
     #: RC's walks run the dynamics (velocity carries over), reset once per walk at its seed:
     #: that is RC's own Brownian motion on its MuJoCo tasks. The mazes' per-step velocity
     #: reset would confine a walk here: a step from rest under a 𝒩(0, 1) force moves the
@@ -307,26 +309,7 @@ class PointMaze:
     def step(self, actions: np.ndarray) -> StepResult:
         """Advance every episode by one step (5 substeps of 0.02) under the forces
         ``actions`` (N, 2), clipped to ±5; reaching the goal is a success and terminal."""
-        actions = self._checked_actions(actions, self.num_envs)
-        np.clip(actions[:, None, :], -CONTROL_RANGE, CONTROL_RANGE, out=self._sim.control)
-        self._sim.advance()
-        return self._outcome(self._state)
-
-    def step_rows(self, rows: np.ndarray, actions: np.ndarray) -> StepResult:
-        """:meth:`step` for the episodes ``rows`` alone, ``actions`` (k, 2) theirs; the other
-        episodes stay as they are. The result has one row per row of ``rows``."""
-        rows = np.asarray(rows, dtype=np.int64)
-        actions = self._checked_actions(actions, rows.shape[0])
-        return self._outcome(self._sim.advance_rows(rows, actions, -CONTROL_RANGE, CONTROL_RANGE))
-
-    @staticmethod
-    def _checked_actions(actions: np.ndarray, n: int) -> np.ndarray:
-        actions = np.asarray(actions, dtype=np.float64)
-        if actions.shape != (n, 2):
-            raise ValueError(f"actions must have shape {(n, 2)}, got {actions.shape}")
-        if np.isnan(actions).any():
-            raise ValueError("actions contain NaN")
-        return actions
+        return self._outcome(self._advance_all(actions))
 
     def _outcome(self, states: np.ndarray) -> StepResult:
         pos = states[:, self._qpos : self._qpos + 2]

@@ -23,14 +23,13 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
-import typing
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
 
 from startcurriculum.envs.base import VectorTask, check_task
 from startcurriculum.errors import UserError
-from startcurriculum.registry import coerce, jsonable, key_name, parse_text
+from startcurriculum.registry import build_settings, coerce, jsonable, key_name, parse_text
 
 __all__ = [
     "TASKS",
@@ -65,24 +64,7 @@ class TaskSpec:
 
     def build_settings(self, options: dict[str, Any]) -> Any:
         """The settings dataclass from ``options`` (missing keys: defaults), checked."""
-        if not isinstance(options, dict):
-            raise UserError(f"task_options must be a mapping, got {type(options).__name__}")
-        names = [f.name for f in self.fields()]
-        unknown = sorted(set(options) - set(names))
-        if unknown:
-            valid = ", ".join(names) if names else "none"
-            raise UserError(
-                f"task {self.name!r} has no option {', '.join(map(key_name, unknown))}; "
-                f"its options are: {valid}"
-            )
-        hints = typing.get_type_hints(self.settings)
-        values = {key: coerce(f"{self.name} {key}", hints[key], v) for key, v in options.items()}
-        try:
-            return self.settings(**values)
-        except (TypeError, ValueError) as exc:
-            if isinstance(exc, UserError):
-                raise
-            raise UserError(f"task {self.name!r}: {exc}") from None
+        return build_settings("task", self.name, self.settings, options, "task_options")
 
     def make(self, options: dict[str, Any]) -> VectorTask:
         return check_task(self.factory(self.build_settings(options)))
