@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -244,9 +245,8 @@ class RowSteps:
     _sim: BatchedRollout
     action_space: Any
     num_envs: int
-
-    def _outcome(self, states: np.ndarray) -> StepResult:
-        raise NotImplementedError
+    #: the task's outcome of full-physics states (observations, reward, termination, success)
+    _outcome: Callable[[np.ndarray], StepResult]
 
     def step_rows(self, rows: np.ndarray, actions: np.ndarray) -> StepResult:
         """The task's ``step`` for the episodes ``rows`` alone, ``actions`` theirs (one row
