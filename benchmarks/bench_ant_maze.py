@@ -46,7 +46,7 @@ def _policy_steps_per_second(
 ) -> tuple[float, float]:
     import torch
 
-    from startcurriculum.bench import batched_rates
+    from benchutil import batched_rates
     from startcurriculum.envs.mujoco.ant_maze import AntMaze
     from startcurriculum.rl import make_policy
 
@@ -98,7 +98,7 @@ def _gymnasium_robotics(repeats: int) -> dict[str, Any]:
         import gymnasium_robotics
     except ImportError as error:
         return {"gymnasium_robotics": f"not measured: {error}"}
-    from startcurriculum.bench import single_env_rate
+    from benchutil import single_env_rate
 
     gym.register_envs(gymnasium_robotics)
     env = gym.make("AntMaze_UMaze-v5")
@@ -114,7 +114,7 @@ def _gymnasium_robotics(repeats: int) -> dict[str, Any]:
 def run(repeats: int = 5, iteration: bool = False) -> dict[str, Any]:
     import torch
 
-    from startcurriculum.bench import on_all_cores
+    from benchutil import on_all_cores
 
     repeats = max(1, int(repeats))
     threads = torch.get_num_threads()

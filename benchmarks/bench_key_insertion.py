@@ -55,7 +55,7 @@ PARALLEL_EPISODES = 64
 def _stepping(task: Any, repeats: int) -> tuple[float, float]:
     import torch
 
-    from startcurriculum.bench import batched_rates
+    from benchutil import batched_rates
     from startcurriculum.rl import make_policy
 
     torch.manual_seed(0)
@@ -69,7 +69,7 @@ def _stepping(task: Any, repeats: int) -> tuple[float, float]:
 def _pusher(repeats: int) -> dict[str, Any]:
     import gymnasium as gym
 
-    from startcurriculum.bench import single_env_rate
+    from benchutil import single_env_rate
 
     env = gym.make("Pusher-v5")
     frame_skip = int(env.unwrapped.frame_skip)

@@ -40,7 +40,7 @@ GR_STEPS = 5000
 def _policy_steps_per_second(repeats: int, threads: int = 1) -> tuple[float, float]:
     import torch
 
-    from startcurriculum.bench import batched_rates
+    from benchutil import batched_rates
     from startcurriculum.envs.mujoco.point_maze import PointMaze
     from startcurriculum.rl import make_policy
 
@@ -94,7 +94,7 @@ def _gymnasium_robotics(repeats: int) -> dict[str, Any]:
         import gymnasium_robotics
     except ImportError as error:
         return {"gymnasium_robotics": f"not measured: {error}"}
-    from startcurriculum.bench import single_env_rate
+    from benchutil import single_env_rate
 
     gym.register_envs(gymnasium_robotics)
     env = gym.make("PointMaze_UMaze-v3")
@@ -110,7 +110,7 @@ def _gymnasium_robotics(repeats: int) -> dict[str, Any]:
 def run(repeats: int = 5) -> dict[str, Any]:
     import torch
 
-    from startcurriculum.bench import on_all_cores
+    from benchutil import on_all_cores
 
     repeats = max(1, int(repeats))
     threads = torch.get_num_threads()

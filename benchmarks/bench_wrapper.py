@@ -43,7 +43,7 @@ def _env(wrapped: bool):
 
 
 def _step_seconds(env, steps: int, seed: int) -> float:
-    from startcurriculum.bench import single_env_rate
+    from benchutil import single_env_rate
 
     rng = np.random.default_rng(seed)
     actions = rng.uniform(-1, 1, size=(steps, 2)).astype(np.float32)

@@ -3,9 +3,17 @@
 
 from __future__ import annotations
 
+import json
 import os
+import subprocess
+import sys
+from pathlib import Path
 
-from startcurriculum.bench import on_all_cores
+import pytest
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+sys.path.insert(0, str(BENCHMARKS))
+from benchutil import on_all_cores  # noqa: E402  (the suite's helpers, beside the benchmarks)
 
 
 def test_on_all_cores_measures_with_every_core_and_names_its_figures(monkeypatch):
@@ -24,8 +32,6 @@ def test_on_all_cores_measures_with_every_core_and_names_its_figures(monkeypatch
 
 def test_the_iteration_profile_books_every_part_once(monkeypatch):
     import time
-
-    import pytest
 
     pytest.importorskip("torch")
     from startcurriculum.errors import UserError
@@ -48,3 +54,26 @@ def test_the_iteration_profile_books_every_part_once(monkeypatch):
     assert profile_config("maze-point")[:2] == ("fig6a", "sg-pmm")
     with pytest.raises(UserError, match="no profile for task 'nope'; valid are: maze-discrete"):
         profile_config("nope")
+
+
+def test_bench_runs_the_suite_of_the_checkout_and_names_a_missing_one(tmp_path):
+    """``startcurriculum bench`` runs ``benchmarks/`` as ``python benchmarks`` does; an unknown
+    benchmark or a folder without a suite is one clear line."""
+    suite = tmp_path / "suite"
+    suite.mkdir()
+    (suite / "__main__.py").write_text((BENCHMARKS / "__main__.py").read_text())
+    (suite / "bench_tiny.py").write_text("def run(repeats):\n    return {'repeats': repeats}\n")
+    cli = [sys.executable, "-m", "startcurriculum.cli", "bench"]
+    done = subprocess.run(
+        [*cli, "--dir", str(suite), "--repeats", "3"], capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout) == {"tiny": {"repeats": 3}}
+    done = subprocess.run(
+        [*cli, "--dir", str(suite), "--only", "nope"], capture_output=True, text=True
+    )
+    assert done.returncode != 0
+    assert done.stderr.strip().splitlines()[-1] == "unknown benchmark 'nope'; valid are: tiny"
+    done = subprocess.run([*cli, "--dir", str(tmp_path)], capture_output=True, text=True)
+    assert done.returncode != 0 and "no benchmark suite at" in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1

@@ -388,7 +388,7 @@ def test_sg_probes_outside_the_joint_range_count_as_blocked(task):
 
 
 def test_sg_probe_tables_are_the_contact_checks_verdicts_cached_with_a_checksum(task, cache):
-    from startcurriculum.spaces import probe_states
+    from startcurriculum.selection.probes import probe_states
 
     space = task.start_space
     rng = np.random.default_rng(3)

@@ -141,7 +141,7 @@ class _CountingStore:
 
 
 def test_a_finite_sets_probe_verdicts_are_the_constraints_each_row_checked_once():
-    from startcurriculum.spaces import probe_states
+    from startcurriculum.selection.probes import probe_states
 
     rng = np.random.default_rng(1)
     states = rng.uniform(-1, 1, size=(40, 3))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import copy
 import json
+import subprocess
 import sys
 import textwrap
 from pathlib import Path
@@ -328,10 +329,17 @@ def _add_bench(sub: _Subcommands) -> None:
     bench = sub.add_parser(
         "bench",
         help="run the benchmarks and print their figures as JSON",
-        description="Run the benchmarks in benchmarks/ and print medians as JSON.",
+        description="Run the benchmark suite of a source checkout (its benchmarks/ folder, "
+        "as `python benchmarks` does) and print medians as JSON.",
     )
     bench.add_argument("--repeats", type=_positive_int, default=10)
     bench.add_argument("--only", action="append", default=None, help="benchmark name(s)")
+    bench.add_argument(
+        "--dir",
+        type=Path,
+        default=Path("benchmarks"),
+        help="the suite's folder (default: benchmarks/ here, run from a checkout)",
+    )
     bench.add_argument(
         "--profile",
         metavar="TASK",
@@ -568,8 +576,6 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from startcurriculum.bench import run_benchmarks
-
     if args.profile is not None:
         from startcurriculum.experiments.profile import profile_config, profile_training
 
@@ -584,9 +590,15 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         )
         print(profile.table())
         return 0
-    results = run_benchmarks(repeats=args.repeats, only=args.only)
-    print(json.dumps(results, indent=2))
-    return 0
+    if not (args.dir / "__main__.py").is_file():
+        raise UserError(
+            f"no benchmark suite at {args.dir}/ (it needs a __main__.py): run from a source "
+            "checkout of startcurriculum, or pass --dir"
+        )
+    command = [sys.executable, str(args.dir), "--repeats", str(args.repeats)]
+    for name in args.only or []:
+        command += ["--only", name]
+    return subprocess.run(command, check=False).returncode
 
 
 def _cmd_maze(args: argparse.Namespace) -> int:

@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from startcurriculum.errors import UserError
+from startcurriculum.selection.probes import ProbeCache, ProbeStore
 
 #: candidates drawn per cell and round when a box samples inside partly feasible cells
 _CANDIDATES = 8
@@ -113,26 +114,6 @@ def input_bounds(space: StartSpace) -> tuple[np.ndarray, np.ndarray]:
 
 def _as_float_rows(states: np.ndarray, dim: int) -> np.ndarray:
     return np.asarray(states, dtype=float).reshape(-1, dim)
-
-
-def probe_states(candidates: np.ndarray, delta: float) -> np.ndarray:
-    """SG's probes s ± Δ·e_k around candidates (n, d), as (n · 2d, d): per candidate
-    s + Δe_0, …, s + Δe_{d−1}, then s − Δe_0, …, s − Δe_{d−1} (the order
-    :func:`~startcurriculum.selection.spatial_gradient.probe_gradient_norm` reads)."""
-    candidates = np.asarray(candidates, dtype=float)
-    n, dim = candidates.shape
-    steps = np.concatenate([np.eye(dim), -np.eye(dim)]) * delta  # (2d, d)
-    return (candidates[:, None, :] + steps[None, :, :]).reshape(-1, dim)
-
-
-class ProbeStore(Protocol):
-    """Where a :class:`FiniteStartSet` keeps the feasibility of its rows' probes between
-    processes (e.g. a checksummed file per Δ): ``load`` returns the (n, 2d) table or None
-    (missing, damaged or stale), ``save`` stores one."""
-
-    def load(self, delta: float, states: np.ndarray) -> np.ndarray | None: ...
-
-    def save(self, delta: float, states: np.ndarray, table: np.ndarray) -> None: ...
 
 
 def _within(states: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
@@ -494,9 +475,10 @@ class FiniteStartSet:
     evaluation_size:
         Size of the fixed evaluation subset, drawn without replacement.
     probe_store:
-        Optional :class:`ProbeStore` for the feasibility of the rows' SG probes. Without one
-        the verdicts are kept in memory, row by row as candidates are probed; with one the
-        whole table for a Δ is loaded on first use, or computed and saved.
+        Optional :class:`~startcurriculum.selection.probes.ProbeStore` for the feasibility
+        of the rows' SG probes. Without one the verdicts are kept in memory, row by row as
+        candidates are probed; with one the whole table for a Δ is loaded on first use, or
+        computed and saved.
 
     Notes
     -----
@@ -517,11 +499,8 @@ class FiniteStartSet:
     evaluation_size: int
     continuous: bool
     probe_store: ProbeStore | None
-    # per Δ: (verdicts (n, 2d), which rows are known); the rows sorted by their bytes
-    _probes: dict[float, tuple[np.ndarray, np.ndarray]] = field(repr=False)
-    _row_keys: tuple[np.ndarray, np.ndarray] | None = field(repr=False)
-    #: rows whose probes one constraint call checks while a whole table is computed
-    PROBE_CHUNK = 4096
+    #: SG's probes' feasibility per row (:class:`~startcurriculum.selection.probes.ProbeCache`)
+    _probes: ProbeCache = field(repr=False)
 
     def __init__(
         self,
@@ -561,8 +540,7 @@ class FiniteStartSet:
         object.__setattr__(self, "goal", goal)
         if not self.evaluation_size > 0:
             raise UserError(f"evaluation_size must be positive, got {self.evaluation_size}")
-        object.__setattr__(self, "_probes", {})
-        object.__setattr__(self, "_row_keys", None)
+        object.__setattr__(self, "_probes", ProbeCache(states, self.is_feasible, probe_store))
 
     @property
     def dim(self) -> int:
@@ -597,70 +575,15 @@ class FiniteStartSet:
         return state
 
     def probe_feasibility(self, candidates: np.ndarray, delta: float) -> np.ndarray:
-        """(n · 2d,) :meth:`is_feasible` of the probes :func:`probe_states` of candidates
-        (n, d). Candidates that are rows of the set are answered from the rows' table for
-        this Δ (checked on first sight), others are checked each time."""
-        candidates = _as_float_rows(candidates, self.dim)
-        width = 2 * self.dim
-        out = np.empty((candidates.shape[0], width), dtype=bool)
-        rows = self._rows_of(candidates)
-        member = rows >= 0
-        if not member.all():
-            probes = probe_states(candidates[~member], delta)
-            out[~member] = self.is_feasible(probes).reshape(-1, width)
-        if member.any():
-            table, known = self._probe_table(float(delta))
-            rows = rows[member]
-            missing = np.unique(rows[~known[rows]])
-            if missing.shape[0]:
-                probes = probe_states(self.states[missing], delta)
-                table[missing] = self.is_feasible(probes).reshape(-1, width)
-                known[missing] = True
-            out[member] = table[rows]
-        return out.reshape(-1)
+        """(n · 2d,) :meth:`is_feasible` of the probes
+        :func:`~startcurriculum.selection.probes.probe_states` of candidates (n, d).
+        Candidates that are rows of the set are answered from the rows' table for this Δ
+        (checked on first sight), others are checked each time."""
+        return self._probes.feasibility(_as_float_rows(candidates, self.dim), delta)
 
     def probe_table(self, delta: float) -> np.ndarray:
         """(n, 2d) the feasibility of every row's probes at Δ, computed where not yet known."""
-        table, known = self._probe_table(float(delta))
-        self._fill(float(delta), table, known)
-        return table.copy()
-
-    def _probe_table(self, delta: float) -> tuple[np.ndarray, np.ndarray]:
-        entry = self._probes.get(delta)
-        if entry is not None:
-            return entry
-        n, width = self.size, 2 * self.dim
-        table, known = np.zeros((n, width), dtype=bool), np.zeros(n, dtype=bool)
-        if self.probe_store is not None:
-            loaded = self.probe_store.load(delta, self.states)
-            if loaded is not None and loaded.shape == (n, width):
-                table[:], known[:] = loaded, True
-            else:
-                self._fill(delta, table, known)
-                self.probe_store.save(delta, self.states, table)
-        self._probes[delta] = (table, known)
-        return table, known
-
-    def _fill(self, delta: float, table: np.ndarray, known: np.ndarray) -> None:
-        missing = np.flatnonzero(~known)
-        for begin in range(0, missing.shape[0], self.PROBE_CHUNK):
-            rows = missing[begin : begin + self.PROBE_CHUNK]
-            probes = probe_states(self.states[rows], delta)
-            table[rows] = self.is_feasible(probes).reshape(-1, 2 * self.dim)
-            known[rows] = True
-
-    def _rows_of(self, states: np.ndarray) -> np.ndarray:
-        """The row of the set equal (byte for byte) to each state, −1 where none is."""
-        row_keys = self._row_keys
-        if row_keys is None:
-            keys = np.ascontiguousarray(self.states).view(f"V{8 * self.dim}").ravel()
-            order = np.argsort(keys, kind="stable")
-            row_keys = (keys[order], order)
-            object.__setattr__(self, "_row_keys", row_keys)
-        keys, order = row_keys
-        wanted = np.ascontiguousarray(states, dtype=float).view(f"V{8 * self.dim}").ravel()
-        at = np.minimum(np.searchsorted(keys, wanted), keys.shape[0] - 1)
-        return np.where(keys[at] == wanted, order[at], -1)
+        return self._probes.table(delta)
 
     def sample_uniform(self, n: int, rng: np.random.Generator) -> np.ndarray:
         return self.states[rng.integers(self.size, size=n)].copy()

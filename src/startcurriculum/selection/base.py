@@ -38,7 +38,7 @@ class SelectionContext:
     predict: Callable[[np.ndarray], np.ndarray] | None = None
     feasible: Callable[[np.ndarray], np.ndarray] | None = None
     #: ``(candidates, Δ) -> (n · 2d,) bool``: ``feasible`` of the probes
-    #: :func:`~startcurriculum.spaces.probe_states`, where the space answers it faster
+    #: :func:`~startcurriculum.selection.probes.probe_states`, where the space answers it faster
     #: (:meth:`~startcurriculum.spaces.FiniteStartSet.probe_feasibility`)
     probe_feasible: Callable[[np.ndarray, float], np.ndarray] | None = None
 

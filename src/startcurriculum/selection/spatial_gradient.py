@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from startcurriculum.selection.base import SELECTORS, SelectionContext, normalize
-from startcurriculum.spaces import probe_states
+from startcurriculum.selection.probes import probe_states
 
 
 def grid_gradient_norm(

@@ -57,7 +57,8 @@ from startcurriculum.envs.mujoco.mujoco_maze import (
     require_mujoco,
 )
 from startcurriculum.errors import UserError
-from startcurriculum.spaces import FiniteStartSet, ProbeStore
+from startcurriculum.selection.probes import ProbeStore
+from startcurriculum.spaces import FiniteStartSet
 
 if TYPE_CHECKING:
     import mujoco

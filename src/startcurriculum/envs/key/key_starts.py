@@ -323,7 +323,7 @@ PROBE_TABLE_VERSION = 1
 
 class ProbeTableCache:
     """The feasibility of SG's probes around a cached start set, one ``.npz`` per Δ beside
-    the set (a :class:`~startcurriculum.spaces.ProbeStore`).
+    the set (a :class:`~startcurriculum.selection.probes.ProbeStore`).
 
     A table holds 2 × 7 verdicts per start (the probes ± Δ per joint), packed into bits,
     with a SHA-256 over them, the starts and everything the verdicts depend on; a table that
