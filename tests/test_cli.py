@@ -140,7 +140,7 @@ def test_existing_run_is_not_overwritten(tmp_path, tiny_layout):
         (["report", "nowhere"], ["nowhere is not a directory"]),
         (["report", ".", ".."], ["give --out when reporting several directories"]),
         (["maps", "nowhere"], ["no map snapshots"]),
-        (["bench", "--only", "nope"], ["unknown benchmark 'nope'"]),
+        (["bench", "--dir", "nowhere"], ["no benchmark suite at nowhere/"]),
     ],
 )
 def test_user_mistakes_get_one_line(tmp_path, args, fragments):

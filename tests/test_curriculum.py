@@ -100,3 +100,49 @@ def test_bad_settings():
     space = corridor()
     with pytest.raises(ValueError):
         StartCurriculum(space, PerformanceMap(space), Uniform(), update_every=0)
+
+
+def test_a_uniform_share_mixes_uniform_starts_into_every_distribution(rng):
+    """p = (1 − ε)·p_selector + ε·uniform over the free cells, before and after an update;
+    ε = 0 leaves the paper's distribution exactly as it was."""
+    free = np.ones((5, 1), bool)
+    free[1, 0] = False  # a wall: the uniform part lies over the 4 free cells
+    space = GridStartSpace(free=free, goal=(4, 0))
+    mixed = StartCurriculum(
+        space, PerformanceMap(space), SpatialGradient(), update_every=1, uniform_share=0.4
+    )
+    plain = StartCurriculum(space, PerformanceMap(space), SpatialGradient(), update_every=1)
+    u = np.array([0.25, 0, 0.25, 0.25, 0.25])
+    np.testing.assert_allclose(mixed.probabilities[:, 0], 0.6 * np.array([0, 0, 0, 0, 1]) + 0.4 * u)
+    for curriculum in (mixed, plain):
+        curriculum.observe(episodes([3, 4], [True, True]))
+    np.testing.assert_allclose(mixed.probabilities[:, 0], 0.6 * plain.probabilities[:, 0] + 0.4 * u)
+    starts = mixed.sample(4000, rng)[:, 0]
+    assert not np.any(starts == 1)  # never a wall
+    observed = np.bincount(starts.astype(int), minlength=5) / starts.size
+    np.testing.assert_allclose(observed, mixed.probabilities[:, 0], atol=0.03)
+    distribution = mixed.distribution()
+    assert distribution.kind == "cells"
+    np.testing.assert_allclose(distribution.probabilities, mixed.probabilities.ravel())
+    with pytest.raises(ValueError, match=r"uniform_share \(ε\) must lie in \[0, 1\]"):
+        StartCurriculum(space, PerformanceMap(space), Uniform(), uniform_share=1.5)
+
+
+def test_a_uniform_share_before_the_first_update_without_cells(rng):
+    """On a space without cells the first starts are the initial ones, except a share ε
+    drawn uniformly over the feasible starts — in this process and in a sub-environment."""
+    pytest.importorskip("torch")
+    from startcurriculum.performance.network import StartValueNetwork
+    from startcurriculum.spaces import FiniteStartSet
+
+    space = FiniteStartSet(np.arange(100, dtype=float).reshape(-1, 1), initial=[0])
+    curriculum = StartCurriculum(
+        space, StartValueNetwork(space), SpatialGradient(), uniform_share=0.3
+    )
+    # a uniform draw lands on the initial state 1 time in 100
+    assert abs(np.mean(curriculum.sample(5000, rng)[:, 0] != 0) - 0.297) < 0.03
+    distribution = curriculum.distribution()
+    assert (distribution.kind, distribution.uniform_share) == ("initial", 0.3)
+    assert abs(np.mean(distribution.sample(5000, space, rng)[:, 0] != 0) - 0.297) < 0.03
+    plain = StartCurriculum(space, StartValueNetwork(space), SpatialGradient())
+    np.testing.assert_array_equal(plain.sample(50, rng), np.zeros((50, 1)))

@@ -30,6 +30,18 @@ class StartCurriculum:
     each update (paper §4.4), from the curriculum's own generator ``rng``; ``probabilities``
     then lies over ``candidates``. Any :class:`~startcurriculum.spaces.StartSpace` works with
     a network model; a map model needs one with cells.
+
+    ``uniform_share`` ε (default 0, the paper's methods) mixes uniform starts into whatever the
+    selector chooses, at every update and before the first one::
+
+        p(s) = (1 − ε) · p_selector(s) + ε · u(s)
+
+    with u uniform over the free cells (map models), over the proposals (network models,
+    themselves uniform draws over the feasible starts), or, before the first update on a space
+    without cells, over the feasible starts. A share of uniform starts keeps every region in
+    training — what the selector judges solved or hopeless included — so a curriculum cannot
+    starve the regions it has left behind (prioritized level replay, ALP-GMM and reverse
+    curriculum keep such a share of random or old tasks for the same reason).
     """
 
     def __init__(
@@ -41,6 +53,7 @@ class StartCurriculum:
         total_iterations: int = 1000,
         proposals: int = 100,
         rng: np.random.Generator | None = None,
+        uniform_share: float = 0.0,
     ):
         if update_every <= 0:
             raise ValueError(f"update_every (l) must be positive, got {update_every}")
@@ -48,12 +61,15 @@ class StartCurriculum:
             raise ValueError(f"total_iterations must be positive, got {total_iterations}")
         if proposals <= 0:
             raise ValueError(f"proposals must be positive, got {proposals}")
+        if not 0.0 <= uniform_share <= 1.0:
+            raise ValueError(f"uniform_share (ε) must lie in [0, 1], got {uniform_share}")
         self.space = space
         self.performance = performance
         self.selector = selector
         self.update_every = int(update_every)
         self.total_iterations = int(total_iterations)
         self.proposals = int(proposals)
+        self.uniform_share = float(uniform_share)
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.iteration = 0
         self.updates = 0
@@ -64,8 +80,10 @@ class StartCurriculum:
         shape = (0,) if self.grid is None else self.grid.shape
         self.values = np.zeros(shape)
         self.previous = np.zeros(shape)
-        #: before the first update on a grid: uniform over the initial cells
-        self.probabilities = np.zeros(0) if self.grid is None else self.grid.initial_probabilities()
+        #: before the first update on a grid: uniform over the initial cells (and the share)
+        self.probabilities = (
+            np.zeros(0) if self.grid is None else self._mixed(self.grid.initial_probabilities())
+        )
         self._begun = False
         #: network models: a frozen copy of the model at the last update (TPG's J_{i-l})
         self._previous_model: PerformanceModel | None = None
@@ -88,7 +106,7 @@ class StartCurriculum:
         """n start states s̄₀ drawn from the current distribution."""
         self.begin()
         if self.grid is None and self.candidates is None:
-            return self.space.sample_initial(n, rng)
+            return self.distribution().sample(n, self.space, rng)
         flat = self.probabilities.ravel()
         picks = rng.choice(flat.size, size=n, p=flat)
         if self.candidates is not None:
@@ -125,8 +143,19 @@ class StartCurriculum:
                 frozen.predict(self.candidates) if frozen is not None else np.zeros(self.proposals)
             )
             self._previous_model = self._snapshots().snapshot()
-        self.probabilities = self.selector.probabilities(self.context())
+        self.probabilities = self._mixed(self.selector.probabilities(self.context()))
         self.updates += 1
+
+    def _mixed(self, probabilities: np.ndarray) -> np.ndarray:
+        """(1 − ε) · probabilities + ε · uniform over the free cells or the proposals."""
+        if self.uniform_share == 0.0:
+            return probabilities
+        if self.candidates is None:
+            free = self._cells().free
+            uniform = free / free.sum()
+        else:
+            uniform = np.full(probabilities.shape, 1.0 / probabilities.size)
+        return (1.0 - self.uniform_share) * probabilities + self.uniform_share * uniform
 
     def _cells(self) -> GridStartSpace:
         """The grid a distribution over cells lies over."""
@@ -174,7 +203,7 @@ class StartCurriculum:
         processes to draw from (:class:`~startcurriculum.episodes.StartDistribution`)."""
         self.begin()
         if self.grid is None and self.candidates is None:
-            return StartDistribution("initial")
+            return StartDistribution("initial", uniform_share=self.uniform_share)
         if self.candidates is not None:
             return StartDistribution(
                 "states", self.probabilities.ravel().copy(), self.candidates.copy()

@@ -73,16 +73,22 @@ class StartDistribution:
     start is drawn in a cell as :meth:`GridStartSpace.sample_in_cells` does), ``"states"``
     (``probabilities`` over the rows of ``states``), ``"initial"`` (the space's initial
     starts) or ``"uniform"`` (uniform over the space's feasible starts: the comparison a
-    curriculum has to beat). The sampling process brings its own copy of the start space.
+    curriculum has to beat). With ``uniform_share`` ε > 0 each start is drawn uniformly over
+    the feasible starts with probability ε instead (a curriculum's uniform share before it
+    has a distribution of its own; see :class:`~startcurriculum.StartCurriculum`). The
+    sampling process brings its own copy of the start space.
     """
 
     kind: str
     probabilities: np.ndarray | None = None
     states: np.ndarray | None = None
+    uniform_share: float = 0.0
 
     def __post_init__(self) -> None:
         if self.kind not in ("cells", "states", "initial", "uniform"):
             raise ValueError(f"kind must be cells, states, initial or uniform, got {self.kind!r}")
+        if not 0.0 <= self.uniform_share <= 1.0:
+            raise ValueError(f"uniform_share must lie in [0, 1], got {self.uniform_share!r}")
         if self.kind not in ("initial", "uniform"):
             p = np.asarray(self.probabilities, dtype=float).reshape(-1)
             if p.size == 0 or np.any(p < 0) or not np.isclose(p.sum(), 1.0):
@@ -94,6 +100,11 @@ class StartDistribution:
 
     def sample(self, n: int, space: StartSpace, rng: np.random.Generator) -> np.ndarray:
         """n starts (n, d) drawn in ``space``."""
+        if self.uniform_share > 0.0:
+            starts = StartDistribution(self.kind, self.probabilities, self.states).sample(
+                n, space, rng
+            )
+            return mix_uniform(starts, self.uniform_share, space, rng)
         if self.kind == "initial":
             return space.sample_initial(n, rng)
         if self.kind == "uniform":
@@ -109,6 +120,18 @@ class StartDistribution:
                 f"({'no cells' if grid is None else f'{grid.n_cells} cells'})"
             )
         return grid.sample_in_cells(picks, rng)
+
+
+def mix_uniform(
+    starts: np.ndarray, share: float, space: StartSpace, rng: np.random.Generator
+) -> np.ndarray:
+    """``starts`` (n, d) with each row replaced, with probability ``share``, by a uniform
+    draw over the feasible starts of ``space`` (the rows kept are left as they are)."""
+    swap = rng.random(starts.shape[0]) < share
+    if swap.any():
+        starts = starts.copy()
+        starts[swap] = space.sample_uniform(int(swap.sum()), rng)
+    return starts
 
 
 #: draws n starts (n, d) from the current start distribution

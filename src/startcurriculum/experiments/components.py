@@ -117,5 +117,6 @@ def make_generator(
         total_iterations=config.iterations,
         proposals=config.proposals,
         rng=rng,
+        uniform_share=config.uniform_share,
     )
     return curriculum, performance, None

@@ -90,6 +90,9 @@ class TrainConfig:
     seed: int = 0
     #: l, iterations between curriculum updates (the task's default, else 5)
     update_every: int = _TaskDefault(5)
+    #: ε, the share of uniform starts mixed into the selector's distribution at every update
+    #: (:class:`~startcurriculum.StartCurriculum`); 0, the default, is the paper's methods
+    uniform_share: float = 0.0
     #: the selector's settings (every field after :meth:`validate`); empty for a baseline
     selector_options: dict[str, object] = field(default_factory=dict)
     #: the PM model's settings (every field after :meth:`validate`)
@@ -170,6 +173,13 @@ class TrainConfig:
                 raise UserError(f"{name} must be a positive integer, got {value!r}")
         if self.seed < 0:
             raise UserError(f"seed must be a non-negative integer, got {self.seed!r}")
+        if not 0.0 <= self.uniform_share <= 1.0:
+            raise UserError(f"uniform_share must lie in [0, 1], got {self.uniform_share!r}")
+        if self.uniform_share and self.baseline:
+            raise UserError(
+                f"uniform_share mixes uniform starts into a selector's distribution; "
+                f"{self.curriculum} is a baseline that proposes its starts itself (leave it at 0)"
+            )
         if not isinstance(self.trpo, TRPOConfig):
             raise UserError("trpo must be a TRPOConfig")
         try:

@@ -432,6 +432,81 @@ PRESETS["generality"] = Preset(
 )
 
 
+#: The start-curriculum benchmark: generated discrete mazes split into a tuning set, on which
+#: a default is chosen, and a test set it is reported on (docs/benchmark.md). The tuning set is
+#: the ``generality`` study's 12 mazes (maze seeds 1–4); the test set takes the same kinds and
+#: goal rules from maze seeds 101–105, one maze of each kind smaller (easier, where uniform
+#: starts do well), plus the paper's own maze. Every free cell lies within T = 100 steps of the
+#: goal (largest path distances 23–98).
+BENCHMARK_TUNING_MAZES = GENERALITY_MAZES
+BENCHMARK_TEST_MAZES = (
+    ("perfect", "13x9", 101, "corner"),
+    ("perfect", "17x13", 105, "dead-end"),  # 102–104 put cells beyond the horizon
+    ("perfect", "17x13", 103, "room"),
+    ("braided", "15x11", 101, "corner"),
+    ("braided", "21x15", 102, "dead-end"),
+    ("braided", "21x15", 103, "room"),
+    ("rooms", "15x11", 101, "corner"),
+    ("rooms", "21x15", 102, "corner"),
+    ("rooms", "21x15", 103, "room"),
+    ("open", "15x11", 101, "corner"),
+    ("open", "21x15", 102, "dead-end"),
+    ("open", "21x15", 103, "room"),
+)
+#: The curricula of the benchmark: the paper's SG PMM, UST, and SG PMM with a share ε of
+#: uniform starts (``uniform_share``) — the candidates for a robust default.
+BENCHMARK_METHODS: dict[str, dict[str, object]] = {
+    "ust": {"curriculum": "ust", "performance": "pmm"},
+    "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
+    "sg-pmm-u0.25": {"curriculum": "sg", "performance": "pmm", "uniform_share": 0.25},
+    "sg-pmm-u0.5": {"curriculum": "sg", "performance": "pmm", "uniform_share": 0.5},
+}
+
+
+def _benchmark_methods(
+    mazes: tuple[tuple[str, str, int, str], ...], paper: bool
+) -> dict[str, dict[str, Any]]:
+    layouts = [
+        (f"{kind}-{seed}-{goal}", f"gen:{kind}:{size}:{seed}:{goal}")
+        for kind, size, seed, goal in mazes
+    ]
+    layout_of: dict[str, str | None] = dict(layouts)
+    if paper:
+        layout_of["paper"] = None  # the discrete maze's own layout
+    methods: dict[str, dict[str, Any]] = {}
+    for name, layout in layout_of.items():
+        for method, settings in BENCHMARK_METHODS.items():
+            methods[f"{name}.{method}"] = {
+                **settings,
+                "task_options": {"layout": layout, "success_rule": "enter"},
+            }
+    return methods
+
+
+for _split, _mazes, _paper, _what in (
+    ("tuning", BENCHMARK_TUNING_MAZES, False, "the 12 mazes of the generality study (seeds 1–4)"),
+    (
+        "test",
+        BENCHMARK_TEST_MAZES,
+        True,
+        "12 other generated mazes (seeds 101–105) and the paper's",
+    ),
+):
+    PRESETS[f"benchmark-{_split}"] = Preset(
+        name=f"benchmark-{_split}",
+        description=f"The start-curriculum benchmark's {_split} set (ours, beyond the paper): "
+        f"UST, SG PMM and SG PMM with 25 % and 50 % uniform starts on {_what}. Leaderboard "
+        "with 'startcurriculum maze report'; docs/benchmark.md.",
+        methods=_benchmark_methods(_mazes, _paper),
+        common={"task": "maze-discrete"},
+        paper_seeds=0,
+        paper_iterations=0,
+        default_seeds=5 if _split == "test" else 3,
+        default_iterations=1000,
+        report="mazes",
+    )
+
+
 def get_preset(name: str) -> Preset:
     try:
         return PRESETS[name]
