@@ -127,7 +127,7 @@ def mix_uniform(
 ) -> np.ndarray:
     """``starts`` (n, d) with each row replaced, with probability ``share``, by a uniform
     draw over the feasible starts of ``space`` (the rows kept are left as they are)."""
-    swap: np.ndarray = rng.random(starts.shape[0]) < share
+    swap = np.less(rng.random(starts.shape[0]), share)
     if swap.any():
         starts = starts.copy()
         starts[swap] = space.sample_uniform(int(swap.sum()), rng)
