@@ -134,6 +134,11 @@ def test_existing_run_is_not_overwritten(tmp_path, tiny_layout):
             ["--tpg-temperature is an option of tpg, not of --curriculum sg"],
         ),
         (["train", "--proposals", "0", "--out", "x"], ["--proposals", "positive integer"]),
+        (["train", "--uniform-share", "1.5", "--out", "x"], ["uniform_share must lie in [0, 1]"]),
+        (
+            ["train", "--curriculum", "rc", "--uniform-share", "0.5", "--out", "x"],
+            ["uniform_share mixes uniform starts into a selector's", "rc is a baseline"],
+        ),
         (["train", "--sg-delta", "abc", "--out", "x"], ["--sg-delta", "must be a number"]),
         (["train", "--layout", "missing.txt", "--out", "x"], ["missing.txt does not exist"]),
         (["train", "--resume", "--out", "x"], ["--resume: x holds no run to continue"]),

@@ -414,6 +414,13 @@ def test_method_label_marks_a_pmm_that_keeps_unvisited_cells() -> None:
     assert method_label({**config, "pmm_unvisited": "zero"}) == "SG PMM"
 
 
+def test_method_label_marks_a_share_of_uniform_starts() -> None:
+    config = {"curriculum": "sg", "performance": "pmm", "uniform_share": 0.5}
+    assert method_label(config) == "SG PMM +0.5 UST"
+    assert method_label({**config, "uniform_share": 0.0}) == "SG PMM"
+    assert method_label({"curriculum": "sg", "performance": "pmm"}) == "SG PMM"  # older runs
+
+
 def test_method_label_reads_the_settings_blocks() -> None:
     # today's layout; the flat keys of the tests around it are configs of earlier versions
     tpg = {"curriculum": "tpg", "performance": "pmm"}
