@@ -170,3 +170,30 @@ def test_the_generality_preset_covers_every_maze_and_rule():
     stay = [m for m in preset.methods.values() if m["task_options"]["success_rule"] == "stay"]
     assert {m["curriculum"] for m in stay} == {"ust", "sg"}
     assert all(m["task_options"]["layout"].endswith(":corner") for m in stay)
+
+
+def test_the_benchmark_splits_mazes_into_a_tuning_and_a_test_set():
+    """Tuning and test share no maze; the tuning set's UST and SG PMM runs are the generality
+    study's (the same configs, so its finished runs count); every test maze is within reach."""
+    from startcurriculum.envs.generate import maze_stats
+    from startcurriculum.experiments.config import TrainConfig
+
+    tuning, test = PRESETS["benchmark-tuning"], PRESETS["benchmark-test"]
+    layouts = {
+        name: {m["task_options"]["layout"] for m in preset.methods.values()}
+        for name, preset in (("tuning", tuning), ("test", test))
+    }
+    assert not layouts["tuning"] & layouts["test"]
+    assert None in layouts["test"]  # the paper's maze is a test task
+    assert len(layouts["tuning"]) == 12 and len(layouts["test"]) == 13
+    for layout in layouts["test"] - {None}:
+        assert maze_stats(load_layout(layout))["max_distance"] <= 100
+    generality = PRESETS["generality"].methods
+    for slug in ("perfect-1-corner.ust", "open-3-room.sg-pmm"):
+        same = [
+            TrainConfig.from_dict({**tuning.common, **m}).validate().to_dict()
+            for m in (tuning.methods[slug], generality[slug])
+        ]
+        assert same[0] == same[1]
+    shares = {m.get("uniform_share", 0.0) for m in test.methods.values()}
+    assert shares == {0.0, 0.25, 0.5}
