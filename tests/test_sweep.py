@@ -234,3 +234,28 @@ def test_only_trains_the_named_methods_and_leaves_the_others(tmp_path):
     jobs = run_sweep(preset, out, seeds=1, iterations=5, workers=1, resume=True, **small)
     assert len(jobs) == 2 and (out / "ust" / "seed_0" / "done.json").exists()
     assert (out / "sg-pmm" / "seed_0" / "done.json").stat().st_mtime_ns == kept
+
+
+def test_a_sweep_states_its_cost_before_it_starts(tmp_path):
+    """Core-hours in all and per task (a task and its layout) from the measured seconds per
+    iteration, and the wall-clock time on the workers; announced and logged before a run."""
+    from startcurriculum.experiments.presets import SECONDS_PER_ITERATION
+    from startcurriculum.experiments.sweep import plan, sweep_cost
+
+    jobs = plan(get_preset("benchmark-test"), 5, 1000, tmp_path / "plan")
+    hours = 1000 * SECONDS_PER_ITERATION["maze-discrete"] / 3600
+    line = sweep_cost(jobs, workers=2)
+    assert line is not None
+    assert line.startswith(f"cost: {260 * hours:.1f} core-hours for 260 runs on 13 tasks")
+    assert f"({20 * hours:.2f} core-hours each)" in line and "with 2 workers" in line
+    assert sweep_cost([]) is None
+    layout = tmp_path / "maze.txt"
+    layout.write_text(LAYOUT)
+    heard: list[str] = []
+    small = {"task_options": {"layout": str(layout)}, "trpo": {"batch_size": 200}}
+    run_sweep(
+        get_preset("long"), tmp_path / "sweep", seeds=1, iterations=5, workers=1,
+        announce=heard.append, **small,
+    )  # fmt: skip
+    assert len(heard) == 1 and heard[0].startswith("cost: ") and "2 runs on 1 task" in heard[0]
+    assert heard[0] in (tmp_path / "sweep" / "sweep.log").read_text()

@@ -555,6 +555,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             progress=not args.no_progress and sys.stderr.isatty(),
             executor=executor,
             only=args.only,
+            announce=lambda line: print(line, file=sys.stderr),
             **overrides,
         )
     except SweepError as exc:  # the tracebacks are in the sweep's log, which exc names

@@ -134,9 +134,13 @@ def run_sweep(
     progress: bool = False,
     executor: SweepExecutor | None = None,
     only: Sequence[str] | None = None,
+    announce: Callable[[str], None] | None = None,
     **overrides: Any,
 ) -> list[Job]:
     """Run every job of the preset not yet finished; returns the jobs.
+
+    Before the first run starts, the sweep's cost (:func:`sweep_cost`) goes to its log and to
+    ``announce`` (the command line prints it).
 
     ``only`` names the preset's methods to train (default: all). The checks below still cover
     the whole grid, and the others' runs are left as they are: a grid can be trained a few
@@ -174,7 +178,17 @@ def run_sweep(
     mine = [job for job in jobs if job.method in chosen]
     with RunDirectory(out).lock():
         _train_all(
-            preset, out, mine, chosen, seeds, iterations, overrides, executor, workers, progress
+            preset,
+            out,
+            mine,
+            chosen,
+            seeds,
+            iterations,
+            overrides,
+            executor,
+            workers,
+            progress,
+            announce,
         )
     return mine
 
@@ -204,6 +218,7 @@ def _train_all(
     executor: SweepExecutor | None,
     workers: int,
     progress: bool,
+    announce: Callable[[str], None] | None,
 ) -> None:
     """:func:`run_sweep` past its checks, with the directory held: trains the jobs ``mine``
     (those of the ``chosen`` methods) not yet finished."""
@@ -214,6 +229,11 @@ def _train_all(
     log = out / LOG
     which = "" if chosen == set(preset.methods) else f" (methods {', '.join(sorted(chosen))})"
     _log(log, f"sweep {preset.name}{which}: {len(todo)} of {len(mine)} runs to train")
+    cost = sweep_cost(todo, workers if executor is None else None)
+    if cost:
+        _log(log, cost)
+        if announce is not None:
+            announce(cost)
     failures: list[JobResult] = []
     bar = _bar(len(mine), len(mine) - len(todo), progress)
     try:
@@ -279,6 +299,38 @@ def _collect(executor: SweepExecutor, jobs: list[Job]) -> Iterator[tuple[Job, Jo
                 user_error=isinstance(exc, UserError),
             )
         yield job, result
+
+
+def sweep_cost(jobs: Sequence[Job], workers: int | None = None) -> str | None:
+    """The cost of training ``jobs`` from scratch, in core-hours (one run holds one core), in
+    all and per task — a task and its layout, e.g. one generated maze — and, given the local
+    ``workers``, the wall-clock time; from the measured seconds per iteration
+    (:data:`~startcurriculum.experiments.presets.SECONDS_PER_ITERATION`). None when there is
+    nothing to train or a task has no measured figure. Runs resumed from a checkpoint cost
+    less than this."""
+    from startcurriculum.experiments.presets import SECONDS_PER_ITERATION, format_duration
+
+    per_task: dict[str, float] = {}
+    for job in jobs:
+        rate = SECONDS_PER_ITERATION.get(job.config.task)
+        if rate is None:
+            return None
+        layout = job.config.task_options.get("layout")
+        name = job.config.task if layout is None else f"{job.config.task} {layout}"
+        per_task[name] = per_task.get(name, 0.0) + job.config.iterations * rate / 3600
+    if not per_task:
+        return None
+    total = sum(per_task.values())
+    each = sorted(per_task.values())
+    spread = f"{each[0]:.2f}" if each[0] == each[-1] else f"{each[0]:.2f}–{each[-1]:.2f}"
+    line = (
+        f"cost: {total:.1f} core-hours for {len(jobs)} runs on {len(per_task)} "
+        f"task{'s' if len(per_task) > 1 else ''} ({spread} core-hours each)"
+    )
+    if workers is not None:
+        wall = total * 3600 / max(1, min(workers, len(jobs)))
+        line += f", about {format_duration(wall)} with {workers} worker{'s' * (workers > 1)}"
+    return line
 
 
 def _log(path: Path, line: str, detail: str = "") -> None:
