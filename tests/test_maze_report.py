@@ -152,6 +152,7 @@ def test_diagnostics_read_the_map_snapshots(study: Path, tmp_path: Path):
 def test_the_cli_writes_the_figure_and_refuses_an_empty_study(study: Path, tmp_path, capsys):
     assert main(["maze", "report", str(study), "--out", str(tmp_path / "out")]) == 0
     assert (tmp_path / "out" / "gain_vs_stats.png").read_bytes()[:4] == b"\x89PNG"
+    assert (tmp_path / "out" / "profiles.png").read_bytes()[:4] == b"\x89PNG"
     empty = tmp_path / "empty"
     empty.mkdir()
     with pytest.raises(UserError, match="no finished maze-discrete runs"):

@@ -21,7 +21,9 @@ iterations.
   dead ends already solved, and how
   many cells it spreads over (the perplexity exp(H(p)) as a fraction of the free cells);
 - ``gain_vs_stats.png``: each method's AUC gain over UST per maze against the maze statistics
-  and against UST's own AUC there (the room a maze leaves for a curriculum).
+  and against UST's own AUC there (the room a maze leaves for a curriculum);
+- ``profiles.png``: each method's performance profiles of final success and AUC over the
+  ``enter`` mazes (the fraction of runs above each τ, each maze weighted equally).
 """
 
 from __future__ import annotations
@@ -47,7 +49,12 @@ from startcurriculum.report.groups import (
 )
 from startcurriculum.report.maps import load_snapshot, map_snapshots
 from startcurriculum.report.runs import Run, find_runs
-from startcurriculum.report.stats import area_under_curve, bootstrap_ci, bootstrap_difference_ci
+from startcurriculum.report.stats import (
+    area_under_curve,
+    bootstrap_ci,
+    bootstrap_difference_ci,
+    performance_profile,
+)
 
 #: map snapshots before this iteration say more about the initialisation than the curriculum
 DIAGNOSTIC_FROM = 100
@@ -75,12 +82,14 @@ def maze_name(layout: str, rule: str) -> str:
 
 
 def maze_facts(layout: str) -> dict[str, Any]:
-    """Kind, goal rule and :func:`maze_stats` of a maze (kind ``file`` for a layout file)."""
+    """Kind, goal rule and :func:`maze_stats` of a maze (kind and goal rule ``paper`` for the
+    paper's maze, ``file`` for a layout file)."""
     maze = paper_layout() if layout == "paper" else load_layout(layout)
     match = _GEN.match(layout)
+    other = "paper" if layout == "paper" else "file"
     facts: dict[str, Any] = {
-        "kind": match["kind"] if match else "file",
-        "goal_rule": (match["goal"] or "corner") if match else "file",
+        "kind": match["kind"] if match else other,
+        "goal_rule": (match["goal"] or "corner") if match else other,
     }
     facts |= maze_stats(maze)
     facts["free"] = maze.free
@@ -288,6 +297,7 @@ def write_maze_report(roots: Sequence[Path | str], out: Path | str) -> list[Path
     if diag:
         written += [_write_csv(diag, out / "diagnostics.csv"), _write_diag_md(diag, out)]
     written.append(_plot_gains(maze_rows, out / "gain_vs_stats.png"))
+    written.append(_plot_profiles(groups, out / "profiles.png"))
     return written
 
 
@@ -474,6 +484,31 @@ def _write_diag_md(rows: list[dict[str, Any]], out: Path) -> Path:
     )
     path = out / "diagnostics.md"
     path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _plot_profiles(groups: dict[tuple[str, str], dict[str, AlignedGroup]], path: Path) -> Path:
+    """Performance profiles over the ``enter`` mazes, each maze a stratum: the fraction of
+    runs whose final success (left) or AUC (right) exceeds τ, with pointwise 95 %
+    stratified-bootstrap bands; a method on only some mazes is drawn over those."""
+    enter = [methods for (_, rule), methods in groups.items() if rule == "enter"]
+    labels = list(dict.fromkeys(label for methods in enter for label in methods))
+    colours = method_colours(labels)
+    taus = np.linspace(0.0, 1.0, 101)
+    fig = new_figure(9.0, 3.6)
+    axes = fig.subplots(1, 2, sharey=True)
+    for ax, index, name in ((axes[0], 0, "final success"), (axes[1], 1, "AUC")):
+        for label in labels:
+            strata = [_scores(methods[label])[index] for methods in enter if label in methods]
+            profile, low, high = performance_profile(strata, taus)
+            ax.plot(taus, profile, color=colours[label], label=f"{label} ({len(strata)} mazes)")
+            ax.fill_between(taus, low, high, color=colours[label], alpha=0.2, linewidth=0)
+        ax.set_xlabel(f"τ ({name})")
+        ax.set_xlim(0.0, 1.0)
+    axes[0].set_ylabel("fraction of runs above τ")
+    axes[0].legend(fontsize=7, loc="lower left")
+    fig.suptitle("Performance profiles over the mazes (each maze weighted equally)", fontsize=9)
+    fig.savefig(path, dpi=120)
     return path
 
 
