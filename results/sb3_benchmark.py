@@ -1,0 +1,265 @@
+"""The start-curriculum benchmark's continuous tasks: SB3 PPO through the Gymnasium wrapper.
+
+    .venv/bin/python results/sb3_benchmark.py run [--tasks T ...] [--methods M ...]
+        [--seeds 4] [--steps 150000] [--workers 2] [--out results/sb3-benchmark]
+    .venv/bin/python results/sb3_benchmark.py report [--out results/sb3-benchmark]
+
+Three small 2-D point tasks a user might bring (none of them used to choose any default):
+``u-corridor`` (a U-shaped corridor, the goal at the end of one arm: the far arm is ~50 steps
+away), ``wall-room`` (the README's room with a wall to go round) and ``open-room`` (an open
+room, easy: uniform starts solve it quickly). The point moves up to 0.5 per step, succeeds
+within 1 of the goal, and has 100 steps. Each run trains Stable-Baselines3's PPO (8 envs,
+``n_steps`` 128: a curriculum update per 1,024 steps) through :class:`CurriculumWrapper`
+with one of: ``ust`` (uniform starts through the same wrapper, no curriculum),
+``sg-pmm`` (the paper's SG over a PMM on 1 × 1 cells) and ``sg-pmm-u0.5`` (the same with
+half its starts uniform, ``uniform_share=0.5``). Every 10,000 steps the policy is evaluated
+(deterministic actions) from 200 fixed uniform starts; each run writes
+``OUT/TASK/METHOD/seed_K.csv`` (steps, success) and, once finished, ``seed_K.done``. A run
+without its ``.done`` starts over, so ``run`` resumes a stopped study.
+
+``report`` writes ``OUT/summary.md``: per task and method the mean success at each
+evaluation budget with a 95 % bootstrap interval over seeds, and the budgets where UST first
+reaches ≥ 0.9 and where it is still < 0.5.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+EVAL_EVERY = 10_000
+EVAL_STARTS = 200
+METHODS = ("ust", "sg-pmm", "sg-pmm-u0.5")
+STEP = 0.5
+HORIZON = 100
+GOAL_RADIUS = 1.0
+
+
+def _u_corridor(states: np.ndarray) -> np.ndarray:
+    """[0, 10]² without the block 2 < x < 8, y > 2: a corridor down, across and up."""
+    x, y = states[:, 0], states[:, 1]
+    return ~((x > 2) & (x < 8) & (y > 2))
+
+
+def _wall_room(states: np.ndarray) -> np.ndarray:
+    """[0, 10]² without the wall 4 < x < 6, y < 7 (the README's room)."""
+    x, y = states[:, 0], states[:, 1]
+    return ~((x > 4) & (x < 6) & (y < 7))
+
+
+def _open_room(states: np.ndarray) -> np.ndarray:
+    return np.ones(states.shape[0], dtype=bool)
+
+
+#: task name → (feasibility over [0, 10]², goal)
+TASKS = {
+    "u-corridor": (_u_corridor, (9.0, 9.0)),
+    "wall-room": (_wall_room, (9.0, 1.0)),
+    "open-room": (_open_room, (9.0, 9.0)),
+}
+
+
+def make_task(name: str):  # noqa: ANN201  (gymnasium is imported here, in the worker)
+    """(make_env, space, goal) of a task: a Gymnasium env class and its start space."""
+    import gymnasium as gym
+
+    from startcurriculum import BoxStartSpace
+
+    feasible, goal_xy = TASKS[name]
+    goal = np.array(goal_xy)
+
+    class Point(gym.Env):
+        observation_space = gym.spaces.Box(0.0, 10.0, (2,), np.float32)
+        action_space = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
+
+        def reset(self, *, seed=None, options=None):
+            super().reset(seed=seed)
+            self.pos = np.asarray(options["start"], np.float32)
+            self.t = 0
+            return self.pos.copy(), {}
+
+        def step(self, action):
+            moved = np.clip(self.pos + STEP * np.clip(action, -1, 1), 0, 10)
+            if feasible(moved[None].astype(float))[0]:
+                self.pos = moved.astype(np.float32)
+            self.t += 1
+            success = bool(np.linalg.norm(self.pos - goal) < GOAL_RADIUS)
+            return (
+                self.pos.copy(),
+                float(success),
+                success,
+                self.t >= HORIZON,
+                {"is_success": success},
+            )
+
+    space = BoxStartSpace([0, 0], [10, 10], feasible, cell_size=1.0, goal=goal)
+    return Point, space
+
+
+def train(task: str, method: str, seed: int, steps: int, out: Path) -> str:
+    """One run; its curve goes to ``out`` (CSV) and ``out.with_suffix('.done')`` marks it."""
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from startcurriculum import (
+        PerformanceMap,
+        SpatialGradient,
+        StartCurriculum,
+        StartDistribution,
+    )
+    from startcurriculum.integrations import CurriculumWrapper
+    from startcurriculum.integrations.sb3 import CurriculumCallback
+
+    torch.set_num_threads(1)
+    point, space = make_task(task)
+    uniform = method == "ust"
+
+    def to_start(env, obs):
+        return np.asarray(obs, dtype=float)
+
+    def make_env():
+        distribution = StartDistribution("uniform") if uniform else None
+        return CurriculumWrapper(point(), space, to_start=to_start, distribution=distribution)
+
+    starts = space.sample_uniform(EVAL_STARTS, np.random.default_rng(12345)).astype(np.float32)
+    feasible, goal_xy = TASKS[task]
+    goal = np.array(goal_xy)
+    rows: list[tuple[int, float]] = []
+
+    def evaluate(model) -> float:
+        """The share of the fixed starts whose episode (the env's dynamics, every start
+        stepped at once, deterministic actions) reaches the goal."""
+        pos = starts.copy()
+        done = np.zeros(len(pos), dtype=bool)
+        for _ in range(HORIZON):
+            action, _ = model.predict(pos, deterministic=True)
+            moved = np.clip(pos + STEP * np.clip(action, -1, 1), 0, 10).astype(np.float32)
+            move = ~done & feasible(moved.astype(float))
+            pos[move] = moved[move]
+            done |= np.linalg.norm(pos - goal, axis=1) < GOAL_RADIUS
+        return float(done.mean())
+
+    class Evaluate(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.next = 0
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= self.next:
+                rows.append((self.next, evaluate(self.model)))
+                self.next += EVAL_EVERY
+            return True
+
+    envs = make_vec_env(make_env, n_envs=8, seed=seed)
+    model = PPO("MlpPolicy", envs, n_steps=128, seed=seed, verbose=0)
+    callbacks: list[BaseCallback] = [Evaluate()]
+    if not uniform:
+        share = 0.5 if method == "sg-pmm-u0.5" else 0.0
+        curriculum = StartCurriculum(
+            space, PerformanceMap(space), SpatialGradient(), update_every=1, uniform_share=share
+        )
+        callbacks.insert(0, CurriculumCallback(curriculum, seed=seed))
+    model.learn(steps, callback=CallbackList(callbacks))
+    if rows[-1][0] < steps:
+        rows.append((steps, evaluate(model)))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    partial = out.with_suffix(".csv.tmp")
+    with partial.open("w", newline="") as handle:
+        csv.writer(handle).writerows([("steps", "success"), *rows])
+    partial.replace(out)
+    out.with_suffix(".done").touch()
+    return f"{task} {method} seed {seed}: final {rows[-1][1]:.3f}"
+
+
+def _run(args: argparse.Namespace) -> None:
+    jobs = [
+        (task, method, seed, args.steps, args.out / task / method / f"seed_{seed}.csv")
+        for seed in range(args.seeds)
+        for task in args.tasks
+        for method in args.methods
+    ]
+    todo = [job for job in jobs if not job[-1].with_suffix(".done").exists()]
+    print(f"{len(todo)} of {len(jobs)} runs to train", flush=True)
+    with ProcessPoolExecutor(args.workers) as pool:
+        for line in pool.map(train, *zip(*todo, strict=True)) if todo else []:
+            print(line, flush=True)
+
+
+def _curves(out: Path, task: str, method: str) -> tuple[np.ndarray, np.ndarray] | None:
+    runs = sorted((out / task / method).glob("seed_*.done"))
+    if not runs:
+        return None
+    curves = []
+    for done in runs:
+        with done.with_suffix(".csv").open() as handle:
+            table = np.array([[float(v) for v in row] for row in list(csv.reader(handle))[1:]])
+        curves.append(table)
+    length = min(c.shape[0] for c in curves)
+    return curves[0][:length, 0], np.stack([c[:length, 1] for c in curves])
+
+
+def _report(args: argparse.Namespace) -> None:
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
+    from startcurriculum.report.stats import bootstrap_ci
+
+    lines = ["# SB3 PPO through the wrapper: success from 200 uniform starts", ""]
+    for task in TASKS:
+        found = {m: _curves(args.out, task, m) for m in METHODS}
+        found = {m: c for m, c in found.items() if c is not None}
+        if "ust" not in found:
+            continue
+        steps, ust = found["ust"]
+        mean = ust.mean(axis=0)
+        high = next((int(s) for s, v in zip(steps, mean, strict=True) if v >= 0.9), None)
+        low = [int(s) for s, v in zip(steps, mean, strict=True) if v < 0.5 and s > 0]
+        lines += [
+            f"## {task}",
+            "",
+            f"UST first reaches a mean of ≥ 0.9 at {high if high is not None else 'no'} steps; "
+            f"its mean is below 0.5 up to {max(low) if low else 'no'} steps.",
+            "",
+            "| steps | " + " | ".join(f"{m} ({found[m][1].shape[0]} seeds)" for m in found) + " |",
+            "|---|" + "---|" * len(found),
+        ]
+        for index, step in enumerate(steps):
+            if step == 0:
+                continue
+            cells = []
+            for method in found:
+                values = found[method][1][:, index] if index < found[method][1].shape[1] else None
+                if values is None:
+                    cells.append("–")
+                    continue
+                lo, hi = bootstrap_ci(values)
+                cells.append(f"{values.mean():.3f} [{lo:.2f}, {hi:.2f}]")
+            lines.append(f"| {int(step)} | " + " | ".join(cells) + " |")
+        lines.append("")
+    (args.out / "summary.md").write_text("\n".join(lines), encoding="utf-8")
+    print(args.out / "summary.md")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="train the runs not yet finished")
+    run.add_argument("--tasks", nargs="+", choices=list(TASKS), default=list(TASKS))
+    run.add_argument("--methods", nargs="+", choices=METHODS, default=list(METHODS))
+    run.add_argument("--seeds", type=int, default=4)
+    run.add_argument("--steps", type=int, default=150_000)
+    run.add_argument("--workers", type=int, default=2)
+    run.add_argument("--out", type=Path, default=Path("results/sb3-benchmark"))
+    report = sub.add_parser("report", help="write OUT/summary.md")
+    report.add_argument("--out", type=Path, default=Path("results/sb3-benchmark"))
+    args = parser.parse_args()
+    _run(args) if args.command == "run" else _report(args)
+
+
+if __name__ == "__main__":
+    main()
