@@ -197,4 +197,4 @@ def test_the_benchmark_splits_mazes_into_a_tuning_and_a_test_set():
         ]
         assert same[0] == same[1]
     shares = {m.get("uniform_share", 0.0) for m in test.methods.values()}
-    assert shares == {0.0, 0.25, 0.5}
+    assert shares == {0.0, 0.5}  # the share chosen on the tuning set

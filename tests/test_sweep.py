@@ -242,12 +242,12 @@ def test_a_sweep_states_its_cost_before_it_starts(tmp_path):
     from startcurriculum.experiments.presets import SECONDS_PER_ITERATION
     from startcurriculum.experiments.sweep import plan, sweep_cost
 
-    jobs = plan(get_preset("benchmark-test"), 5, 1000, tmp_path / "plan")
+    jobs = plan(get_preset("benchmark-test"), 5, 1000, tmp_path / "plan")  # 13 mazes × 3
     hours = 1000 * SECONDS_PER_ITERATION["maze-discrete"] / 3600
     line = sweep_cost(jobs, workers=2)
     assert line is not None
-    assert line.startswith(f"cost: {260 * hours:.1f} core-hours for 260 runs on 13 tasks")
-    assert f"({20 * hours:.2f} core-hours each)" in line and "with 2 workers" in line
+    assert line.startswith(f"cost: {195 * hours:.1f} core-hours for 195 runs on 13 tasks")
+    assert f"({15 * hours:.2f} core-hours each)" in line and "with 2 workers" in line
     assert sweep_cost([]) is None
     layout = tmp_path / "maze.txt"
     layout.write_text(LAYOUT)

@@ -453,8 +453,8 @@ BENCHMARK_TEST_MAZES = (
     ("open", "21x15", 102, "dead-end"),
     ("open", "21x15", 103, "room"),
 )
-#: The curricula of the benchmark: the paper's SG PMM, UST, and SG PMM with a share ε of
-#: uniform starts (``uniform_share``) — the candidates for a robust default.
+#: The curricula of the benchmark's tuning set: the paper's SG PMM, UST, and SG PMM with a
+#: share ε of uniform starts (``uniform_share``), the candidates for a robust default.
 BENCHMARK_METHODS: dict[str, dict[str, object]] = {
     "ust": {"curriculum": "ust", "performance": "pmm"},
     "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
@@ -463,8 +463,13 @@ BENCHMARK_METHODS: dict[str, dict[str, object]] = {
 }
 
 
+#: The test set's curricula: UST, the paper's SG PMM, and SG PMM with the share of uniform
+#: starts chosen on the tuning set, ε = 0.5 (docs/benchmark.md).
+BENCHMARK_TEST_METHODS = ("ust", "sg-pmm", "sg-pmm-u0.5")
+
+
 def _benchmark_methods(
-    mazes: tuple[tuple[str, str, int, str], ...], paper: bool
+    mazes: tuple[tuple[str, str, int, str], ...], paper: bool, methods: tuple[str, ...]
 ) -> dict[str, dict[str, Any]]:
     layouts = [
         (f"{kind}-{seed}-{goal}", f"gen:{kind}:{size}:{seed}:{goal}")
@@ -473,31 +478,39 @@ def _benchmark_methods(
     layout_of: dict[str, str | None] = dict(layouts)
     if paper:
         layout_of["paper"] = None  # the discrete maze's own layout
-    methods: dict[str, dict[str, Any]] = {}
+    grid: dict[str, dict[str, Any]] = {}
     for name, layout in layout_of.items():
-        for method, settings in BENCHMARK_METHODS.items():
-            methods[f"{name}.{method}"] = {
-                **settings,
+        for method in methods:
+            grid[f"{name}.{method}"] = {
+                **BENCHMARK_METHODS[method],
                 "task_options": {"layout": layout, "success_rule": "enter"},
             }
-    return methods
+    return grid
 
 
-for _split, _mazes, _paper, _what in (
-    ("tuning", BENCHMARK_TUNING_MAZES, False, "the 12 mazes of the generality study (seeds 1–4)"),
+for _split, _mazes, _paper, _methods, _what in (
+    (
+        "tuning",
+        BENCHMARK_TUNING_MAZES,
+        False,
+        tuple(BENCHMARK_METHODS),
+        "UST, SG PMM and SG PMM with 25 % and 50 % uniform starts on the 12 mazes of the "
+        "generality study (seeds 1–4)",
+    ),
     (
         "test",
         BENCHMARK_TEST_MAZES,
         True,
-        "12 other generated mazes (seeds 101–105) and the paper's",
+        BENCHMARK_TEST_METHODS,
+        "UST, SG PMM and the default chosen on the tuning set, SG PMM with 50 % uniform starts, "
+        "on 12 other generated mazes (seeds 101–105) and the paper's",
     ),
 ):
     PRESETS[f"benchmark-{_split}"] = Preset(
         name=f"benchmark-{_split}",
         description=f"The start-curriculum benchmark's {_split} set (ours, beyond the paper): "
-        f"UST, SG PMM and SG PMM with 25 % and 50 % uniform starts on {_what}. Leaderboard "
-        "with 'startcurriculum maze report'; docs/benchmark.md.",
-        methods=_benchmark_methods(_mazes, _paper),
+        f"{_what}. Leaderboard with 'startcurriculum maze report'; docs/benchmark.md.",
+        methods=_benchmark_methods(_mazes, _paper, _methods),
         common={"task": "maze-discrete"},
         paper_seeds=0,
         paper_iterations=0,
