@@ -19,6 +19,7 @@ nav:
   - Run directory: run-directory.md
   - Reliability: reliability.md
   - Benchmarks: benchmarks.md
+  - Curriculum benchmark: benchmark.md
   - Ray cluster: cluster.md
   - MuJoCo campaign: campaign.md
   - API reference: api.md
