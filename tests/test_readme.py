@@ -29,8 +29,9 @@ def test_the_readme_script_trains_a_curriculum_that_moves_its_starts(tmp_path):
     )
     assert done.returncode == 0, done.stderr
     stats = ast.literal_eval(done.stdout.strip().splitlines()[-1])
-    # the curriculum updated and spread its starts beyond the cells next to the goal
-    assert stats["start_support"] > 9 and stats["pm_coverage"] > 0
+    # the curriculum updated (J is refit only at updates) and draws from beyond the cells next
+    # to the goal (half of its starts uniform over the room)
+    assert stats["pm_coverage"] > 0 and stats["pm_mean"] > 0 and stats["start_support"] > 9
 
 
 def test_uniform_starts_through_the_same_wrapper(tmp_path):
