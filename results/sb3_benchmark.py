@@ -207,7 +207,7 @@ def _curves(out: Path, task: str, method: str) -> tuple[np.ndarray, np.ndarray] 
 
 def _report(args: argparse.Namespace) -> None:
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
-    from startcurriculum.report.stats import bootstrap_ci
+    from startcurriculum.report.stats import bootstrap_ci, bootstrap_difference_ci
 
     lines = ["# SB3 PPO through the wrapper: success from 200 uniform starts", ""]
     for task in TASKS:
@@ -241,8 +241,35 @@ def _report(args: argparse.Namespace) -> None:
                 cells.append(f"{values.mean():.3f} [{lo:.2f}, {hi:.2f}]")
             lines.append(f"| {int(step)} | " + " | ".join(cells) + " |")
         lines.append("")
+        for method in (m for m in found if m != "ust"):
+            lines += _against_ust(steps, ust, *found[method], method, bootstrap_difference_ci)
     (args.out / "summary.md").write_text("\n".join(lines), encoding="utf-8")
     print(args.out / "summary.md")
+
+
+def _against_ust(steps, ust, method_steps, curves, method, difference_ci) -> list[str]:
+    """The method's success minus UST's at the budgets where UST's mean is ≥ 0.9 and where it
+    is < 0.5 (evaluations after step 0), the mean over those budgets of the per-seed
+    differences of means, with a bootstrap interval per budget."""
+    length = min(len(steps), len(method_steps))
+    lines = []
+    for name, chosen in (
+        ("UST's mean ≥ 0.9", [i for i in range(1, length) if ust[:, i].mean() >= 0.9]),
+        ("UST's mean < 0.5", [i for i in range(1, length) if ust[:, i].mean() < 0.5]),
+    ):
+        if not chosen:
+            lines.append(f"- {method} − UST where {name}: no such budget")
+            continue
+        parts = []
+        for i in chosen:
+            low, high = difference_ci(curves[:, i], ust[:, i])
+            parts.append(
+                f"{int(steps[i])}: {curves[:, i].mean() - ust[:, i].mean():+.3f} "
+                f"[{low:+.2f}, {high:+.2f}]"
+            )
+        mean = np.mean([curves[:, i].mean() - ust[:, i].mean() for i in chosen])
+        lines.append(f"- {method} − UST where {name}: mean {mean:+.3f}; " + "; ".join(parts))
+    return [*lines, ""]
 
 
 def main() -> None:
