@@ -126,12 +126,17 @@ def make_task(name: str, options: Mapping[str, object] | None = None) -> VectorT
     return get_task(name).make(options or {})
 
 
-def component_defaults(task: str, component: str) -> dict[str, object]:
+def component_defaults(task: str, component: str, factory: object = None) -> dict[str, object]:
     """A task's own defaults for the settings of a selector, PM model or baseline: the
-    ``component_defaults`` class attribute of its settings dataclass (the point maze's
-    ``{"rc": {"n_new": 200, ...}}``), empty where it has none."""
+    ``component_defaults`` class attribute of its settings dataclass, keyed by the
+    component's registered name (the point maze's ``{"rc": {"n_new": 200, ...}}``) or by its
+    class (``factory``; the key insertion's ``{SpatialGradient: {"delta": 0.03}}``), empty
+    where it has none."""
     table = getattr(get_task(task).settings, "component_defaults", None) or {}
-    return dict(table.get(component, {}))
+    entry = table.get(component)
+    if entry is None and factory is not None:
+        entry = table.get(factory)
+    return dict(entry or {})
 
 
 def task_options(name: str, options: Mapping[str, object]) -> dict[str, object]:

@@ -244,7 +244,7 @@ class TrainConfig:
         the task's defaults for it, then what was given."""
         component = registry.get(name)
         given = getattr(self, registry.block)
-        options = {**component_defaults(self.task, name), **given}
+        options = {**component_defaults(self.task, name, component.factory), **given}
         setattr(self, registry.block, component.options(options))
         return component
 

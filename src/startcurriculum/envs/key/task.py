@@ -22,6 +22,7 @@ from startcurriculum.envs.key.key_starts import (
 from startcurriculum.envs.mujoco.mujoco_maze import check_threads, positive
 from startcurriculum.envs.registry import register_task
 from startcurriculum.errors import UserError
+from startcurriculum.selection.spatial_gradient import SpatialGradient
 
 
 def make_key_insertion(
@@ -78,11 +79,11 @@ class KeyInsertionSettings:
 
     #: this task's defaults for the settings of components (docs/paper-settings.md
     #: §7): RC's N_new, N_old, T_B and M for the key
-    component_defaults: ClassVar[dict[str, dict[str, object]]] = {
+    component_defaults: ClassVar[dict[object, dict[str, object]]] = {
         "rc": {"n_new": 600, "n_old": 300, "walk_steps": 50, "walk_states": 10000},
         "asp-rc": {"n_new": 600, "n_old": 300, "walk_steps": 50, "walk_states": 10000},
         # SG's probe step for the 7 joint angles (docs/paper-settings.md §6)
-        "sg": {"delta": 0.03},
+        SpatialGradient: {"delta": 0.03},
     }
 
     horizon: int = field(default=500, metadata={"help": "episode length T"})
