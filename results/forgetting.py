@@ -30,16 +30,20 @@ from startcurriculum.report.runs import find_runs  # noqa: E402
 FALL = 0.05
 
 
-def falls(success: np.ndarray) -> tuple[float, float]:
+def falls(iterations: np.ndarray, success: np.ndarray) -> tuple[float, float, float]:
     """(largest fall from the running peak, mean gap to the running peak over the second
-    half of the rows)."""
+    half of the rows, the iteration of the largest fall's trough)."""
     peak, trough = largest_drop(success)
     gap = np.maximum.accumulate(success) - success
-    return float(success[peak] - success[trough]), float(gap[gap.size // 2 :].mean())
+    return (
+        float(success[peak] - success[trough]),
+        float(gap[gap.size // 2 :].mean()),
+        float(iterations[trough]),
+    )
 
 
 def table(roots: list[Path]) -> str:
-    groups: dict[tuple[str, str], list[tuple[float, float]]] = {}
+    groups: dict[tuple[str, str], list[tuple[float, float, float]]] = {}
     for root in roots:
         for run in find_runs(root):
             if not (run.path / "done.json").exists() or run.task != "maze-discrete":
@@ -48,17 +52,22 @@ def table(roots: list[Path]) -> str:
             kind = layout.split(":")[1] if layout.startswith("gen:") else "paper"
             if rule != "enter":
                 kind += " (stay)"
-            groups.setdefault((kind, run.label), []).append(falls(run.metrics["success_rate"]))
+            metrics = run.metrics
+            groups.setdefault((kind, run.label), []).append(
+                falls(metrics["iteration"], metrics["success_rate"])
+            )
     lines = [
         "| maze kind | method | runs | largest fall: median | max | share > 0.05 "
-        "| gap to the peak, 2nd half |",
-        "|---|---|---|---|---|---|---|",
+        "| gap to the peak, 2nd half | trough of the falls > 0.05: median iteration |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for (kind, label), values in sorted(groups.items()):
-        fall, gap = np.array(values).T
+        fall, gap, trough = np.array(values).T
+        big = trough[fall > FALL]
+        when = f"{np.median(big):.0f}" if big.size else "–"
         lines.append(
             f"| {kind} | {label} | {fall.size} | {np.median(fall):.3f} | {fall.max():.3f} | "
-            f"{np.mean(fall > FALL):.2f} | {gap.mean():.3f} |"
+            f"{np.mean(fall > FALL):.2f} | {gap.mean():.3f} | {when} |"
         )
     return "\n".join(lines)
 
