@@ -3,6 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+RLLIB_DEPS := dm-tree lz4 "ormsgpack>=1.7.0" pandas "pyarrow>=23.0.0" "tensorboardX>=1.9" fsspec "pydantic>=2.5,<3" scipy
 TORCH  ?= torch==2.13.0
 
 .PHONY: install demo test lint format bench docs clean
@@ -14,6 +15,10 @@ $(STAMP): pyproject.toml
 	# [ray] too, so that `make test` runs the Ray backend's tests (they skip without it).
 	$(BIN)/python -m pip install --quiet "$(TORCH)"
 	$(BIN)/python -m pip install --quiet -e ".[all,test,ray]"
+	# RLlib's own dependencies, so that tests/test_rllib.py runs: RLlib ships inside ray, and
+	# its extra pins an older Gymnasium than the one the package is tested under (the `rllib`
+	# extra of pyproject.toml installs RLlib as its authors pin it).
+	$(BIN)/python -m pip install --quiet $(RLLIB_DEPS)
 	touch $(STAMP)
 
 install: $(STAMP)

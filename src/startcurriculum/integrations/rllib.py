@@ -17,8 +17,8 @@ The curriculum lives in the driver; EnvRunners hold plain arrays. EnvRunners tha
 restarts after a failure begin from the space's initial starts until the next change.
 
 Ray and RLlib are imported only by this module (``pip install "startcurriculum[rllib]"``).
-RLlib 2.61 pins Gymnasium 1.2.2; the package's own tests run under the newest Gymnasium, so
-``make install`` leaves this extra out.
+RLlib 2.61 pins Gymnasium 1.2.2; the repository's ``make install`` installs RLlib's other
+dependencies beside the newer Gymnasium the package is tested under, and the tests run it so.
 """
 
 from __future__ import annotations
