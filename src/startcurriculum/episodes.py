@@ -100,11 +100,13 @@ class StartDistribution:
 
     def sample(self, n: int, space: StartSpace, rng: np.random.Generator) -> np.ndarray:
         """n starts (n, d) drawn in ``space``."""
+        starts = self._draw(n, space, rng)
         if self.uniform_share > 0.0:
-            starts = StartDistribution(self.kind, self.probabilities, self.states).sample(
-                n, space, rng
-            )
             return mix_uniform(starts, self.uniform_share, space, rng)
+        return starts
+
+    def _draw(self, n: int, space: StartSpace, rng: np.random.Generator) -> np.ndarray:
+        """n starts from ``kind`` alone, before any uniform share."""
         if self.kind == "initial":
             return space.sample_initial(n, rng)
         if self.kind == "uniform":
