@@ -692,3 +692,26 @@ def test_intervals_on_fewer_than_four_seeds_are_marked_as_no_confidence_interval
     rows = {line.split(" | ")[1]: line for line in text.splitlines() if line.startswith("| m ")}
     assert rows["SG PMM"].count(" †") == 2 and " †" not in rows["UST"]
     assert "† fewer than 5 seeds: the bracket is the percentile bootstrap" in text
+
+
+@pytest.mark.parametrize("span", [(1.5e4, 4.8e4), (2e3, 9e5), (1.7e4, 1.6e8), (3e5, 3.2e5)])
+def test_steps_axis_labels_do_not_overlap(span: tuple[float, float]) -> None:
+    from startcurriculum.report.curves import _steps_ticks
+    from startcurriculum.report.groups import new_figure
+
+    figure = new_figure(7.0, 4.5)
+    axes = figure.add_subplot()
+    axes.plot(list(span), [0.0, 1.0])
+    axes.set_xscale("log")
+    _steps_ticks(axes)
+    figure.canvas.draw()
+    low, high = axes.get_xlim()
+    boxes = [
+        label.get_window_extent()
+        for label in axes.get_xticklabels(which="both")
+        if label.get_text() and low <= label.get_position()[0] <= high
+    ]
+    assert boxes, "no labelled tick on the steps axis"
+    boxes.sort(key=lambda box: box.x0)
+    for left, right in zip(boxes, boxes[1:], strict=False):
+        assert left.x1 <= right.x0, "two tick labels overlap"

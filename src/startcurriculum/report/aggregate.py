@@ -187,6 +187,18 @@ def _plot_profiles(methods: list[MethodScores], path: Path) -> Path:
             colour = colours[method.label]
             style = "-" if base_method(method.label) == method.label else "--"
             runs = sum(stratum.size for stratum in method.final)
+            if runs == 1:
+                # One run's profile is a step down at its score and has no band: mark the score
+                # itself so that the step reads as one run, not as a curve.
+                value = float(np.concatenate(getattr(method, score))[0])
+                axes.plot(
+                    PROFILE_TAUS, profile, color=colour, linestyle=":", linewidth=1.0,
+                )  # fmt: skip
+                axes.plot(
+                    [value], [0.5], marker="o", color=colour, linestyle="none",
+                    label=f"{method.label} (n=1: its score, no band)",
+                )  # fmt: skip
+                continue
             axes.plot(
                 PROFILE_TAUS,
                 profile,

@@ -33,7 +33,7 @@ from startcurriculum.report.stats import (
 )
 
 if TYPE_CHECKING:
-    pass
+    from matplotlib.axes import Axes
 
 SUMMARY_COLUMNS = (
     "task",
@@ -389,6 +389,7 @@ def _plot_curves(groups: list[AlignedGroup], labels: list[str], path: Path, step
     if steps:
         if any_shown:  # matplotlib refuses a log axis without positive data
             axes.set_xscale("log")
+            _steps_ticks(axes)
         axes.set_xlabel("environment steps: training + the method's own extra rollouts")
     else:
         axes.set_xlabel("iteration")
@@ -399,3 +400,17 @@ def _plot_curves(groups: list[AlignedGroup], labels: list[str], path: Path, step
     axes.legend(loc="best", fontsize="small")
     figure.savefig(path, dpi=120)
     return path
+
+
+def _steps_ticks(axes: Axes) -> None:
+    """Labels of a log steps axis that never overlap: 1, 2 and 5 of each decade when the curves
+    span at most two decades (else the decades alone), written short (``20k``, ``1.5M``),
+    unlabelled minor ticks."""
+    from matplotlib.ticker import EngFormatter, LogLocator, NullFormatter
+
+    low, high = axes.get_xlim()
+    decades = np.log10(high) - np.log10(low)
+    subs = (1.0, 2.0, 5.0) if decades <= 2.0 else (1.0,)
+    axes.xaxis.set_major_locator(LogLocator(base=10.0, subs=subs))
+    axes.xaxis.set_major_formatter(EngFormatter(sep=""))
+    axes.xaxis.set_minor_formatter(NullFormatter())

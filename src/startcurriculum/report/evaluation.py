@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+from matplotlib.ticker import MaxNLocator
 
 from startcurriculum.experiments.rundir import atomic_write
 from startcurriculum.report.groups import new_figure
@@ -35,6 +36,9 @@ def plot_evaluation(evaluation: StartEvaluation, out: Path | str, title: str) ->
         axes.set_title("success rate from each cell")
         axes.set_xlabel("x")
         axes.set_ylabel("y")
+        # cells are whole numbers: no tick between two cells
+        axes.xaxis.set_major_locator(MaxNLocator(integer=True))
+        axes.yaxis.set_major_locator(MaxNLocator(integer=True))
         figure.colorbar(image, ax=axes, shrink=0.8)
     axes = figure.add_subplot(1, 2, 2) if has_map else figure.add_subplot(1, 1, 1)
     bands = evaluation.by_distance()
@@ -48,10 +52,12 @@ def plot_evaluation(evaluation: StartEvaluation, out: Path | str, title: str) ->
     axes.set_xlabel(f"distance from the goal ({unit})")
     axes.set_ylabel("success rate")
     axes.set_ylim(0.0, 1.0)
-    axes.set_title("success by distance (bands of equal episode counts)")
+    axes.set_title("success by distance from the goal\n(bands of equal episode counts)")
+    # One evaluation from every start, not the reports' final success (the mean of the last
+    # three training evaluations): the title says which it is.
     figure.suptitle(
-        f"{title}, iteration {evaluation.iteration}: success {evaluation.success_rate:.3f} over "
-        f"{evaluation.success.size} episodes"
+        f"{title}, iteration {evaluation.iteration}\nsuccess from every evaluation start "
+        f"{evaluation.success_rate:.3f} ({evaluation.success.size} episodes)"
     )
     atomic_write(out, lambda handle: figure.savefig(handle, format="png", dpi=120))
     return out
