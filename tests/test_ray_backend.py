@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import csv
+import json
+import os
 import sys
 from concurrent.futures import Future
 from pathlib import Path
@@ -164,3 +166,78 @@ def test_a_failing_ray_task_is_logged_and_the_other_finishes(tmp_path: Path, ray
     # the traceback from inside the Ray worker: the trainer's resume check, the config loader
     assert "Traceback (most recent call last)" in log
     assert "experiments/train.py" in log and "is not a valid run configuration" in log
+
+
+def _ray_task_pids() -> list[int]:
+    """The processes of this machine that run a sweep's Ray task now (Ray titles a worker
+    ``ray::_call`` while it runs :func:`~startcurriculum.experiments.ray_backend._call`)."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            title = (entry / "cmdline").read_bytes().split(b"\0")[0]
+        except OSError:  # gone meanwhile, or not ours to read
+            continue
+        if title.startswith(b"ray::_call"):
+            pids.append(int(entry.name))
+    return pids
+
+
+def _last_iteration(run: Path) -> int:
+    """The iteration of the run's last complete metrics row (0 before the first)."""
+    try:
+        lines = (run / "metrics.csv").read_text().splitlines()[1:]
+    except OSError:
+        return 0
+    return int(lines[-1].split(",")[0]) if lines else 0
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="finds the Ray worker through /proc")
+def test_a_killed_ray_worker_is_retried_and_resumes_from_its_checkpoint(
+    tmp_path: Path, ray_instance
+) -> None:
+    import signal
+    import threading
+    import time
+
+    from startcurriculum.experiments.ray_backend import RayExecutor
+
+    layout = tmp_path / "maze.txt"
+    layout.write_text(LAYOUT)
+    small = {"task_options": {"layout": str(layout)}, "trpo": {"batch_size": 200}}
+    sweep = {"seeds": 1, "iterations": 40, "only": ["sg-pmm"], **small}
+    out = tmp_path / "ray"
+    run = out / "sg-pmm" / "seed_0"
+    failure: list[BaseException] = []
+
+    def train_on_ray() -> None:
+        try:
+            with RayExecutor() as executor:
+                run_sweep(get_preset("long"), out, executor=executor, **sweep)
+        except BaseException as exc:  # the assertion below shows it
+            failure.append(exc)
+
+    driver = threading.Thread(target=train_on_ray)
+    driver.start()
+    deadline = time.monotonic() + 600
+    while _last_iteration(run) < 10 and driver.is_alive() and time.monotonic() < deadline:
+        time.sleep(0.02)
+    killed = _ray_task_pids()
+    assert killed, "no Ray task was running to kill"
+    for pid in killed:
+        os.kill(pid, signal.SIGKILL)
+    killed_at = _last_iteration(run)
+    driver.join(timeout=600)
+    assert not driver.is_alive() and not failure, failure
+    assert 0 < killed_at < 40, "the kill did not land mid-run"
+
+    # the retry resumed: a second training segment, started at the checkpoint, not at 0
+    segments = json.loads((run / "code.json").read_text())
+    assert len(segments) == 2 and 0 < segments[1]["started_at_iteration"] < 40
+    assert (run / "done.json").exists()
+    assert "all 1 runs finished" in (out / LOG).read_text()
+
+    run_sweep(get_preset("long"), tmp_path / "local", workers=1, **sweep)
+    assert _metrics(run) == _metrics(tmp_path / "local" / "sg-pmm" / "seed_0")
