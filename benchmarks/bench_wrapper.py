@@ -50,12 +50,30 @@ def _step_seconds(env, steps: int, seed: int) -> float:
     return 1.0 / single_env_rate(env, actions, 1, seed=seed)
 
 
+def everywhere_curriculum(space, update_every: int = 2):
+    """UST over every free cell of ``space`` from the first rollout on, as the bare env resets:
+    the same episodes with and without the curriculum, so that a ratio is the machinery's cost
+    (SG's first starts at the goal make short episodes and more resets, a different workload)."""
+    from startcurriculum import BoxStartSpace, PerformanceMap, StartCurriculum, Uniform
+
+    everywhere = BoxStartSpace(
+        space.low,
+        space.high,
+        space.feasible,
+        cell_size=space.sizes,
+        goal=space.goal_state,
+        initial_cells=np.argwhere(space.free),
+    )
+    return StartCurriculum(
+        everywhere, PerformanceMap(everywhere), Uniform(), update_every=update_every
+    )
+
+
 def _learn_steps_per_second(curriculum: bool, steps: int) -> float:
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
 
-    from startcurriculum import BoxStartSpace, PerformanceMap, StartCurriculum, Uniform
     from startcurriculum.integrations.sb3 import CurriculumCallback
 
     torch.set_num_threads(1)
@@ -63,21 +81,7 @@ def _learn_steps_per_second(curriculum: bool, steps: int) -> float:
     model = PPO("MultiInputPolicy", envs, n_steps=128, batch_size=256, n_epochs=2, seed=0)
     callback = None
     if curriculum:
-        # UST over every free cell from the first rollout on, as the bare env resets: the same
-        # episodes, so the ratio is the machinery's cost (SG's first starts at the goal make
-        # short episodes and more resets, a different workload)
-        space = envs.get_attr("start_space")[0]
-        everywhere = BoxStartSpace(
-            space.low,
-            space.high,
-            space.feasible,
-            cell_size=space.sizes,
-            goal=space.goal_state,
-            initial_cells=np.argwhere(space.free),
-        )
-        callback = CurriculumCallback(
-            StartCurriculum(everywhere, PerformanceMap(everywhere), Uniform(), update_every=2)
-        )
+        callback = CurriculumCallback(everywhere_curriculum(envs.get_attr("start_space")[0]))
     start = time.perf_counter()
     model.learn(steps, callback=callback)
     return model.num_timesteps / (time.perf_counter() - start)
