@@ -260,3 +260,28 @@ def test_the_newer_selectors_drive_a_curriculum_through_sb3(tmp_path, name):
     assert curriculum.updates == 4
     p = curriculum.probabilities
     assert np.isclose(p.sum(), 1.0) and np.all(p[~space.free] == 0)
+
+
+def test_alp_gmm_drives_its_starts_through_sb3(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from startcurriculum.baselines import AlpGmm
+    from startcurriculum.integrations.sb3 import CurriculumCallback
+
+    make = _factory(_maze(tmp_path), horizon=8)
+    space = make().start_space
+    generator = AlpGmm(space, update_every=1, fit_window=50, rng=np.random.default_rng(0))
+    envs = make_vec_env(make, n_envs=2, seed=0)
+    try:
+        model = PPO("MlpPolicy", envs, n_steps=64, batch_size=64, n_epochs=1, seed=0)
+        model.learn(total_timesteps=64 * 2 * 4, callback=CurriculumCallback(generator))
+        distributions = envs.get_attr("distribution")
+    finally:
+        envs.close()
+    assert generator.updates >= 3 and generator.mixture is not None  # fitted from SB3's episodes
+    assert generator.window.shape[0] == 50
+    # the sub-envs draw from the starts the generator sampled after its last fit
+    for distribution in distributions:
+        assert distribution.kind == "states" and space.is_feasible(distribution.states).all()
