@@ -285,3 +285,25 @@ def test_alp_gmm_drives_its_starts_through_sb3(tmp_path):
     # the sub-envs draw from the starts the generator sampled after its last fit
     for distribution in distributions:
         assert distribution.kind == "states" and space.is_feasible(distribution.states).all()
+
+
+def test_demo_reverse_moves_its_window_through_sb3(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from startcurriculum.baselines import DemoReverse
+    from startcurriculum.integrations.sb3 import CurriculumCallback
+
+    make = _factory(_maze(tmp_path), horizon=8)
+    space = make().start_space
+    # a window of the goal's neighbour and the goal: short episodes, success at once
+    generator = DemoReverse(space, update_every=1, window=2, step=1, threshold=0.3)
+    envs = make_vec_env(make, n_envs=2, seed=0)
+    try:
+        model = PPO("MlpPolicy", envs, n_steps=64, batch_size=64, n_epochs=1, seed=0)
+        model.learn(total_timesteps=64 * 2 * 4, callback=CurriculumCallback(generator))
+    finally:
+        envs.close()
+    assert generator.updates == 4
+    assert generator.far < generator.demo.shape[0] - 2  # it moved back from the goal

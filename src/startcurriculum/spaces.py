@@ -597,3 +597,25 @@ class FiniteStartSet:
         size = min(self.evaluation_size, self.size)
         picks = np.sort(rng.choice(self.size, size=size, replace=False))
         return np.repeat(self.states[picks], per_start, axis=0)
+
+
+def grid_distances(free: np.ndarray, goal: tuple[int, ...]) -> np.ndarray:
+    """Fewest moves between face-adjacent free cells from ``goal`` to every cell of an n-D
+    grid; -1 on walls and on free cells no path reaches."""
+    free = np.asarray(free, dtype=bool)
+    distance = np.full(free.shape, -1, dtype=np.int64)
+    frontier = np.zeros(free.shape, dtype=bool)
+    frontier[tuple(goal)] = True
+    step = 0
+    while frontier.any():
+        distance[frontier] = step
+        grown = np.zeros_like(frontier)
+        for axis in range(free.ndim):
+            ahead = [slice(None)] * free.ndim
+            behind = [slice(None)] * free.ndim
+            ahead[axis], behind[axis] = slice(1, None), slice(None, -1)
+            grown[tuple(ahead)] |= frontier[tuple(behind)]
+            grown[tuple(behind)] |= frontier[tuple(ahead)]
+        frontier = grown & free & (distance < 0)
+        step += 1
+    return distance

@@ -1,4 +1,5 @@
-"""Start generators that are not a PM model plus a selector: RC, ASP, SAGG-RIAC, ALP-GMM.
+"""Start generators that are not a PM model plus a selector: RC, ASP, SAGG-RIAC, ALP-GMM,
+reverse along a demonstration.
 
 They plug into the training loop at the same seam as :class:`~startcurriculum.StartCurriculum`
 (see :class:`~startcurriculum.baselines.base.StartGenerator`).
@@ -11,6 +12,7 @@ from startcurriculum.baselines.base import BASELINES, StartGenerator
 from startcurriculum.baselines.reverse_curriculum import ReverseCurriculum
 from startcurriculum.baselines.sagg_riac import SaggRiac
 from startcurriculum.baselines.alp_gmm import AlpGmm
+from startcurriculum.baselines.demo_reverse import DemoReverse
 from startcurriculum.baselines.self_play import AsymmetricSelfPlay
 from startcurriculum.baselines.self_play_rc import AsymmetricSelfPlayRC
 
@@ -21,6 +23,7 @@ __all__ = [
     "AlpGmm",
     "AsymmetricSelfPlay",
     "AsymmetricSelfPlayRC",
+    "DemoReverse",
     "ReverseCurriculum",
     "SaggRiac",
     "StartGenerator",

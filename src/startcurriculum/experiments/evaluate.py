@@ -22,7 +22,7 @@ from startcurriculum.errors import UserError, warn
 from startcurriculum.experiments.config import TrainConfig
 from startcurriculum.experiments.rundir import RunDirectory, atomic_write
 from startcurriculum.experiments.train import grid_evaluation_starts
-from startcurriculum.spaces import GridStartSpace
+from startcurriculum.spaces import GridStartSpace, grid_distances
 from startcurriculum.streams import PER_START, seed_key, stream
 
 
@@ -102,28 +102,6 @@ class StartEvaluation:
             arrays.update(cell_success=self.cell_success, free=self.free, goal=self.goal)
         atomic_write(path, lambda handle: np.savez_compressed(handle, **arrays))
         return path
-
-
-def grid_distances(free: np.ndarray, goal: tuple[int, ...]) -> np.ndarray:
-    """Fewest moves between face-adjacent free cells from ``goal`` to every cell of an n-D
-    grid; -1 on walls and on free cells no path reaches."""
-    free = np.asarray(free, dtype=bool)
-    distance = np.full(free.shape, -1, dtype=np.int64)
-    frontier = np.zeros(free.shape, dtype=bool)
-    frontier[tuple(goal)] = True
-    step = 0
-    while frontier.any():
-        distance[frontier] = step
-        grown = np.zeros_like(frontier)
-        for axis in range(free.ndim):
-            ahead = [slice(None)] * free.ndim
-            behind = [slice(None)] * free.ndim
-            ahead[axis], behind[axis] = slice(1, None), slice(None, -1)
-            grown[tuple(ahead)] |= frontier[tuple(behind)]
-            grown[tuple(behind)] |= frontier[tuple(ahead)]
-        frontier = grown & free & (distance < 0)
-        step += 1
-    return distance
 
 
 def evaluate_run(
