@@ -307,3 +307,24 @@ def test_demo_reverse_moves_its_window_through_sb3(tmp_path):
         envs.close()
     assert generator.updates == 4
     assert generator.far < generator.demo.shape[0] - 2  # it moved back from the goal
+
+
+def test_plr_scores_its_starts_through_sb3_without_the_learners_values(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from startcurriculum.baselines import PrioritizedReplay
+    from startcurriculum.integrations.sb3 import CurriculumCallback
+
+    make = _factory(_maze(tmp_path), horizon=8)
+    space = make().start_space
+    generator = PrioritizedReplay(space, update_every=1, buffer_size=6)
+    envs = make_vec_env(make, n_envs=2, seed=0)
+    try:
+        model = PPO("MlpPolicy", envs, n_steps=64, batch_size=64, n_epochs=1, seed=0)
+        model.learn(total_timesteps=64 * 2 * 4, callback=CurriculumCallback(generator))
+    finally:
+        envs.close()
+    assert generator.updates == 4 and generator.scores.size == 6  # the buffer filled
+    assert np.isclose(generator.probabilities.sum(), 1.0)

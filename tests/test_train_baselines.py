@@ -118,3 +118,27 @@ def test_a_self_play_hook_can_supply_the_learners_batch(tmp_path):
         assert int(rows[-1]["env_steps"]) > 0
     finally:
         BASELINES.remove("toy-self-play")
+
+
+def test_the_built_in_learner_hands_its_advantages_to_the_generator(tmp_path, toy_baseline):
+    """The batch a generator observes carries TRPO's GAE of every state (PLR scores by it)."""
+    seen: list[np.ndarray] = []
+    original = CornerStarts.observe
+
+    def observe(self, batch):
+        assert batch.advantages is not None and batch.advantages.shape == (batch.num_steps,)
+        seen.append(batch.advantages)
+        return original(self, batch)
+
+    layout = tmp_path / "maze.txt"
+    layout.write_text("....\n...G\n")
+    config = TrainConfig(
+        curriculum="toy", iterations=3, task_options={"layout": str(layout)},
+        trpo=TRPOConfig(batch_size=100),
+    )  # fmt: skip
+    CornerStarts.observe = observe
+    try:
+        train(config, tmp_path / "run")
+    finally:
+        CornerStarts.observe = original
+    assert len(seen) == 3 and all(np.isfinite(a).all() and np.any(a != 0) for a in seen)

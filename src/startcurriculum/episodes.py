@@ -38,6 +38,9 @@ class TrajectoryBatch:
     success: np.ndarray  # (E,) bool: the episode reached the goal
     lengths: np.ndarray  # (E,) int: steps of each episode
     starts: np.ndarray  # (E, d) float: s̄ of each episode's start
+    #: (N,) float: the learner's advantage estimate of each state (the built-in TRPO's GAE,
+    #: before normalisation), where the learner hands one over; None otherwise
+    advantages: np.ndarray | None = None
 
     @property
     def num_episodes(self) -> int:
@@ -61,6 +64,11 @@ class TrajectoryBatch:
             success=np.concatenate([b.success for b in batches]),
             lengths=np.concatenate([b.lengths for b in batches]),
             starts=np.concatenate([b.starts for b in batches]),
+            advantages=(
+                np.concatenate([b.advantages for b in batches])
+                if batches and all(b.advantages is not None for b in batches)
+                else None
+            ),
         )
 
 
@@ -235,6 +243,12 @@ def check_batch(batch: TrajectoryBatch, space: StartSpace | None = None) -> Traj
     offsets = np.cumsum(lengths) - lengths
     if e and not np.array_equal(starts, states[offsets]):
         raise UserError("each episode's start must be its first state")
+    if batch.advantages is not None:
+        advantages = np.asarray(batch.advantages)
+        if advantages.shape != (n,) or not np.isfinite(advantages).all():
+            raise UserError(
+                f"advantages must be finite, one per state ({n},), got {advantages.shape}"
+            )
     if space is not None and n:
         inside = space.contains(states)
         if not inside.all():

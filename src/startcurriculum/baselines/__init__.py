@@ -1,5 +1,5 @@
 """Start generators that are not a PM model plus a selector: RC, ASP, SAGG-RIAC, ALP-GMM,
-reverse along a demonstration.
+reverse along a demonstration, PLR.
 
 They plug into the training loop at the same seam as :class:`~startcurriculum.StartCurriculum`
 (see :class:`~startcurriculum.baselines.base.StartGenerator`).
@@ -13,6 +13,7 @@ from startcurriculum.baselines.reverse_curriculum import ReverseCurriculum
 from startcurriculum.baselines.sagg_riac import SaggRiac
 from startcurriculum.baselines.alp_gmm import AlpGmm
 from startcurriculum.baselines.demo_reverse import DemoReverse
+from startcurriculum.baselines.plr import PrioritizedReplay
 from startcurriculum.baselines.self_play import AsymmetricSelfPlay
 from startcurriculum.baselines.self_play_rc import AsymmetricSelfPlayRC
 
@@ -24,6 +25,7 @@ __all__ = [
     "AsymmetricSelfPlay",
     "AsymmetricSelfPlayRC",
     "DemoReverse",
+    "PrioritizedReplay",
     "ReverseCurriculum",
     "SaggRiac",
     "StartGenerator",

@@ -14,7 +14,7 @@ import contextlib
 import errno
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -268,7 +268,11 @@ class Trainer:
             t1 = time.perf_counter()
             stats = self.trpo.update(rollout)
             t2 = time.perf_counter()
-            batch = check_batch(rollout.to_batch(), self.space)
+            batch = rollout.to_batch()
+            advantages = getattr(self.trpo, "last_advantages", None)
+            if advantages is not None and advantages.shape == (batch.states.shape[0],):
+                batch = replace(batch, advantages=advantages)
+            batch = check_batch(batch, self.space)
             updated = self.curriculum.observe(batch)
             if self.side_map is not None:
                 self.side_map.observe(batch)

@@ -198,6 +198,9 @@ class TRPO:
         self.value_fn = value_fn
         self.config = (config or TRPOConfig()).validate()
         self._params = _ParameterVector([p for p in policy.parameters() if p.requires_grad])
+        #: the last update's GAE before normalisation, one per step (None before the first):
+        #: curricula that score starts by it (PLR's positive value loss) read it
+        self.last_advantages: np.ndarray | None = None
 
     def update(self, rollout: Rollout) -> dict[str, float]:
         """One TRPO step and one critic fit on ``rollout``; returns float statistics."""
@@ -228,6 +231,7 @@ class TRPO:
             cfg.gae_lambda,
             bootstrap=self._bootstrap_values(rollout),
         )
+        self.last_advantages = advantages.copy()
         if cfg.normalize_advantages:
             advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
         adv_t = torch.from_numpy(advantages.astype(np.float32))
