@@ -81,6 +81,15 @@ def test_alp_by_hand_on_a_grid() -> None:
     assert generator.stats()["alp_mean"] == pytest.approx(0.25)
 
 
+def test_the_mixture_is_refitted_once_fit_rate_episodes_came_in() -> None:
+    generator = AlpGmm(grid(), update_every=1, fit_rate=5)
+    four = batch([[0, 0], [2, 0], [0, 2], [2, 1]], [True, False, True, False])
+    assert generator.observe(four) and generator.fits == 1  # the first fit: no mixture yet
+    assert generator.observe(four) and generator.fits == 1  # 4 episodes since: not yet
+    assert generator.observe(four) and generator.fits == 2  # 8 ≥ 5
+    assert generator.stats()["alp_fits"] == 2.0 and generator.updates == 3
+
+
 def test_components_are_chosen_in_proportion_to_their_progress() -> None:
     generator = AlpGmm(grid())
     generator.mixture = Mixture(
@@ -104,7 +113,7 @@ def _progress_at_one_corner(generator: AlpGmm) -> None:
 @pytest.mark.parametrize("continuous", [False, True])
 def test_starts_go_where_the_learning_progress_is(continuous: bool) -> None:
     space = grid(continuous)
-    generator = AlpGmm(space, update_every=5, fit_window=400, random_share=0.0)
+    generator = AlpGmm(space, update_every=5, fit_window=400, fit_rate=0, random_share=0.0)
     _progress_at_one_corner(generator)
     starts = generator.sample(2000, np.random.default_rng(0))
     assert space.is_feasible(starts).all()
@@ -146,6 +155,7 @@ def test_a_resumed_generator_continues_identically() -> None:
         ({"random_share": 1.5}, r"random_share must be in \[0, 1\], got 1.5"),
         ({"fit_window": 1}, "fit_window must be at least 2, got 1"),
         ({"max_components": 1}, "max_components must be at least 2, got 1"),
+        ({"fit_rate": -1}, "fit_rate must be at least 0, got -1"),
     ],
 )
 def test_bad_settings_are_one_clear_error(options: dict, message: str) -> None:
@@ -168,7 +178,7 @@ def test_trains_from_the_command_line(tmp_path, task: str) -> None:
     assert main(argv) == 0
     assert (out / "done.json").exists()
     header = (out / "metrics.csv").read_text().splitlines()[0].split(",")
-    assert {"alp_components", "alp_mean", "alp_fallbacks"} <= set(header)
+    assert {"alp_components", "alp_mean", "alp_fallbacks", "alp_fits"} <= set(header)
 
 
 def test_a_bad_flag_value_is_one_line(tmp_path, capsys) -> None:

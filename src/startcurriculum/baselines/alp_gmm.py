@@ -8,9 +8,11 @@ progress) tells where the learner's results are changing.
   nearest neighbour s' among the earlier episodes (Euclidean, in the space's bounds scaled to
   [0, 1]) had outcome r', and ALP = |r − r'|. Outcomes are success (0/1; with a sparse reward,
   the episode's return) or SAGG-RIAC's distance competence (``outcome``).
-- **The mixture**: every ``update_every`` iterations, Gaussian mixtures of k = 2 …
-  ``max_components`` full-covariance components are fitted by EM on the last ``fit_window``
-  points (s scaled to [0, 1], ALP), and the one of lowest AIC is kept.
+- **The mixture**: at an update (every ``update_every`` iterations) once ``fit_rate``
+  episodes have come in since the last fit (Portelas et al. refit every 250 episodes; 0
+  refits at every update), Gaussian mixtures of k = 2 … ``max_components`` full-covariance
+  components are fitted by EM on the last ``fit_window`` points (s scaled to [0, 1], ALP),
+  and the one of lowest AIC is kept.
 - **Sampling**: with probability ``random_share`` a start is uniform over the feasible space;
   otherwise component c is chosen with probability ∝ its mean ALP (the ALP coordinate of its
   mean; uniform over components when all are 0) and the start is drawn from its Gaussian's
@@ -200,6 +202,7 @@ class AlpGmm:
         space: StartSpace,
         update_every: int = 5,
         fit_window: int = 250,
+        fit_rate: int = 250,
         max_components: int = 10,
         random_share: float = 0.2,
         outcome: str = "success",
@@ -207,8 +210,9 @@ class AlpGmm:
         rng: np.random.Generator | None = None,
     ):
         self.update_every = check_integer("update_every (l)", update_every, 1)
-        AlpGmmSettings(fit_window, max_components, random_share, outcome, history)  # the checks
+        AlpGmmSettings(fit_window, fit_rate, max_components, random_share, outcome, history)
         self.fit_window = int(fit_window)
+        self.fit_rate = int(fit_rate)
         self.max_components = int(max_components)
         self.history = int(history)
         self.space = space
@@ -230,6 +234,8 @@ class AlpGmm:
         self.iteration = 0
         self.updates = 0
         self.fallbacks = 0
+        self.fits = 0
+        self.since_fit = 0  # episodes since the last fit
         self.mixture: Mixture | None = None
         self.seen = np.zeros((0, space.dim))  # scaled starts of earlier episodes
         self.seen_outcomes = np.zeros(0)
@@ -255,8 +261,9 @@ class AlpGmm:
         return starts[rng.permutation(n)]
 
     def observe(self, batch: TrajectoryBatch) -> bool:
-        """ALP of each episode against the earlier ones; every ``update_every`` iterations
-        refit the mixture and return True."""
+        """ALP of each episode against the earlier ones; every ``update_every`` iterations an
+        update (True), which refits the mixture once ``fit_rate`` episodes came in since the
+        last fit."""
         starts = np.asarray(batch.starts, dtype=float).reshape(-1, self.space.dim)
         if self.outcome == "success":
             outcomes = np.asarray(batch.success, dtype=float)
@@ -272,14 +279,16 @@ class AlpGmm:
             self.window = np.concatenate([self.window, points])[-self.fit_window :]
             self.seen = np.concatenate([self.seen, scaled])[-self.history :]
             self.seen_outcomes = np.concatenate([self.seen_outcomes, outcomes])[-self.history :]
+            self.since_fit += int(starts.shape[0])
         self.iteration += 1
         if self.iteration % self.update_every:
             return False
-        if self.window.shape[0] < 2:
-            return False
-        self.mixture = self._fit(self.window)
-        self.last_mean_alp = float(self.window[:, -1].mean())
         self.updates += 1
+        if self.window.shape[0] >= 2 and (self.mixture is None or self.since_fit >= self.fit_rate):
+            self.mixture = self._fit(self.window)
+            self.last_mean_alp = float(self.window[:, -1].mean())
+            self.fits += 1
+            self.since_fit = 0
         return True
 
     # -- the mixture ------------------------------------------------------------------------
@@ -337,11 +346,13 @@ class AlpGmm:
     def stats(self) -> dict[str, float]:
         """``alp_components`` (of the current mixture; 0 before the first fit),
         ``alp_mean`` (mean ALP of the window at the last fit; NaN before it),
-        ``alp_fallbacks`` (mixture draws that fell back to uniform, in all)."""
+        ``alp_fallbacks`` (mixture draws that fell back to uniform, in all), ``alp_fits``
+        (mixtures fitted so far)."""
         return {
             "alp_components": float(0 if self.mixture is None else self.mixture.weights.size),
             "alp_mean": float(self.last_mean_alp),
             "alp_fallbacks": float(self.fallbacks),
+            "alp_fits": float(self.fits),
         }
 
     # -- checkpointing ----------------------------------------------------------------------
@@ -350,6 +361,8 @@ class AlpGmm:
             "iteration": self.iteration,
             "updates": self.updates,
             "fallbacks": self.fallbacks,
+            "fits": self.fits,
+            "since_fit": self.since_fit,
             "last_mean_alp": self.last_mean_alp,
             "mixture": None if self.mixture is None else self.mixture.to_dict(),
             "seen": self.seen.copy(),
@@ -363,6 +376,8 @@ class AlpGmm:
         self.iteration = int(state["iteration"])
         self.updates = int(state["updates"])
         self.fallbacks = int(state["fallbacks"])
+        self.fits = int(state["fits"])
+        self.since_fit = int(state["since_fit"])
         self.last_mean_alp = float(state["last_mean_alp"])
         mixture = state["mixture"]
         self.mixture = None if mixture is None else Mixture.from_dict(mixture)
@@ -378,6 +393,9 @@ class AlpGmmSettings:
 
     fit_window: int = field(
         default=250, metadata={"help": "ALP-GMM: latest episodes the mixture is fitted on"}
+    )
+    fit_rate: int = field(
+        default=250, metadata={"help": "ALP-GMM: episodes between fits (0: at every update)"}
     )
     max_components: int = field(
         default=10, metadata={"help": "ALP-GMM: most Gaussians tried (2 … this, by AIC)"}
@@ -395,6 +413,7 @@ class AlpGmmSettings:
 
     def __post_init__(self) -> None:
         check_integer("fit_window", self.fit_window, 2)
+        check_integer("fit_rate", self.fit_rate, 0)
         check_integer("max_components", self.max_components, 2)
         check_integer("history", self.history, 1)
         share: object = self.random_share
