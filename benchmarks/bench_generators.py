@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 EPISODES, STEPS = 64, 50
-NAMES = ("sagg-riac", "alp-gmm", "demo-reverse", "plr")
+NAMES = ("sagg-riac", "alp-gmm", "demo-reverse", "plr", "vds")
 
 
 def _batch(generator, rng: np.random.Generator, with_advantages: bool):
@@ -50,7 +50,13 @@ def _spaces():
 
 
 def _generator(name: str, space):
-    from startcurriculum.baselines import AlpGmm, DemoReverse, PrioritizedReplay, SaggRiac
+    from startcurriculum.baselines import (
+        AlpGmm,
+        DemoReverse,
+        PrioritizedReplay,
+        SaggRiac,
+        ValueDisagreement,
+    )
 
     rng = np.random.default_rng(1)
     if name == "sagg-riac":
@@ -59,6 +65,8 @@ def _generator(name: str, space):
         return AlpGmm(space, update_every=1, rng=rng)
     if name == "plr":
         return PrioritizedReplay(space, update_every=1)
+    if name == "vds":  # the members' fits included: they run after every iteration
+        return ValueDisagreement(space, update_every=1, rng=rng)
     demo = None if space.cells is not None else space.states[:100]
     return DemoReverse(space, demo, update_every=1)
 

@@ -328,3 +328,24 @@ def test_plr_scores_its_starts_through_sb3_without_the_learners_values(tmp_path)
         envs.close()
     assert generator.updates == 4 and generator.scores.size == 6  # the buffer filled
     assert np.isclose(generator.probabilities.sum(), 1.0)
+
+
+def test_vds_samples_by_its_ensemble_through_sb3(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from startcurriculum.baselines import ValueDisagreement
+    from startcurriculum.integrations.sb3 import CurriculumCallback
+
+    make = _factory(_maze(tmp_path), horizon=8)
+    space = make().start_space
+    generator = ValueDisagreement(space, update_every=1, ensemble=2, fit_iters=3)
+    envs = make_vec_env(make, n_envs=2, seed=0)
+    try:
+        model = PPO("MlpPolicy", envs, n_steps=64, batch_size=64, n_epochs=1, seed=0)
+        model.learn(total_timesteps=64 * 2 * 3, callback=CurriculumCallback(generator))
+    finally:
+        envs.close()
+    assert generator.updates == 3 and generator.probabilities.size == int(space.free.sum())
+    assert np.isclose(generator.probabilities.sum(), 1.0)

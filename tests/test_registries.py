@@ -45,7 +45,9 @@ def test_unknown_names_are_one_line_listing_the_valid_ones():
         TrainConfig(performance="nope").validate()
     with pytest.raises(UserError, match=r"^unknown baseline 'sg'; valid are: rc, "):
         BASELINES.get("sg")
-    assert set(BASELINES) == {"rc", "asp", "asp-rc", "sagg-riac", "alp-gmm", "demo-reverse", "plr"}
+    assert set(BASELINES) == {
+        "rc", "asp", "asp-rc", "sagg-riac", "alp-gmm", "demo-reverse", "plr", "vds"
+    }  # fmt: skip
 
 
 def test_settings_blocks_are_checked_and_filled():

@@ -1,5 +1,5 @@
 """Start generators that are not a PM model plus a selector: RC, ASP, SAGG-RIAC, ALP-GMM,
-reverse along a demonstration, PLR.
+reverse along a demonstration, PLR, VDS.
 
 They plug into the training loop at the same seam as :class:`~startcurriculum.StartCurriculum`
 (see :class:`~startcurriculum.baselines.base.StartGenerator`).
@@ -14,6 +14,7 @@ from startcurriculum.baselines.sagg_riac import SaggRiac
 from startcurriculum.baselines.alp_gmm import AlpGmm
 from startcurriculum.baselines.demo_reverse import DemoReverse
 from startcurriculum.baselines.plr import PrioritizedReplay
+from startcurriculum.baselines.vds import ValueDisagreement
 from startcurriculum.baselines.self_play import AsymmetricSelfPlay
 from startcurriculum.baselines.self_play_rc import AsymmetricSelfPlayRC
 
@@ -29,4 +30,5 @@ __all__ = [
     "ReverseCurriculum",
     "SaggRiac",
     "StartGenerator",
+    "ValueDisagreement",
 ]
