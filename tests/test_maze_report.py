@@ -198,3 +198,24 @@ def test_the_benchmark_splits_mazes_into_a_tuning_and_a_test_set():
         assert same[0] == same[1]
     shares = {m.get("uniform_share", 0.0) for m in test.methods.values()}
     assert shares == {0.0, 0.5}  # the share chosen on the tuning set
+
+
+def test_the_newer_methods_run_on_the_tuning_mazes_with_the_tuning_sets_baselines():
+    """benchmark-newer: the tuning set's mazes; its UST, SG PMM and SG PMM +0.5 UST runs equal
+    benchmark-tuning's (copy them in); every newer method of the registries is there."""
+    from startcurriculum.experiments.config import TrainConfig
+
+    newer, tuning = PRESETS["benchmark-newer"], PRESETS["benchmark-tuning"]
+    layouts = {m["task_options"]["layout"] for m in newer.methods.values()}
+    assert layouts == {m["task_options"]["layout"] for m in tuning.methods.values()}
+    for slug in ("rooms-2-corner.ust", "braided-1-corner.sg-pmm-u0.5"):
+        same = [
+            TrainConfig.from_dict({**p.common, **p.methods[slug]}).validate().to_dict()
+            for p in (newer, tuning)
+        ]
+        assert same[0] == same[1]
+    curricula = {m["curriculum"] for m in newer.methods.values()}
+    assert {"learnability", "sg-graph", "alp-gmm", "demo-reverse", "plr", "vds"} <= curricula
+    for slug, method in newer.methods.items():  # every config is a valid run
+        TrainConfig.from_dict({**newer.common, **method}).validate()
+        assert slug.split(".")[0].count("-") >= 2

@@ -460,12 +460,27 @@ BENCHMARK_METHODS: dict[str, dict[str, object]] = {
     "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
     "sg-pmm-u0.25": {"curriculum": "sg", "performance": "pmm", "uniform_share": 0.25},
     "sg-pmm-u0.5": {"curriculum": "sg", "performance": "pmm", "uniform_share": 0.5},
+    # the methods since the paper (``benchmark-newer``), each at its authors' defaults
+    "learnability-pmm": {"curriculum": "learnability", "performance": "pmm"},
+    "sg-graph-pmm": {"curriculum": "sg-graph", "performance": "pmm"},
+    "alp-gmm": {"curriculum": "alp-gmm", "performance": "pmm"},
+    "demo-reverse": {"curriculum": "demo-reverse", "performance": "pmm"},
+    "plr": {"curriculum": "plr", "performance": "pmm"},
+    "vds": {"curriculum": "vds", "performance": "pmm"},
 }
 
 
 #: The test set's curricula: UST, the paper's SG PMM, and SG PMM with the share of uniform
 #: starts chosen on the tuning set, ε = 0.5 (docs/benchmark.md).
 BENCHMARK_TEST_METHODS = ("ust", "sg-pmm", "sg-pmm-u0.5")
+#: The tuning set's curricula: UST, SG PMM and its +0.5 UST variant, the newer methods
+BENCHMARK_TUNING_METHODS = ("ust", "sg-pmm", "sg-pmm-u0.25", "sg-pmm-u0.5")
+#: ``benchmark-newer``: the methods since the paper on the tuning set, beside UST, SG PMM and
+#: the default (whose runs equal benchmark-tuning's: copy them in to skip their cost)
+BENCHMARK_NEWER_METHODS = (
+    "ust", "sg-pmm", "sg-pmm-u0.5", "learnability-pmm", "sg-graph-pmm", "alp-gmm",
+    "demo-reverse", "plr", "vds",
+)  # fmt: skip
 
 
 def _benchmark_methods(
@@ -493,7 +508,7 @@ for _split, _mazes, _paper, _methods, _what in (
         "tuning",
         BENCHMARK_TUNING_MAZES,
         False,
-        tuple(BENCHMARK_METHODS),
+        BENCHMARK_TUNING_METHODS,
         "UST, SG PMM and SG PMM with 25 % and 50 % uniform starts on the 12 mazes of the "
         "generality study (seeds 1–4)",
     ),
@@ -504,6 +519,15 @@ for _split, _mazes, _paper, _methods, _what in (
         BENCHMARK_TEST_METHODS,
         "UST, SG PMM and the default chosen on the tuning set, SG PMM with 50 % uniform starts, "
         "on 12 other generated mazes (seeds 101–105) and the paper's",
+    ),
+    (
+        "newer",
+        BENCHMARK_TUNING_MAZES,
+        False,
+        BENCHMARK_NEWER_METHODS,
+        "the methods since the paper (learnability, SG on a graph, ALP-GMM, reverse along a "
+        "demonstration, PLR, VDS) beside UST, SG PMM and SG PMM +0.5 UST on the tuning set's 12 "
+        "mazes",
     ),
 ):
     PRESETS[f"benchmark-{_split}"] = Preset(
