@@ -8,31 +8,12 @@ import pickle
 import numpy as np
 import pytest
 
+from start_batches import standing_batch, walled_grid
 from startcurriculum.baselines import BASELINES, AlpGmm, StartGenerator
 from startcurriculum.baselines.alp_gmm import Mixture, aic, fit_mixture, nearest_outcomes
 from startcurriculum.cli import main
-from startcurriculum.spaces import GridStartSpace
-from startcurriculum.types import TrajectoryBatch
 
-
-def grid(continuous: bool = False) -> GridStartSpace:
-    """3 × 3 cells, the centre a wall, the goal in the corner (2, 2); bounds [-0.5, 2.5]²."""
-    free = np.ones((3, 3), bool)
-    free[1, 1] = False
-    return GridStartSpace(free=free, goal=(2, 2), continuous=continuous)
-
-
-def batch(starts, success) -> TrajectoryBatch:
-    """Episodes of one recorded state each (their start)."""
-    starts = np.asarray(starts, float).reshape(-1, 2)
-    n = starts.shape[0]
-    return TrajectoryBatch(
-        states=starts.copy(),
-        episode=np.arange(n),
-        success=np.asarray(success, bool),
-        lengths=np.ones(n, np.int64),
-        starts=starts,
-    )
+grid, batch = walled_grid, standing_batch
 
 
 def test_is_a_start_generator_and_registered() -> None:
@@ -161,24 +142,6 @@ def test_a_resumed_generator_continues_identically() -> None:
 def test_bad_settings_are_one_clear_error(options: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         AlpGmm(grid(), **options)
-
-
-@pytest.mark.parametrize("task", ["maze-discrete", "maze-continuous"])
-def test_trains_from_the_command_line(tmp_path, task: str) -> None:
-    layout = tmp_path / "maze.txt"
-    layout.write_text("......\n.##...\n....#G\n")
-    out = tmp_path / "run"
-    argv = [
-        "train", "--task", task, "--curriculum", "alp-gmm", "--iterations", "10",
-        "--batch-size", "200", "--layout", str(layout), "--out", str(out),
-        "--alp-gmm-fit-window", "100", "--alp-gmm-outcome", "competence",
-    ]  # fmt: skip
-    if task == "maze-continuous":
-        argv[argv.index("--layout") : argv.index("--layout") + 2] = []  # its own default maze
-    assert main(argv) == 0
-    assert (out / "done.json").exists()
-    header = (out / "metrics.csv").read_text().splitlines()[0].split(",")
-    assert {"alp_components", "alp_mean", "alp_fallbacks", "alp_fits"} <= set(header)
 
 
 def test_a_bad_flag_value_is_one_line(tmp_path, capsys) -> None:

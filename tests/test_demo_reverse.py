@@ -8,31 +8,14 @@ import pickle
 import numpy as np
 import pytest
 
+from start_batches import standing_batch, walled_grid
 from startcurriculum.baselines import BASELINES, DemoReverse, StartGenerator
 from startcurriculum.baselines.demo_reverse import shortest_path_demo
 from startcurriculum.cli import main
 from startcurriculum.errors import UserError
-from startcurriculum.spaces import FiniteStartSet, GridStartSpace
-from startcurriculum.types import TrajectoryBatch
+from startcurriculum.spaces import FiniteStartSet
 
-
-def grid(continuous: bool = False) -> GridStartSpace:
-    """3 × 3 cells, the centre a wall, the goal in the corner (2, 2)."""
-    free = np.ones((3, 3), bool)
-    free[1, 1] = False
-    return GridStartSpace(free=free, goal=(2, 2), continuous=continuous)
-
-
-def batch(starts, success) -> TrajectoryBatch:
-    starts = np.asarray(starts, float).reshape(-1, 2)
-    n = starts.shape[0]
-    return TrajectoryBatch(
-        states=starts.copy(),
-        episode=np.arange(n),
-        success=np.asarray(success, bool),
-        lengths=np.ones(n, np.int64),
-        starts=starts,
-    )
+grid, batch = walled_grid, standing_batch
 
 
 def test_is_a_start_generator_and_registered() -> None:
@@ -116,22 +99,6 @@ def test_bad_demonstrations_are_one_clear_error() -> None:
         DemoReverse(grid(), demo=np.zeros(3))
     with pytest.raises(UserError, match="state 1 is not a feasible start"):
         DemoReverse(grid(), demo=np.array([[0.0, 0.0], [1.0, 1.0]]))  # (1, 1) is the wall
-
-
-@pytest.mark.parametrize("task", ["maze-discrete", "maze-continuous"])
-def test_trains_from_the_command_line(tmp_path, task: str) -> None:
-    out = tmp_path / "run"
-    argv = [
-        "train", "--task", task, "--curriculum", "demo-reverse", "--iterations", "10",
-        "--batch-size", "200", "--demo-reverse-window", "4", "--out", str(out),
-    ]  # fmt: skip
-    if task == "maze-discrete":
-        layout = tmp_path / "maze.txt"
-        layout.write_text("......\n.##...\n....#G\n")
-        argv += ["--layout", str(layout)]
-    assert main(argv) == 0
-    header = (out / "metrics.csv").read_text().splitlines()[0].split(",")
-    assert {"demo_back", "demo_success"} <= set(header)
 
 
 def test_a_users_demonstration_file_and_a_broken_one(tmp_path, capsys) -> None:

@@ -239,113 +239,89 @@ def test_wrapped_envs_pass_gymnasiums_and_sb3s_env_checkers(tmp_path):
         sb3_checker.check_env(env, warn=False)
 
 
-@pytest.mark.parametrize("name", ["learnability", "sg-graph"])
-def test_the_newer_selectors_drive_a_curriculum_through_sb3(tmp_path, name):
+def _ppo_with(tmp_path, make_generator, rollouts: int):
+    """SB3 PPO on 2 wrapped sub-envs for ``rollouts`` rollouts of 64 steps each, the
+    generator ``make_generator(space)`` driving the starts; returns it and the sub-envs'
+    last start distributions."""
     pytest.importorskip("stable_baselines3")
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
 
     from startcurriculum.integrations.sb3 import CurriculumCallback
-    from startcurriculum.selection import make_selector
 
     make = _factory(_maze(tmp_path), horizon=8)
-    space = make().start_space
-    curriculum = StartCurriculum(space, PerformanceMap(space), make_selector(name), update_every=1)
+    generator = make_generator(make().start_space)
     envs = make_vec_env(make, n_envs=2, seed=0)
     try:
         model = PPO("MlpPolicy", envs, n_steps=64, batch_size=64, n_epochs=1, seed=0)
-        model.learn(total_timesteps=64 * 2 * 4, callback=CurriculumCallback(curriculum))
-    finally:
-        envs.close()
-    assert curriculum.updates == 4
-    p = curriculum.probabilities
-    assert np.isclose(p.sum(), 1.0) and np.all(p[~space.free] == 0)
-
-
-def test_alp_gmm_drives_its_starts_through_sb3(tmp_path):
-    pytest.importorskip("stable_baselines3")
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.env_util import make_vec_env
-
-    from startcurriculum.baselines import AlpGmm
-    from startcurriculum.integrations.sb3 import CurriculumCallback
-
-    make = _factory(_maze(tmp_path), horizon=8)
-    space = make().start_space
-    generator = AlpGmm(space, update_every=1, fit_window=50, rng=np.random.default_rng(0))
-    envs = make_vec_env(make, n_envs=2, seed=0)
-    try:
-        model = PPO("MlpPolicy", envs, n_steps=64, batch_size=64, n_epochs=1, seed=0)
-        model.learn(total_timesteps=64 * 2 * 4, callback=CurriculumCallback(generator))
+        model.learn(total_timesteps=64 * 2 * rollouts, callback=CurriculumCallback(generator))
         distributions = envs.get_attr("distribution")
     finally:
         envs.close()
+    return generator, distributions
+
+
+@pytest.mark.parametrize("name", ["learnability", "sg-graph"])
+def test_the_newer_selectors_drive_a_curriculum_through_sb3(tmp_path, name):
+    from startcurriculum.selection import make_selector
+
+    curriculum, _ = _ppo_with(
+        tmp_path,
+        lambda space: StartCurriculum(
+            space, PerformanceMap(space), make_selector(name), update_every=1
+        ),
+        4,
+    )
+    assert curriculum.updates == 4
+    p = curriculum.probabilities
+    assert np.isclose(p.sum(), 1.0) and np.all(p[~curriculum.space.free] == 0)
+
+
+def test_alp_gmm_drives_its_starts_through_sb3(tmp_path):
+    from startcurriculum.baselines import AlpGmm
+
+    generator, distributions = _ppo_with(
+        tmp_path,
+        lambda space: AlpGmm(space, update_every=1, fit_window=50, rng=np.random.default_rng(0)),
+        4,
+    )
     assert generator.updates >= 3 and generator.mixture is not None  # fitted from SB3's episodes
     assert generator.window.shape[0] == 50
     # the sub-envs draw from the starts the generator sampled after its last fit
     for distribution in distributions:
-        assert distribution.kind == "states" and space.is_feasible(distribution.states).all()
+        assert distribution.kind == "states"
+        assert generator.space.is_feasible(distribution.states).all()
 
 
 def test_demo_reverse_moves_its_window_through_sb3(tmp_path):
-    pytest.importorskip("stable_baselines3")
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.env_util import make_vec_env
-
     from startcurriculum.baselines import DemoReverse
-    from startcurriculum.integrations.sb3 import CurriculumCallback
 
-    make = _factory(_maze(tmp_path), horizon=8)
-    space = make().start_space
     # a window of the goal's neighbour and the goal: short episodes, success at once
-    generator = DemoReverse(space, update_every=1, window=2, step=1, threshold=0.3)
-    envs = make_vec_env(make, n_envs=2, seed=0)
-    try:
-        model = PPO("MlpPolicy", envs, n_steps=64, batch_size=64, n_epochs=1, seed=0)
-        model.learn(total_timesteps=64 * 2 * 4, callback=CurriculumCallback(generator))
-    finally:
-        envs.close()
+    generator, _ = _ppo_with(
+        tmp_path, lambda space: DemoReverse(space, update_every=1, window=2, threshold=0.3), 4
+    )
     assert generator.updates == 4
     assert generator.far < generator.demo.shape[0] - 2  # it moved back from the goal
 
 
 def test_plr_scores_its_starts_through_sb3_without_the_learners_values(tmp_path):
-    pytest.importorskip("stable_baselines3")
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.env_util import make_vec_env
-
     from startcurriculum.baselines import PrioritizedReplay
-    from startcurriculum.integrations.sb3 import CurriculumCallback
 
-    make = _factory(_maze(tmp_path), horizon=8)
-    space = make().start_space
-    generator = PrioritizedReplay(space, update_every=1, buffer_size=6)
-    envs = make_vec_env(make, n_envs=2, seed=0)
-    try:
-        model = PPO("MlpPolicy", envs, n_steps=64, batch_size=64, n_epochs=1, seed=0)
-        model.learn(total_timesteps=64 * 2 * 4, callback=CurriculumCallback(generator))
-    finally:
-        envs.close()
+    generator, _ = _ppo_with(
+        tmp_path, lambda space: PrioritizedReplay(space, update_every=1, buffer_size=6), 4
+    )
     assert generator.updates == 4 and generator.scores.size == 6  # the buffer filled
     assert np.isclose(generator.probabilities.sum(), 1.0)
 
 
 def test_vds_samples_by_its_ensemble_through_sb3(tmp_path):
-    pytest.importorskip("stable_baselines3")
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.env_util import make_vec_env
-
     from startcurriculum.baselines import ValueDisagreement
-    from startcurriculum.integrations.sb3 import CurriculumCallback
 
-    make = _factory(_maze(tmp_path), horizon=8)
-    space = make().start_space
-    generator = ValueDisagreement(space, update_every=1, ensemble=2, fit_iters=3)
-    envs = make_vec_env(make, n_envs=2, seed=0)
-    try:
-        model = PPO("MlpPolicy", envs, n_steps=64, batch_size=64, n_epochs=1, seed=0)
-        model.learn(total_timesteps=64 * 2 * 3, callback=CurriculumCallback(generator))
-    finally:
-        envs.close()
-    assert generator.updates == 3 and generator.probabilities.size == int(space.free.sum())
+    generator, _ = _ppo_with(
+        tmp_path,
+        lambda space: ValueDisagreement(space, update_every=1, ensemble=2, fit_iters=3),
+        3,
+    )
+    assert generator.updates == 3
+    assert generator.probabilities.size == int(generator.space.free.sum())
     assert np.isclose(generator.probabilities.sum(), 1.0)

@@ -8,31 +8,17 @@ import pickle
 import numpy as np
 import pytest
 
+from start_batches import standing_batch
 from startcurriculum.baselines import BASELINES, PrioritizedReplay, StartGenerator
 from startcurriculum.baselines.plr import episode_scores, rank_weights
-from startcurriculum.cli import main
 from startcurriculum.spaces import GridStartSpace
-from startcurriculum.types import TrajectoryBatch
 
 
 def grid(continuous: bool = False) -> GridStartSpace:
     return GridStartSpace(free=np.ones((4, 3), bool), goal=(3, 2), continuous=continuous)
 
 
-def batch(starts, success, advantages=None, lengths=None) -> TrajectoryBatch:
-    """Episodes whose states all sit at their start (``lengths`` steps each, default 1)."""
-    starts = np.asarray(starts, float).reshape(-1, 2)
-    n = starts.shape[0]
-    lengths = np.ones(n, np.int64) if lengths is None else np.asarray(lengths, np.int64)
-    return TrajectoryBatch(
-        states=np.repeat(starts, lengths, axis=0),
-        episode=np.repeat(np.arange(n), lengths),
-        success=np.asarray(success, bool),
-        lengths=lengths,
-        starts=starts,
-        advantages=None if advantages is None else np.asarray(advantages, float),
-    )
-
+batch = standing_batch
 
 A, B, C, D = [0.0, 0.0], [1.0, 0.0], [2.0, 1.0], [3.0, 1.0]
 
@@ -143,21 +129,3 @@ def test_a_resumed_generator_continues_identically() -> None:
 def test_bad_settings_are_one_clear_error(options: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         PrioritizedReplay(grid(), **options)
-
-
-@pytest.mark.parametrize("task", ["maze-discrete", "maze-continuous"])
-def test_trains_from_the_command_line_on_trpos_advantages(tmp_path, task: str) -> None:
-    out = tmp_path / "run"
-    argv = [
-        "train", "--task", task, "--curriculum", "plr", "--iterations", "10",
-        "--batch-size", "200", "--plr-score", "l1-value-loss", "--out", str(out),
-    ]  # fmt: skip
-    if task == "maze-discrete":
-        layout = tmp_path / "maze.txt"
-        layout.write_text("......\n.##...\n....#G\n")
-        argv += ["--layout", str(layout)]
-    assert main(argv) == 0
-    lines = (out / "metrics.csv").read_text().splitlines()
-    header = lines[0].split(",")
-    last = dict(zip(header, lines[-1].split(","), strict=True))
-    assert float(last["plr_buffer"]) > 0 and float(last["plr_mean_score"]) > 0

@@ -142,3 +142,33 @@ def test_the_built_in_learner_hands_its_advantages_to_the_generator(tmp_path, to
     finally:
         CornerStarts.observe = original
     assert len(seen) == 3 and all(np.isfinite(a).all() and np.any(a != 0) for a in seen)
+
+
+@pytest.mark.parametrize("task", ["maze-discrete", "maze-continuous"])
+@pytest.mark.parametrize(
+    ("name", "flags", "columns"),
+    [
+        ("alp-gmm", ["--alp-gmm-fit-window", "100", "--alp-gmm-outcome", "competence"],
+         {"alp_components", "alp_mean", "alp_fallbacks", "alp_fits"}),
+        ("demo-reverse", ["--demo-reverse-window", "4"], {"demo_back", "demo_success"}),
+        ("plr", ["--plr-score", "l1-value-loss"],
+         {"plr_buffer", "plr_mean_score", "plr_replayed"}),
+        ("vds", ["--vds-ensemble", "2"], {"vds_disagreement"}),
+    ],
+)  # fmt: skip
+def test_the_newer_generators_train_from_the_command_line(tmp_path, task, name, flags, columns):
+    from startcurriculum.cli import main
+
+    out = tmp_path / "run"
+    argv = ["train", "--task", task, "--curriculum", name, "--iterations", "6",
+            "--batch-size", "200", *flags, "--out", str(out)]  # fmt: skip
+    if task == "maze-discrete":
+        layout = tmp_path / "maze.txt"
+        layout.write_text("......\n.##...\n....#G\n")
+        argv += ["--layout", str(layout)]
+    assert main(argv) == 0
+    lines = (out / "metrics.csv").read_text().splitlines()
+    last = dict(zip(lines[0].split(","), lines[-1].split(","), strict=True))
+    assert columns <= set(last) and (out / "done.json").exists()
+    if name == "plr":  # TRPO's advantages scored the buffer's starts
+        assert float(last["plr_buffer"]) > 0 and float(last["plr_mean_score"]) > 0

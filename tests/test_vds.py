@@ -12,7 +12,6 @@ torch = pytest.importorskip("torch")
 
 from startcurriculum.baselines import BASELINES, StartGenerator, ValueDisagreement  # noqa: E402
 from startcurriculum.baselines.vds import bootstrap  # noqa: E402
-from startcurriculum.cli import main  # noqa: E402
 from startcurriculum.episodes import check_batch  # noqa: E402
 from startcurriculum.spaces import FiniteStartSet, GridStartSpace  # noqa: E402
 from startcurriculum.types import TrajectoryBatch  # noqa: E402
@@ -137,19 +136,3 @@ def test_a_resumed_generator_continues_identically() -> None:
 def test_bad_settings_are_one_clear_error(options: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         ValueDisagreement(grid(), **options)
-
-
-@pytest.mark.parametrize("task", ["maze-discrete", "maze-continuous"])
-def test_trains_from_the_command_line(tmp_path, task: str) -> None:
-    out = tmp_path / "run"
-    argv = [
-        "train", "--task", task, "--curriculum", "vds", "--iterations", "6",
-        "--batch-size", "200", "--vds-ensemble", "2", "--out", str(out),
-    ]  # fmt: skip
-    if task == "maze-discrete":
-        layout = tmp_path / "maze.txt"
-        layout.write_text("......\n.##...\n....#G\n")
-        argv += ["--layout", str(layout)]
-    assert main(argv) == 0
-    header = (out / "metrics.csv").read_text().splitlines()[0].split(",")
-    assert "vds_disagreement" in header

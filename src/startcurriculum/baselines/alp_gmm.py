@@ -26,12 +26,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from numbers import Real
 from typing import Any
 
 import numpy as np
 
-from startcurriculum.baselines.base import BASELINES, check_integer
+from startcurriculum.baselines.base import BASELINES, check_choice, check_fraction, check_integer
 from startcurriculum.baselines.sagg_riac import episode_competences
 from startcurriculum.episodes import TrajectoryBatch
 from startcurriculum.registry import BuildContext
@@ -416,11 +415,8 @@ class AlpGmmSettings:
         check_integer("fit_rate", self.fit_rate, 0)
         check_integer("max_components", self.max_components, 2)
         check_integer("history", self.history, 1)
-        share: object = self.random_share
-        if isinstance(share, bool) or not isinstance(share, Real) or not 0.0 <= float(share) <= 1.0:
-            raise ValueError(f"random_share must be in [0, 1], got {self.random_share!r}")
-        if self.outcome not in OUTCOMES:
-            raise ValueError(f"outcome must be one of {', '.join(OUTCOMES)}, got {self.outcome!r}")
+        check_fraction("random_share", self.random_share)
+        check_choice("outcome", self.outcome, OUTCOMES)
 
 
 @BASELINES.register(

@@ -3,6 +3,7 @@ trajectories that came back"."""
 
 from __future__ import annotations
 
+import math
 import numbers
 from typing import Any, Protocol, runtime_checkable
 
@@ -96,3 +97,22 @@ def check_integer(name: str, value: object, minimum: int) -> int:
         bound = "positive" if minimum == 1 else f"at least {minimum}"
         raise ValueError(f"{name} must be {bound}, got {value}")
     return int(value)
+
+
+def check_fraction(name: str, value: object, open_below: bool = False) -> float:
+    """``value`` as a float in [0, 1] (in (0, 1] with ``open_below``), else a ValueError
+    naming the setting and the valid range (bools and text refused)."""
+    number = math.nan
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        number = float(value)
+    if not ((number > 0.0 if open_below else number >= 0.0) and number <= 1.0):
+        bounds = "(0, 1]" if open_below else "[0, 1]"
+        raise ValueError(f"{name} must be in {bounds}, got {value!r}")
+    return number
+
+
+def check_choice(name: str, value: object, choices: tuple[str, ...]) -> str:
+    """``value`` if it is one of ``choices``, else a ValueError listing them."""
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
+    return str(value)

@@ -19,13 +19,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from numbers import Real
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from startcurriculum.baselines.base import BASELINES, check_integer
+from startcurriculum.baselines.base import BASELINES, check_fraction, check_integer
 from startcurriculum.episodes import TrajectoryBatch
 from startcurriculum.errors import UserError
 from startcurriculum.registry import BuildContext
@@ -192,9 +191,7 @@ class DemoReverseSettings:
     def __post_init__(self) -> None:
         check_integer("window", self.window, 1)
         check_integer("step", self.step, 1)
-        given: object = self.threshold
-        if isinstance(given, bool) or not isinstance(given, Real) or not 0.0 < float(given) <= 1.0:
-            raise ValueError(f"threshold must be in (0, 1], got {self.threshold!r}")
+        check_fraction("threshold", self.threshold, open_below=True)
 
 
 def load_demo(path: str) -> np.ndarray:

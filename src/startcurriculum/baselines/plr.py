@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from startcurriculum.baselines.base import BASELINES, check_integer
+from startcurriculum.baselines.base import BASELINES, check_choice, check_fraction, check_integer
 from startcurriculum.episodes import TrajectoryBatch
 from startcurriculum.registry import BuildContext
 from startcurriculum.spaces import StartSpace
@@ -256,19 +256,12 @@ class PlrSettings:
 
     def __post_init__(self) -> None:
         check_integer("buffer_size", self.buffer_size, 1)
-        for name in ("replay_prob", "staleness"):
-            value: object = getattr(self, name)
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, Real)
-                or not 0.0 <= float(value) <= 1.0
-            ):
-                raise ValueError(f"{name} must be in [0, 1], got {value!r}")
+        check_fraction("replay_prob", self.replay_prob)
+        check_fraction("staleness", self.staleness)
         given: object = self.temperature
         if isinstance(given, bool) or not isinstance(given, Real) or not float(given) > 0.0:
             raise ValueError(f"temperature must be positive, got {self.temperature!r}")
-        if self.score not in SCORES:
-            raise ValueError(f"score must be one of {', '.join(SCORES)}, got {self.score!r}")
+        check_choice("score", self.score, SCORES)
 
 
 @BASELINES.register(
