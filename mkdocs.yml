@@ -14,6 +14,7 @@ nav:
   - Results: results.md
   - Results folder: results/README.md
   - Settings: settings.md
+  - Methods: methods.md
   - Paper settings: paper-settings.md
   - Extending: extending.md
   - Run directory: run-directory.md
