@@ -116,30 +116,51 @@ def fit_mixtures(
         assign = np.argmin(np.sum((points[:, None, :] - seeds[None]) ** 2, axis=2), axis=1)
         resp[np.arange(n), offset + assign] = 1.0
     log_weights, means, covariances = _maximise(points, resp)
-    running = np.ones(len(ks), dtype=bool)
+    # The models still running (their components side by side in the arrays, in order):
+    # a converged model leaves the arrays, so that the others' steps no longer pay for it.
+    active = list(range(len(ks)))
+    block = sizes.copy()
     previous = np.full(len(ks), -math.inf)
+    likelihood = previous
     final: list[tuple[np.ndarray, np.ndarray, np.ndarray, float] | None] = [None] * len(ks)
     for _ in range(_EM_ITERATIONS):
+        starts = np.concatenate([[0], np.cumsum(block)[:-1]])
+        owner = np.repeat(np.arange(len(active)), block)
         joint = _log_densities(points, log_weights, means, covariances)  # (n, C)
-        top = np.maximum.reduceat(joint, first, axis=1)  # (n, M)
-        owner = np.repeat(np.arange(len(ks)), sizes)
+        top = np.maximum.reduceat(joint, starts, axis=1)  # (n, M)
         shifted = np.exp(joint - top[:, owner])
-        per_point = top + np.log(np.add.reduceat(shifted, first, axis=1))  # (n, M)
+        per_point = top + np.log(np.add.reduceat(shifted, starts, axis=1))  # (n, M)
         likelihood = per_point.sum(axis=0)
-        for m in np.flatnonzero(running & (likelihood - previous < _TOL * n)).tolist():
-            lo, hi = int(first[m]), int(first[m] + sizes[m])
-            final[m] = (log_weights[lo:hi], means[lo:hi], covariances[lo:hi], float(likelihood[m]))
-            running[m] = False
-        if not running.any():
+        done = likelihood - previous < _TOL * n
+        for j in np.flatnonzero(done).tolist():
+            lo, hi = int(starts[j]), int(starts[j] + block[j])
+            final[active[j]] = (
+                log_weights[lo:hi],
+                means[lo:hi],
+                covariances[lo:hi],
+                float(likelihood[j]),
+            )
+        if done.all():
             break
-        previous = likelihood
-        log_weights, means, covariances = _maximise(points, np.exp(joint - per_point[:, owner]))
+        keep = ~done
+        resp = np.exp(joint - per_point[:, owner])[:, keep[owner]]
+        log_weights, means, covariances = _maximise(points, resp)
+        active = [model for model, kept in zip(active, keep.tolist(), strict=True) if kept]
+        block, previous, likelihood = block[keep], likelihood[keep], likelihood[keep]
+    else:  # still improving after _EM_ITERATIONS: each one's latest model
+        starts = np.concatenate([[0], np.cumsum(block)[:-1]])
+        for j, model in enumerate(active):
+            lo, hi = int(starts[j]), int(starts[j] + block[j])
+            final[model] = (
+                log_weights[lo:hi],
+                means[lo:hi],
+                covariances[lo:hi],
+                float(likelihood[j]),
+            )
     fitted = []
-    for m, done in enumerate(final):
-        if done is None:  # still improving after _EM_ITERATIONS: its latest E-step's model
-            lo, hi = int(first[m]), int(first[m] + sizes[m])
-            done = (log_weights[lo:hi], means[lo:hi], covariances[lo:hi], float(likelihood[m]))
-        weights, mu, sigma, value = done
+    for done_model in final:
+        assert done_model is not None  # every model ended in the loop or after it
+        weights, mu, sigma, value = done_model
         fitted.append((Mixture(np.exp(weights), mu.copy(), sigma.copy()), value))
     return fitted
 
