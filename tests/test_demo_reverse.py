@@ -115,3 +115,14 @@ def test_a_users_demonstration_file_and_a_broken_one(tmp_path, capsys) -> None:
     assert main([*common, "--demo-reverse-demo", str(broken), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "cannot read the demonstration" in err[0]
+
+
+def test_starts_recorded_in_float32_count_for_the_window() -> None:
+    """The wrapper records starts from float32 observations: they still count as the
+    window's states (a user's demonstration need not sit on float32 values)."""
+    demo = np.array([[0.1234567891, 0.0], [1.1234567891, 0.0], [2.1234567891, 0.1]])
+    generator = DemoReverse(grid(True), demo=demo, update_every=1, window=1, step=1)
+    recorded = demo[2:].astype(np.float32).astype(float)
+    assert not np.array_equal(recorded, demo[2:])
+    generator.observe(batch(recorded, [True]))
+    assert generator.far == 1 and generator.stats()["demo_success"] == 1.0

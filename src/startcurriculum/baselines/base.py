@@ -116,3 +116,27 @@ def check_choice(name: str, value: object, choices: tuple[str, ...]) -> str:
     if value not in choices:
         raise ValueError(f"{name} must be one of {', '.join(choices)}, got {value!r}")
     return str(value)
+
+
+#: a recorded start is one of a generator's own states when this close, relative to the
+#: space's extent: the Gymnasium wrapper records starts from float32 observations
+MATCH_TOLERANCE = 1e-5
+
+
+def match_states(queries: np.ndarray, states: np.ndarray, space: StartSpace) -> np.ndarray:
+    """For each query, the index of the state it is (within ``MATCH_TOLERANCE`` of the space's
+    largest finite extent, in every coordinate), or -1 where it is none of them."""
+    extent = np.asarray(space.high, dtype=float) - np.asarray(space.low, dtype=float)
+    finite = extent[np.isfinite(extent)]
+    tolerance = MATCH_TOLERANCE * (float(finite.max()) if finite.size else 1.0)
+    queries = np.asarray(queries, dtype=float).reshape(-1, space.dim)
+    found = np.full(queries.shape[0], -1, dtype=np.int64)
+    if states.shape[0] == 0:
+        return found
+    for begin in range(0, queries.shape[0], 1024):
+        part = queries[begin : begin + 1024]
+        gaps = np.abs(part[:, None, :] - states[None, :, :]).max(axis=2)
+        nearest = np.argmin(gaps, axis=1)
+        close = gaps[np.arange(part.shape[0]), nearest] <= tolerance
+        found[begin : begin + 1024] = np.where(close, nearest, -1)
+    return found

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from startcurriculum.baselines.base import BASELINES, check_fraction, check_integer
+from startcurriculum.baselines.base import BASELINES, check_fraction, check_integer, match_states
 from startcurriculum.episodes import TrajectoryBatch
 from startcurriculum.errors import UserError
 from startcurriculum.registry import BuildContext
@@ -124,7 +124,7 @@ class DemoReverse:
         ``threshold``."""
         starts = np.asarray(batch.starts, dtype=float).reshape(-1, self.space.dim)
         states = self.window_states()
-        from_window = np.any(np.all(starts[:, None, :] == states[None, :, :], axis=2), axis=1)
+        from_window = match_states(starts, states, self.space) >= 0
         self._pending_success.append(np.asarray(batch.success, dtype=bool)[from_window])
         self.iteration += 1
         if self.iteration % self.update_every:

@@ -32,15 +32,18 @@ from typing import Any
 
 import numpy as np
 
-from startcurriculum.baselines.base import BASELINES, check_choice, check_fraction, check_integer
+from startcurriculum.baselines.base import (
+    BASELINES,
+    check_choice,
+    check_fraction,
+    check_integer,
+    match_states,
+)
 from startcurriculum.episodes import TrajectoryBatch
 from startcurriculum.registry import BuildContext
 from startcurriculum.spaces import StartSpace
 
 SCORES = ("positive-value-loss", "l1-value-loss")
-#: a recorded start matches a buffer start this close (relative to the space's extent): the
-#: wrapper records starts from float32 observations
-_MATCH = 1e-5
 
 
 def episode_scores(batch: TrajectoryBatch, score: str) -> np.ndarray:
@@ -83,9 +86,6 @@ class PrioritizedReplay:
         self.temperature = float(temperature)
         self.staleness = float(staleness)
         self.score = score
-        extent = np.asarray(space.high, dtype=float) - np.asarray(space.low, dtype=float)
-        finite = extent[np.isfinite(extent)]
-        self._tolerance = _MATCH * (float(finite.max()) if finite.size else 1.0)
         self.extra_steps = 0
         self.iteration = 0
         self.updates = 0
@@ -152,16 +152,7 @@ class PrioritizedReplay:
     # -- the buffer -------------------------------------------------------------------------
     def _match(self, starts: np.ndarray) -> np.ndarray:
         """The buffer slot of each start (-1 for a start not in the buffer)."""
-        slot = np.full(starts.shape[0], -1, dtype=np.int64)
-        if self.states.shape[0] == 0:
-            return slot
-        for begin in range(0, starts.shape[0], 1024):
-            part = starts[begin : begin + 1024]
-            gaps = np.abs(part[:, None, :] - self.states[None, :, :]).max(axis=2)
-            nearest = np.argmin(gaps, axis=1)
-            close = gaps[np.arange(part.shape[0]), nearest] <= self._tolerance
-            slot[begin : begin + 1024] = np.where(close, nearest, -1)
-        return slot
+        return match_states(starts, self.states, self.space)
 
     def _record(
         self, starts: np.ndarray, slot: np.ndarray, scores: np.ndarray, success: np.ndarray
