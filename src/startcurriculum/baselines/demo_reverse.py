@@ -206,6 +206,7 @@ def load_demo(path: str) -> np.ndarray:
     "demo-reverse",
     DemoReverseSettings,
     "reverse curriculum along a demonstration (Backplay, Resnick et al. 2018)",
+    label=lambda settings: "Demo reverse",
 )
 def _demo_reverse(settings: DemoReverseSettings, context: BuildContext) -> DemoReverse:
     demo = load_demo(settings.demo) if settings.demo else None
