@@ -219,3 +219,18 @@ def test_the_newer_methods_run_on_the_tuning_mazes_with_the_tuning_sets_baseline
     for slug, method in newer.methods.items():  # every config is a valid run
         TrainConfig.from_dict({**newer.common, **method}).validate()
         assert slug.split(".")[0].count("-") >= 2
+
+
+def test_the_point_benchmark_runs_fig6a_settings_with_the_default():
+    from startcurriculum.experiments.config import TrainConfig
+
+    point, fig6a = PRESETS["benchmark-point"], PRESETS["fig6a"]
+    for slug in ("ust", "sg-pmm"):
+        same = [
+            TrainConfig.from_dict({**p.common, **p.methods[slug]}).validate().to_dict()
+            for p in (point, fig6a)
+        ]
+        assert same[0] == same[1]
+    default = TrainConfig.from_dict({**point.common, **point.methods["sg-pmm-u0.5"]}).validate()
+    assert default.task == "maze-point" and default.uniform_share == 0.5
+    assert (point.default_seeds, point.default_iterations) == (3, 500)

@@ -544,6 +544,27 @@ for _split, _mazes, _paper, _methods, _what in (
     )
 
 
+#: The point G-maze at a reduced budget (a third of the paper's 1,500 iterations), the
+#: benchmark's continuous MuJoCo task: UST, the paper's SG PMM and the default, on the fig6a
+#: preset's settings (the same configs as fig6a's UST and SG PMM but for the length).
+PRESETS["benchmark-point"] = Preset(
+    name="benchmark-point",
+    description="The start-curriculum benchmark on the MuJoCo point G-maze at a reduced "
+    "budget (ours, beyond the paper): UST, SG PMM and SG PMM with 50 % uniform starts on "
+    "fig6a's settings. docs/benchmark.md.",
+    methods={
+        "ust": dict(PRESETS["fig6a"].methods["ust"]),
+        "sg-pmm": dict(PRESETS["fig6a"].methods["sg-pmm"]),
+        "sg-pmm-u0.5": {**PRESETS["fig6a"].methods["sg-pmm"], "uniform_share": 0.5},
+    },
+    common=dict(PRESETS["fig6a"].common),
+    paper_seeds=0,
+    paper_iterations=0,
+    default_seeds=3,
+    default_iterations=500,
+)
+
+
 def get_preset(name: str) -> Preset:
     try:
         return PRESETS[name]
