@@ -586,3 +586,23 @@ def test_walks_restart_evenly_over_tip_heights_so_the_set_leaves_the_lock(monkey
     # plate here, against 0.53 with balanced restarts)
     assert above_plate(balanced) > 0.35
     assert above_plate(balanced) > 2 * above_plate(uniform)
+
+
+def test_the_task_demonstrates_its_insertion_for_demo_reverse(task, path):
+    from startcurriculum.baselines import BASELINES
+    from startcurriculum.envs.base import Demonstrating
+
+    assert isinstance(task, Demonstrating)
+    demo = task.demonstration()
+    np.testing.assert_array_equal(demo, path[::-1])  # every configuration of it is feasible
+    np.testing.assert_allclose(demo[-1], K.GOAL_QPOS)  # it ends at the goal
+    assert K.site_positions(demo[:1])[0, 0, 2] > PLATE_TOP + 0.1  # and begins above the lock
+    # demo-reverse takes it when the user gives none: the first window sits next to the goal
+    from startcurriculum.registry import BuildContext
+
+    context = BuildContext(
+        space=task.start_space, seed=0, update_every=1, trpo=None, make_env=lambda: task,
+        env=task,
+    )  # fmt: skip
+    generator = BASELINES.build("demo-reverse", {"window": 4}, context)
+    np.testing.assert_array_equal(generator.window_states(), demo[-4:])

@@ -10,9 +10,11 @@ episodes started in the window is compared with ``threshold``; at or above it th
 demonstration's first state.
 
 Where the demonstration comes from: a user passes their own (an array of states, or a ``.npy``
-file of one with ``--demo-reverse-demo``); without one, a start space with cells (the grid
-mazes, the continuous and the MuJoCo point maze) gives the shortest path through free cells
-from its farthest free cell to the goal, as cell centres (:func:`shortest_path_demo`).
+file of one with ``--demo-reverse-demo``); without one, a task that knows one gives it
+(:class:`~startcurriculum.envs.base.Demonstrating`: the key insertion's insertion path), and
+else a start space with cells (the grid mazes, the continuous and the MuJoCo point maze) gives
+the shortest path through free cells from its farthest free cell to the goal, as cell centres
+(:func:`shortest_path_demo`).
 """
 
 from __future__ import annotations
@@ -209,7 +211,12 @@ def load_demo(path: str) -> np.ndarray:
     label=lambda settings: "Demo reverse",
 )
 def _demo_reverse(settings: DemoReverseSettings, context: BuildContext) -> DemoReverse:
+    from startcurriculum.envs.base import Demonstrating
+
+    # the user's file first, then the task's own demonstration, then a space's shortest path
     demo = load_demo(settings.demo) if settings.demo else None
+    if demo is None and isinstance(context.env, Demonstrating):
+        demo = np.asarray(context.env.demonstration(), dtype=float)
     return DemoReverse(
         context.space,
         demo,

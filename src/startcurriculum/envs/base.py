@@ -96,6 +96,15 @@ class RowStepping(Protocol):
     def step_rows(self, rows: np.ndarray, actions: np.ndarray) -> StepResult: ...
 
 
+@runtime_checkable
+class Demonstrating(Protocol):
+    """A task that knows a demonstration of itself: ``demonstration()`` returns states s̄
+    (L, d) of the start space from a first state to the goal, each a feasible start. Curricula
+    that start from a demonstration (``demo-reverse``) use it when the user gives none."""
+
+    def demonstration(self) -> np.ndarray: ...
+
+
 def observation_dim(task: VectorTask) -> int:
     return int(task.observation_space.shape[0])
 

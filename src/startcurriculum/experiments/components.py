@@ -82,11 +82,15 @@ def make_selector(config: TrainConfig) -> Selector:
 
 
 def make_baseline(
-    config: TrainConfig, space: StartSpace, rng: np.random.Generator
+    config: TrainConfig,
+    space: StartSpace,
+    rng: np.random.Generator,
+    env: VectorTask | None = None,
 ) -> StartGenerator:
-    """The run's baseline start generator, drawing from ``rng``."""
+    """The run's baseline start generator, drawing from ``rng`` (``env``: the run's task, for
+    a baseline that asks it, e.g. for its demonstration)."""
     generator: StartGenerator = BASELINES.build(
-        config.curriculum, config.baseline_options, build_context(config, space, rng=rng)
+        config.curriculum, config.baseline_options, build_context(config, space, env=env, rng=rng)
     )
     return generator
 
@@ -107,7 +111,7 @@ def make_generator(
     run's PM model (a "side-map" one) beside it, fed by the loop, for the maps of J."""
     if config.baseline:
         side_map = make_performance(config, space) if space.cells is not None else None
-        return make_baseline(config, space, rng), side_map, side_map
+        return make_baseline(config, space, rng, env), side_map, side_map
     performance = make_performance(config, space, value_fn, env, rollout)
     curriculum = StartCurriculum(
         space,

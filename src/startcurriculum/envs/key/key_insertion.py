@@ -473,6 +473,15 @@ class KeyInsertion(RowSteps):
         self._sim.close()
         self.contacts.close()
 
+    def demonstration(self) -> np.ndarray:
+        """The insertion of paper §5.3 as states (L, 7), from out of the lock to the goal: the
+        extraction path of :mod:`~startcurriculum.envs.key.key_starts` reversed, kept to its
+        feasible configurations (``demo-reverse`` starts from it)."""
+        from startcurriculum.envs.key.key_starts import extraction_path
+
+        path = extraction_path()[::-1]
+        return np.ascontiguousarray(path[self.is_feasible(path)])
+
     # -- geometry -------------------------------------------------------------------------
     def is_feasible(self, states: np.ndarray) -> np.ndarray:
         """True where joint angles (N, 7) are a feasible start (module docstring)."""
