@@ -170,16 +170,23 @@ def test_a_failing_ray_task_is_logged_and_the_other_finishes(tmp_path: Path, ray
 
 def _ray_task_pids() -> list[int]:
     """The processes of this machine that run a sweep's Ray task now (Ray titles a worker
-    ``ray::_call`` while it runs :func:`~startcurriculum.experiments.ray_backend._call`)."""
+    ``ray::_call`` while it runs :func:`~startcurriculum.experiments.ray_backend._call`),
+    leaving out those of the two-node cluster that tests/test_ray_cluster.py may run beside
+    this test (its nodes live under a ``sc-ray-`` temp dir)."""
     pids = []
     for entry in Path("/proc").iterdir():
         if not entry.name.isdigit():
             continue
         try:
             title = (entry / "cmdline").read_bytes().split(b"\0")[0]
-        except OSError:  # gone meanwhile, or not ours to read
+            if not title.startswith(b"ray::_call"):
+                continue
+            status = (entry / "status").read_text()
+            parent = next(int(x.split()[1]) for x in status.splitlines() if x.startswith("PPid"))
+            raylet = Path(f"/proc/{parent}/cmdline").read_bytes()
+        except (OSError, StopIteration):  # gone meanwhile, or not ours to read
             continue
-        if title.startswith(b"ray::_call"):
+        if b"sc-ray-" not in raylet:
             pids.append(int(entry.name))
     return pids
 
