@@ -45,22 +45,21 @@ def shortest_path_demo(space: StartSpace) -> np.ndarray:
             "a path through; pass one as an array of states (a .npy file: --demo-reverse-demo)"
         )
     distance = grid_distances(cells.free, cells.goal)
-    here = np.array(np.unravel_index(int(np.argmax(distance)), distance.shape))
-    path = [here.copy()]
     shape = np.asarray(distance.shape)
+    # the face moves in axis order: −1 then +1 along each axis
+    moves = np.concatenate(
+        [-np.eye(shape.size, dtype=np.int64), np.eye(shape.size, dtype=np.int64)]
+    )
+    moves = moves.reshape(2, shape.size, shape.size).transpose(1, 0, 2).reshape(-1, shape.size)
+    here = np.array(np.unravel_index(int(np.argmax(distance)), distance.shape))
+    path = [here]
     while distance[tuple(here)] > 0:
-        for axis in range(here.size):
-            for move in (-1, 1):
-                there = here.copy()
-                there[axis] += move
-                inside = bool(np.all((there >= 0) & (there < shape)))
-                if inside and distance[tuple(there)] == distance[tuple(here)] - 1:
-                    break
-            else:
-                continue
-            break
-        here = there
-        path.append(here.copy())
+        ahead = here + moves
+        inside = np.all((ahead >= 0) & (ahead < shape), axis=1)
+        nearer = np.zeros(len(moves), dtype=bool)
+        nearer[inside] = distance[tuple(ahead[inside].T)] == distance[tuple(here)] - 1
+        here = ahead[int(np.argmax(nearer))]  # the first move one step nearer the goal
+        path.append(here)
     flat = np.ravel_multi_index(tuple(np.array(path).T), distance.shape)
     return np.asarray(cells.cell_center(flat), dtype=float)
 

@@ -35,8 +35,11 @@ def bootstrap(batch: TrajectoryBatch, rng: np.random.Generator) -> TrajectoryBat
     """A resample of the batch's episodes with replacement (as many as it has), renumbered."""
     e = batch.num_episodes
     picks = np.sort(rng.integers(e, size=e))
-    offsets = np.cumsum(batch.lengths) - batch.lengths
-    rows = np.concatenate([np.arange(offsets[k], offsets[k] + batch.lengths[k]) for k in picks])
+    lengths = batch.lengths[picks]
+    offsets = (np.cumsum(batch.lengths) - batch.lengths)[picks]
+    # each picked episode's rows: its offset plus 0 … length − 1
+    within = np.arange(int(lengths.sum())) - np.repeat(np.cumsum(lengths) - lengths, lengths)
+    rows = np.repeat(offsets, lengths) + within
     return TrajectoryBatch(
         states=batch.states[rows],
         episode=np.repeat(np.arange(e), batch.lengths[picks]),

@@ -268,10 +268,8 @@ class Trainer:
             t1 = time.perf_counter()
             stats = self.trpo.update(rollout)
             t2 = time.perf_counter()
-            batch = rollout.to_batch()
-            advantages = getattr(self.trpo, "last_advantages", None)
-            if advantages is not None and advantages.shape == (batch.states.shape[0],):
-                batch = replace(batch, advantages=advantages)
+            # the update's GAE goes with the episodes (PLR scores starts by it)
+            batch = replace(rollout.to_batch(), advantages=self.trpo.last_advantages)
             batch = check_batch(batch, self.space)
             updated = self.curriculum.observe(batch)
             if self.side_map is not None:

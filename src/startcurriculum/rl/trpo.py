@@ -231,7 +231,7 @@ class TRPO:
             cfg.gae_lambda,
             bootstrap=self._bootstrap_values(rollout),
         )
-        self.last_advantages = advantages.copy()
+        self.last_advantages = advantages  # normalising below makes a new array
         if cfg.normalize_advantages:
             advantages = (advantages - advantages.mean()) / (advantages.std() + 1e-8)
         adv_t = torch.from_numpy(advantages.astype(np.float32))
