@@ -11,12 +11,19 @@ medians over rounds and their ratio are printed.
     git worktree add --detach /tmp/base-wt 0b491ca
     PYTHONPATH=src python benchmarks/compare_iteration.py /tmp/base-wt/src src \\
         --run results/fig6a-1500/ust/seed_0 --iterations 10 --rounds 2
+
+``--b-options JSON`` changes B's config (nested blocks such as ``trpo`` key by key), so one
+tree can be compared with itself under other settings (the opt-in speed settings):
+
+    PYTHONPATH=src python benchmarks/compare_iteration.py src src --preset fig3 \\
+        --method sg-pmm --iterations 40 --b-options '{"trpo": {"critic_iters": 5}}'
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import json
 import os
 import shutil
 import statistics
@@ -34,14 +41,20 @@ from startcurriculum.experiments.config import TrainConfig
 from startcurriculum.experiments.train import train
 out, more = Path(sys.argv[1]), int(sys.argv[2])
 start = int(sys.argv[3])
-if len(sys.argv) > 4:
+options = json.loads(sys.argv[4])
+if len(sys.argv) > 5:
     from startcurriculum.experiments.presets import get_preset
     from startcurriculum.experiments.sweep import plan
-    (job,) = [j for j in plan(get_preset(sys.argv[4]), 1, 1, out) if j.method == sys.argv[5]]
+    (job,) = [j for j in plan(get_preset(sys.argv[5]), 1, 1, out) if j.method == sys.argv[6]]
     out.mkdir(parents=True, exist_ok=True)
     job.config.save(out / "config.json")
 data = json.loads((out / "config.json").read_text())
 data["iterations"] = start + more  # the run's saved length too: a resume, not an extension
+for key, value in options.items():
+    if isinstance(value, dict):
+        data[key] = {**(data.get(key) or {}), **value}
+    else:
+        data[key] = value
 (out / "config.json").write_text(json.dumps(data))
 train(TrainConfig.from_dict(data), out, resume=start > 0, overwrite=start == 0)
 """
@@ -57,7 +70,9 @@ def checkpoint_iteration(run: Path) -> int:
     return max(times) if times else 0
 
 
-def one_round(source: Path, template: Path | None, preset: list[str], iterations: int) -> float:
+def one_round(
+    source: Path, template: Path | None, preset: list[str], iterations: int, options: str = "{}"
+) -> float:
     with tempfile.TemporaryDirectory() as scratch:
         run = Path(scratch) / "run"
         start = 0
@@ -66,7 +81,8 @@ def one_round(source: Path, template: Path | None, preset: list[str], iterations
             shutil.copytree(template, run, ignore=ignore)
             start = checkpoint_iteration(run)
         env = dict(os.environ, PYTHONPATH=str(source.resolve()))
-        command = [sys.executable, "-c", TRAIN, str(run), str(iterations), str(start), *preset]
+        command = [sys.executable, "-c", TRAIN, str(run), str(iterations), str(start), options]
+        command += preset
         done = subprocess.run(command, env=env, capture_output=True, text=True)
         if done.returncode:
             raise SystemExit(f"training under {source} failed:\n{done.stderr[-3000:]}")
@@ -84,12 +100,16 @@ def main() -> int:
     parser.add_argument("--method", help="the preset's method")
     parser.add_argument("--iterations", type=int, default=10)
     parser.add_argument("--rounds", type=int, default=2)
+    parser.add_argument(
+        "--b-options", default="{}", help="JSON merged into B's config (blocks key by key)"
+    )
     args = parser.parse_args()
+    json.loads(args.b_options)  # a bad JSON fails here, before any training
     preset = [] if args.run is not None else [args.preset, args.method]
     a, b = [], []
     for _ in range(args.rounds):
         a.append(one_round(args.source_a, args.run, preset, args.iterations))
-        b.append(one_round(args.source_b, args.run, preset, args.iterations))
+        b.append(one_round(args.source_b, args.run, preset, args.iterations, args.b_options))
         print(f"round: A {a[-1]:.3f} s, B {b[-1]:.3f} s per iteration", flush=True)
     median_a, median_b = statistics.median(a), statistics.median(b)
     print(

@@ -77,3 +77,19 @@ def test_bench_runs_the_suite_of_the_checkout_and_names_a_missing_one(tmp_path):
     done = subprocess.run([*cli, "--dir", str(tmp_path)], capture_output=True, text=True)
     assert done.returncode != 0 and "no benchmark suite at" in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
+
+
+def test_the_sb3_contrib_comparison_times_as_many_iterations_of_each(monkeypatch):
+    """Each library's iterations are gaps between rollouts: as many of theirs as of ours, all
+    positive, and the ratio is theirs over ours."""
+    pytest.importorskip("sb3_contrib")
+    import bench_sb3_trpo as bench
+
+    monkeypatch.setattr(bench, "BATCH", 200)
+    monkeypatch.setattr(bench, "WARMUP", 1)
+    assert len(bench._theirs(3, seed=0)) == 3 and len(bench._ours(3, seed=0)) == 3
+    figures = bench.run(repeats=4, rounds=2)
+    assert figures["iterations_timed_each"] == 4
+    assert figures["ours_iteration_time"] > 0 and figures["sb3_contrib_iteration_time"] > 0
+    ratio = figures["sb3_contrib_iteration_time"] / figures["ours_iteration_time"]
+    assert figures["sb3_contrib_ratio"] == pytest.approx(ratio)
