@@ -319,7 +319,7 @@ def test_vds_samples_by_its_ensemble_through_sb3(tmp_path):
 
     generator, _ = _ppo_with(
         tmp_path,
-        lambda space: ValueDisagreement(space, update_every=1, ensemble=2, fit_iters=3),
+        lambda space: ValueDisagreement(space, update_every=1, ensemble=2, fit_steps=3),
         3,
     )
     assert generator.updates == 3

@@ -1,5 +1,6 @@
-"""Value disagreement sampling: bootstrap resamples, the ensemble's disagreement, sampling over
-cells and proposals, torch's global stream untouched, resume, bad settings, training."""
+"""Value disagreement sampling: bootstrap resamples, the ensemble's hand gradient and its
+training, the disagreement, sampling over cells and proposals, torch's global stream untouched,
+resume, bad settings."""
 
 from __future__ import annotations
 
@@ -11,8 +12,7 @@ import pytest
 torch = pytest.importorskip("torch")
 
 from startcurriculum.baselines import BASELINES, StartGenerator, ValueDisagreement  # noqa: E402
-from startcurriculum.baselines.vds import bootstrap  # noqa: E402
-from startcurriculum.episodes import check_batch  # noqa: E402
+from startcurriculum.baselines.vds import ValueEnsemble, bootstrap_counts  # noqa: E402
 from startcurriculum.spaces import FiniteStartSet, GridStartSpace  # noqa: E402
 from startcurriculum.types import TrajectoryBatch  # noqa: E402
 
@@ -38,22 +38,39 @@ def test_is_a_start_generator_and_registered() -> None:
     assert "vds" in BASELINES
 
 
-def test_a_bootstrap_resample_is_whole_episodes_of_the_batch() -> None:
-    batch = TrajectoryBatch(
-        states=np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [2.0, 2.0]]),
-        episode=np.array([0, 1, 1, 2]),
-        success=np.array([False, True, False]),
-        lengths=np.array([1, 2, 1]),
-        starts=np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 2.0]]),
-    )
-    for seed in range(5):
-        resample = check_batch(bootstrap(batch, np.random.default_rng(seed)))
-        assert resample.num_episodes == 3
-        for e in range(3):  # each episode is one of the batch's, whole, with its outcome
-            mine = resample.states[resample.episode == e]
-            k = next(i for i in range(3) if np.array_equal(batch.starts[i], mine[0]))
-            np.testing.assert_array_equal(mine, batch.states[batch.episode == k])
-            assert resample.success[e] == batch.success[k]
+def test_a_bootstrap_draws_as_many_episodes_as_the_batch_has_for_each_member() -> None:
+    counts = bootstrap_counts(7, 3, np.random.default_rng(0))
+    assert counts.shape == (3, 7) and (counts.sum(axis=1) == 7).all() and (counts >= 0).all()
+    assert not (counts == 1).all()  # with replacement: some drawn twice, some not at all
+    again = bootstrap_counts(7, 3, np.random.default_rng(0))
+    np.testing.assert_array_equal(counts, again)
+
+
+def test_the_hand_gradient_is_autograds() -> None:
+    ensemble = ValueEnsemble(grid(), 3, (64, 64), 1e-3, seed=0)
+    rng = np.random.default_rng(0)
+    states, targets = rng.uniform(-0.5, 2.5, (40, 2)), (rng.random(40) < 0.5).astype(float)
+    rows = rng.integers(40, size=(1, 3, 16))
+    x, y, block = ensemble.inputs(states), torch.as_tensor(targets, dtype=torch.float32), rows[0]
+    err = ensemble.forward(x[block]) - y[block]
+    (err * err).mean(dim=1).sum().backward()
+    params = [*ensemble.weights, *ensemble.biases]
+    expected = [p.grad.clone() for p in params]
+    ensemble.optimizer.step = lambda: None  # keep the weights: only the gradients are compared
+    ensemble.fit(states, targets, rows)
+    for want, p in zip(expected, params, strict=True):
+        torch.testing.assert_close(p.grad, want, rtol=1e-6, atol=1e-7)
+
+
+def test_the_members_learn_the_outcomes() -> None:
+    space = grid()
+    generator = ValueDisagreement(space, update_every=1, seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(60):  # success exactly where x > 1.5
+        generator.observe(episodes(rng, n=64))
+    values = generator.ensemble.predict(np.array([[0.0, 1.0], [3.0, 1.0]]))
+    assert values.shape == (3, 2)
+    assert (values[:, 0] < 0.25).all() and (values[:, 1] > 0.75).all()
 
 
 def test_members_start_apart_and_leave_torchs_global_stream_alone() -> None:
@@ -62,17 +79,18 @@ def test_members_start_apart_and_leave_torchs_global_stream_alone() -> None:
     assert torch.equal(before, torch.random.get_rng_state())
     states = np.array([[0.0, 0.0], [3.0, 2.0]])
     assert np.all(generator.disagreement(states) >= 0)
-    first = [m.predict(states) for m in generator.members]
+    first = generator.ensemble.predict(states)
     assert not np.allclose(first[0], first[1])  # their own initial weights
     again = ValueDisagreement(grid(), ensemble=3, seed=4)
-    np.testing.assert_array_equal(again.members[0].predict(states), first[0])
+    np.testing.assert_array_equal(again.ensemble.predict(states), first)
 
 
 def test_agreeing_members_give_uniform_starts_over_the_cells() -> None:
     space = grid(continuous=False)
     generator = ValueDisagreement(space, update_every=1)
-    for member in generator.members[1:]:  # every member a copy of the first
-        member.load_state_dict(generator.members[0].state_dict())
+    with torch.no_grad():  # every member a copy of the first
+        for p in [*generator.ensemble.weights, *generator.ensemble.biases]:
+            p[1:] = p[0]
     generator.observe(TrajectoryBatch(np.zeros((0, 2)), np.zeros(0, int), np.zeros(0, bool),
                                       np.zeros(0, int), np.zeros((0, 2))))  # fmt: skip
     np.testing.assert_allclose(generator.probabilities, np.full(12, 1 / 12))
@@ -130,7 +148,9 @@ def test_a_resumed_generator_continues_identically() -> None:
     [
         ({"ensemble": 1}, "ensemble must be at least 2, got 1"),
         ({"proposals": 0}, "proposals must be positive, got 0"),
-        ({"fit_iters": 0}, "fit_iters must be positive, got 0"),
+        ({"fit_steps": 0}, "fit_steps must be positive, got 0"),
+        ({"minibatch": 0}, "minibatch must be positive, got 0"),
+        ({"learning_rate": 0.0}, "learning_rate must be a positive number, got 0.0"),
     ],
 )
 def test_bad_settings_are_one_clear_error(options: dict, message: str) -> None:
