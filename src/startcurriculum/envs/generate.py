@@ -1,4 +1,4 @@
-"""Generated maze layouts in four kinds, and the statistics that describe a layout.
+"""Generated maze layouts in five kinds, and the statistics that describe a layout.
 
 Every maze is a :class:`~startcurriculum.envs.layout.MazeLayout` of ``width × height`` layout
 cells (what ``--layout`` reads; the outside of the grid counts as wall, so there is no border
@@ -20,6 +20,12 @@ Kinds:
 - ``open``: a free field with rectangular obstacles (sides 1 to 3) dropped at random until
   :data:`OBSTACLE_FRACTION` of the cells are wall; free cells cut off from the largest free area
   are then walled in. Any size of at least 3 × 3.
+- ``frozen``: FrozenLake's lake (Gymnasium's ``generate_random_map``): no walls, each cell a
+  hole with probability :data:`HOLE_FRACTION` (never the bottom-right corner), redrawn until the
+  corner's 4-connected area of frozen cells holds at least half of them; frozen cells cut off
+  from it become holes too, so every start reaches the goal. Holes end an episode as a failure
+  in the discrete maze (:mod:`startcurriculum.envs.grid.discrete_maze`); the other tasks refuse
+  them. Any size of at least 3 × 3.
 
 Goal rules (``goal=``), each defined for every kind:
 
@@ -49,13 +55,15 @@ import numpy as np
 from startcurriculum.envs.layout import MazeLayout, parse_layout
 from startcurriculum.errors import UserError
 
-KINDS = ("perfect", "braided", "rooms", "open")
+KINDS = ("perfect", "braided", "rooms", "open", "frozen")
 GOAL_RULES = ("corner", "dead-end", "room")
 DEFAULT_GOAL = {kind: "corner" for kind in KINDS}
 LATTICE_KINDS = ("perfect", "braided", "rooms")
 BRAID = 0.8
 ROOM_MAX = 7
 OBSTACLE_FRACTION = 0.2
+#: FrozenLake's random maps: each cell frozen with probability 0.8
+HOLE_FRACTION = 0.2
 MIN_SIDE = 3
 SPEC_PREFIX = "gen:"
 #: the largest maze generated, in cells (a 1000 × 1000 maze); a larger --size is refused
@@ -111,11 +119,14 @@ def generate_maze(
         free = _braid(_perfect(width, height, rng), rng)
     elif kind == "rooms":
         free = _rooms(width, height, rng)
-    else:
+    elif kind == "open":
         free = _open(width, height, rng)
+    else:
+        holes = _frozen(width, height, rng)
+        free = ~holes
     cell = _place_goal(free, rule)
     name = f"{kind}-{width}x{height}-seed{seed}-{rule}"
-    layout = MazeLayout(free=free, goal=cell, name=name)
+    layout = MazeLayout(free=free, goal=cell, name=name, holes=~free if kind == "frozen" else None)
     return parse_layout(layout.to_ascii(), name=name)  # the layout checks, once more
 
 
@@ -231,6 +242,18 @@ def _open(width: int, height: int, rng: np.random.Generator) -> np.ndarray:
     labels = _components(free)
     sizes = np.bincount(labels[free])
     return free & (labels == int(np.argmax(sizes)))
+
+
+def _frozen(width: int, height: int, rng: np.random.Generator) -> np.ndarray:
+    """The holes mask of a FrozenLake-style lake (module docstring)."""
+    corner = (width - 1, 0)
+    for _ in range(1000):  # a bound; at a fifth of holes the first draw nearly always does
+        holes = rng.random((width, height)) < HOLE_FRACTION
+        holes[corner] = False
+        reached = _bfs(~holes, corner) >= 0
+        if reached.sum() * 2 >= (~holes).sum():
+            return ~reached
+    raise UserError(f"no {width}x{height} frozen lake with a connected half in 1000 draws")
 
 
 # --- goal rules --------------------------------------------------------------------------

@@ -1,8 +1,12 @@
 """Maze layouts: ASCII files with ``#`` walls, ``.`` free cells, one ``G`` goal, optional ``S``
-(the task's default start: where a Gymnasium ``reset()`` without a start begins).
+(the task's default start: where a Gymnasium ``reset()`` without a start begins), and ``H``
+holes (FrozenLake's: a cell the agent can enter, where its episode ends as a failure; the
+discrete maze's alone, refused by the other tasks).
 
 The first line of a file is the top row (highest y); x grows to the right. A layout is stored
-as a boolean ``free`` mask indexed ``[x, y]``.
+as a boolean ``free`` mask indexed ``[x, y]`` (the cells an episode may start from: neither wall
+nor hole) and a ``holes`` mask of the same shape (None when it has none). Every free cell must
+reach the goal without entering a hole.
 """
 
 from __future__ import annotations
@@ -16,20 +20,35 @@ import numpy as np
 
 from startcurriculum.errors import UserError
 
-WALL, FREE, GOAL, START = "#", ".", "G", "S"
-_VALID = {WALL, FREE, GOAL, START}
+WALL, FREE, GOAL, START, HOLE = "#", ".", "G", "S", "H"
+_VALID = {WALL, FREE, GOAL, START, HOLE}
 #: a layout file larger than this is refused unread (a 1000 × 1000 maze has about 1 MB)
 MAX_LAYOUT_BYTES = 4 * 1024 * 1024
 
 
 @dataclass(frozen=True, eq=False)
 class MazeLayout:
-    """A grid maze: free mask indexed [x, y], the goal cell and an optional start cell."""
+    """A grid maze: free mask indexed [x, y], the goal cell, an optional start cell and an
+    optional holes mask (cells that are neither free nor wall)."""
 
     free: np.ndarray
     goal: tuple[int, int]
     start: tuple[int, int] | None = None
     name: str = "maze"
+    holes: np.ndarray | None = None
+
+    @property
+    def has_holes(self) -> bool:
+        return self.holes is not None and bool(self.holes.any())
+
+    def require_no_holes(self, task: str) -> MazeLayout:
+        """This layout, or a :class:`UserError` if it has holes, which ``task`` has not."""
+        if self.has_holes:
+            raise UserError(
+                f"layout {self.name} has holes ('H'); only the discrete maze (maze-discrete) "
+                f"has holes, not {task}"
+            )
+        return self
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -45,6 +64,8 @@ class MazeLayout:
                     row.append(GOAL)
                 elif (x, y) == self.start:
                     row.append(START)
+                elif self.holes is not None and self.holes[x, y]:
+                    row.append(HOLE)
                 else:
                     row.append(FREE if self.free[x, y] else WALL)
             rows.append("".join(row))
@@ -59,13 +80,14 @@ def parse_layout(text: str, name: str = "<layout>") -> MazeLayout:
     if lines and not lines[0]:
         raise UserError(f"{name} line 1: empty line; the first line must be the top row")
     if not lines:
-        raise UserError(f"{name}: the layout is empty; expected rows of '#', '.', 'G' and 'S'")
+        raise UserError(f"{name}: the layout is empty; expected rows of '#', '.', 'G', 'S' and 'H'")
     width = len(lines[0])
     goal: tuple[int, int] | None = None
     goal_line = 0
     start: tuple[int, int] | None = None
     ny = len(lines)
     free = np.zeros((width, ny), dtype=bool)
+    holes = np.zeros((width, ny), dtype=bool)
     for number, line in enumerate(lines, start=1):
         if len(line) != width:
             raise UserError(
@@ -76,9 +98,10 @@ def parse_layout(text: str, name: str = "<layout>") -> MazeLayout:
             if char not in _VALID:
                 raise UserError(
                     f"{name} line {number}: unknown character {char!r} at column {x + 1}; "
-                    "valid are '#' (wall), '.' (free), 'G' (goal), 'S' (start)"
+                    "valid are '#' (wall), '.' (free), 'G' (goal), 'S' (start), 'H' (hole)"
                 )
-            free[x, y] = char != WALL
+            free[x, y] = char not in (WALL, HOLE)
+            holes[x, y] = char == HOLE
             if char == GOAL:
                 if goal is not None:
                     raise UserError(
@@ -97,9 +120,12 @@ def parse_layout(text: str, name: str = "<layout>") -> MazeLayout:
         x, y = unreachable[0]
         raise UserError(
             f"{name} line {ny - y}: free cell at column {x + 1} cannot reach the goal "
-            f"({len(unreachable)} such cells); wall them off or connect them"
+            f"({len(unreachable)} such cells{' without entering a hole' if holes.any() else ''})"
+            "; wall them off or connect them"
         )
-    return MazeLayout(free=free, goal=goal, start=start, name=name)
+    return MazeLayout(
+        free=free, goal=goal, start=start, name=name, holes=holes if holes.any() else None
+    )
 
 
 def _cells_unreachable_from(free: np.ndarray, goal: tuple[int, int]) -> np.ndarray:

@@ -53,6 +53,16 @@ def _seed_task(task: Any, seed: list[int]) -> None:
         reseed(seed)
 
 
+def _task_generators(*tasks: Any) -> list[np.random.Generator | None]:
+    """The random generators the tasks draw from as they run (the ant's reset noise, the
+    discrete maze's slip: a ``rng`` attribute), None for a task without one; checkpointed, so
+    a resumed run draws what an uninterrupted one would have."""
+    return [
+        rng if isinstance(rng := getattr(task, "rng", None), np.random.Generator) else None
+        for task in tasks
+    ]
+
+
 @dataclass
 class TrainResult:
     run_dir: Path
@@ -171,6 +181,10 @@ class Trainer:
             "curriculum": self.curriculum.state_dict(),
             **({"side_map": self.side_map.state_dict()} if self.side_map is not None else {}),
             "window": list(self._window),
+            "task_rngs": [
+                None if rng is None else rng.bit_generator.state
+                for rng in _task_generators(self.env, self.eval_env)
+            ],
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -188,6 +202,11 @@ class Trainer:
         if self.side_map is not None:
             self.side_map.load_state_dict(state["side_map"])
         self._window = list(state["window"])
+        # checkpoints written before the tasks' generators were saved have none to restore
+        saved = state.get("task_rngs", [None, None])
+        for rng, rng_state in zip(_task_generators(self.env, self.eval_env), saved, strict=True):
+            if rng is not None and rng_state is not None:
+                rng.bit_generator.state = rng_state
 
     def save_map(self) -> None:
         """A map snapshot of the current iteration: J and the start distribution (the

@@ -119,7 +119,7 @@ class ContinuousMaze:
             raise UserError(f"horizon must be a positive number of steps, got {horizon!r}")
         self.asymmetry = _check_asymmetry(asymmetry)
         self.asymmetric = bool(asymmetric)
-        self.layout = resolve_layout(layout)
+        self.layout = resolve_layout(layout).require_no_holes("the continuous maze")
         self.horizon = int(horizon)
         self.start_space = GridStartSpace(
             free=self.layout.free, goal=self.layout.goal, continuous=True

@@ -8,6 +8,17 @@ too). Observation (10-D): x, y, then 8 bits, 1 where the
 neighbouring cell is a wall or outside the grid, in the order (x-1,y+1) (x,y+1) (x+1,y+1)
 (x-1,y) (x+1,y) (x-1,y-1) (x,y-1) (x+1,y-1). Everything is a table look-up on flat cell
 indices, so a step of any number of episodes is three numpy indexing operations.
+
+Beyond the paper, FrozenLake's two features (Gymnasium's ``FrozenLake-v1``):
+
+- **holes**: a layout's ``H`` cells. A move into a hole is allowed and ends the episode as a
+  failure (terminated, reward 0, no success). Holes are neither walls (the observation's bits
+  do not show them: the agent learns where they are) nor starts (the start space's free cells
+  leave them out, so evaluation and curricula never start there).
+- **slip** ``p``: a move goes the intended way with probability 1 − p and to either side of it
+  (the two perpendicular moves) with p / 2 each; FrozenLake's slippery ice is p = 2/3. The
+  draws come from the task's own generator (``seed``); with p = 0 (the default) none is drawn
+  and the maze is the paper's, deterministic.
 """
 
 from __future__ import annotations
@@ -63,6 +74,8 @@ class DiscreteMaze:
         layout: str | Path | MazeLayout | None = None,
         horizon: int = 100,
         success_rule: str = "enter",
+        slip: float = 0.0,
+        seed: int = 0,
     ):
         if horizon <= 0:
             raise UserError(f"horizon must be a positive number of steps, got {horizon}")
@@ -70,11 +83,16 @@ class DiscreteMaze:
             raise UserError(
                 f"unknown success rule {success_rule!r}; valid are {', '.join(SUCCESS_RULES)}"
             )
+        self.slip = check_slip(slip)
+        self.rng = np.random.default_rng(seed)
         self.success_rule = success_rule
         self.layout = resolve_layout(layout)
         self.horizon = int(horizon)
         self.start_space = GridStartSpace(free=self.layout.free, goal=self.layout.goal)
-        free = self.layout.free
+        holes = self.layout.holes
+        self._hole = None if holes is None else holes.ravel().copy()
+        # the cells a move may enter: free ones and holes
+        free = self.layout.free if holes is None else self.layout.free | holes
         nx, ny = free.shape
         coords = np.stack(np.unravel_index(np.arange(free.size), free.shape), axis=1)
         self._coords = coords
@@ -97,6 +115,11 @@ class DiscreteMaze:
         )
         self.action_space = gym.spaces.Discrete(4)
 
+    def seed(self, seed: int | list[int] | None) -> None:
+        """Restart the slip's generator from ``seed`` (``train`` calls it with a stream of the
+        run's seed, one per task instance); without slip nothing is drawn from it."""
+        self.rng = np.random.default_rng(seed)
+
     @property
     def default_start(self) -> np.ndarray | None:
         """The layout's ``S`` cell, where a Gymnasium ``reset()`` without a start begins (its
@@ -118,6 +141,11 @@ class DiscreteMaze:
         cells = self.start_space.cell_index(starts)
         if np.any(cells < 0) or not np.all(self.layout.free.ravel()[np.maximum(cells, 0)]):
             bad = starts[(cells < 0) | ~self.layout.free.ravel()[np.maximum(cells, 0)]][0]
+            cell = self.start_space.cell_index(bad[None])[0]
+            if self._hole is not None and cell >= 0 and self._hole[cell]:
+                raise UserError(
+                    f"start {tuple(bad.tolist())} lies in a hole; starts are free cells"
+                )
             self.start_space.check_start(bad)  # raises the user-facing message
         return cells
 
@@ -132,16 +160,24 @@ class DiscreteMaze:
         return self._obs_table[self.cells[index]]
 
     def step(self, actions: np.ndarray) -> StepResult:
-        """Advance every episode one step; reaching the goal is a success and terminal."""
+        """Advance every episode one step; reaching the goal is a success and terminal, and so
+        (a failure) is falling into a hole."""
         before = self.cells
-        self.cells = self._next[before, np.asarray(actions, dtype=np.int64)]
-        terminated = self.cells == self._goal
+        moves = np.asarray(actions, dtype=np.int64)
+        if self.slip > 0.0:
+            # one uniform per episode: below 1 - p the move stands, else to one side or the other
+            u = self.rng.random(moves.shape[0])
+            side = np.where(u < 1.0 - self.slip * 0.5, 1, 3)  # +90° or -90°
+            moves = np.where(u < 1.0 - self.slip, moves, (moves + side) % 4)
+        self.cells = self._next[before, moves]
+        success = self.cells == self._goal
         if self.success_rule == "enter":
             # Success means moving into the goal cell (docs/paper-settings.md §9): an agent that
             # starts in the goal and bumps into a wall stays put and has not reached it.
-            terminated &= before != self._goal
+            success &= before != self._goal
+        terminated = success if self._hole is None else success | self._hole[self.cells]
         return StepResult(
-            self._obs_table[self.cells], terminated.astype(np.float32), terminated, terminated
+            self._obs_table[self.cells], success.astype(np.float32), terminated, success
         )
 
     def start_coordinates(self, obs: np.ndarray) -> np.ndarray:
@@ -151,6 +187,15 @@ class DiscreteMaze:
     def observe(self, states: np.ndarray) -> np.ndarray:
         """Observations of arbitrary (x, y) states, for probing value functions."""
         return self._obs_table[self._cells_of(states)]
+
+
+def check_slip(slip: object) -> float:
+    """A slip probability: a number in [0, 1), else a one-line :class:`UserError`."""
+    if isinstance(slip, bool) or not isinstance(slip, (int, float)) or not 0.0 <= slip < 1.0:
+        raise UserError(
+            f"slip must be a probability in [0, 1) (FrozenLake's slippery ice is 2/3), got {slip!r}"
+        )
+    return float(slip)
 
 
 @dataclass
@@ -177,6 +222,16 @@ class DiscreteMazeSettings(MazeSettings):
             "choices": SUCCESS_RULES,
         },
     )
+    slip: float = field(
+        default=0.0,
+        metadata={
+            "help": "probability that a move goes to either side of the intended one instead "
+            "(FrozenLake's slippery ice: 2/3; 0, the paper's maze, draws nothing)"
+        },
+    )
+
+    def __post_init__(self) -> None:
+        check_slip(self.slip)
 
 
 @register_task(
@@ -186,5 +241,8 @@ class DiscreteMazeSettings(MazeSettings):
 )
 def make_discrete_maze(settings: DiscreteMazeSettings) -> DiscreteMaze:
     return DiscreteMaze(
-        layout=settings.layout, horizon=settings.horizon, success_rule=settings.success_rule
+        layout=settings.layout,
+        horizon=settings.horizon,
+        success_rule=settings.success_rule,
+        slip=settings.slip,
     )

@@ -39,19 +39,32 @@ class _MazeEnv(TaskEnv):
 class DiscreteMazeEnv(_MazeEnv):
     """The discrete maze as a Gymnasium environment.
 
-    ``reset(options={"start": (x, y)})`` starts in that cell (a wall or off-grid start is an
-    error); without a start, uniform over free cells. Episodes end on the goal (terminated) or
-    after ``horizon`` steps (truncated). ``info["is_success"]`` tells whether the goal was
-    reached. Actions: 0 up, 1 right, 2 down, 3 left.
+    ``reset(options={"start": (x, y)})`` starts in that cell (a wall, hole or off-grid start is
+    an error); without a start, uniform over free cells. Episodes end on the goal (terminated),
+    in a hole (terminated, no success) or after ``horizon`` steps (truncated).
+    ``info["is_success"]`` tells whether the goal was reached. Actions: 0 up, 1 right, 2 down,
+    3 left; with ``slip`` p a move goes to either side instead with p / 2 each, drawn from the
+    task's generator, which ``reset(seed=...)`` reseeds.
     """
+
+    task: DiscreteMaze
 
     def __init__(
         self,
         layout: str | Path | MazeLayout | None = None,
         horizon: int = 100,
+        slip: float = 0.0,
         render_mode: str | None = None,
     ):
-        super().__init__(DiscreteMaze(layout=layout, horizon=horizon), render_mode=render_mode)
+        task = DiscreteMaze(layout=layout, horizon=horizon, slip=slip)
+        super().__init__(task, render_mode=render_mode)
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, object] | None = None
+    ) -> tuple[np.ndarray, dict[str, object]]:
+        if seed is not None:
+            self.task.seed(seed)
+        return super().reset(seed=seed, options=options)
 
 
 class ContinuousMazeEnv(_MazeEnv):

@@ -206,7 +206,7 @@ class AntMaze(RowSteps):
             layout = U_MAZE
         elif not isinstance(layout, MazeLayout):
             layout = load_layout(layout)
-        self.layout = layout
+        self.layout = layout.require_no_holes("the ant maze")
         nx, ny = layout.shape
         self._block_centres = BLOCK_SIZE * np.argwhere(~layout.free).astype(np.float64)
         self._goal = BLOCK_SIZE * np.asarray(layout.goal, dtype=np.float64)

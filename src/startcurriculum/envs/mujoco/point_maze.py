@@ -167,7 +167,7 @@ class PointMaze(RowSteps):
             layout = G_MAZE
         elif not isinstance(layout, MazeLayout):
             layout = load_layout(layout)
-        self.layout = layout
+        self.layout = layout.require_no_holes("the point maze")
         nx, ny = layout.shape
         blocked = ~layout.free
         self._block_centres = BLOCK_SIZE * np.argwhere(blocked).astype(np.float64)
