@@ -200,6 +200,33 @@ def test_the_benchmark_splits_mazes_into_a_tuning_and_a_test_set():
     assert shares == {0.0, 0.5}  # the share chosen on the tuning set
 
 
+def test_the_frozen_lakes_are_new_tasks_within_reach_and_named_by_their_slip():
+    """benchmark-frozen: lakes with holes, none a maze of the tuning set; every start within the
+    horizon; the slippery ones are their own mazes in the report."""
+    from types import SimpleNamespace
+
+    from startcurriculum.envs.generate import maze_stats
+    from startcurriculum.report.mazes import maze_key, maze_name
+
+    frozen, tuning = PRESETS["benchmark-frozen"], PRESETS["benchmark-tuning"]
+    lakes = {
+        (m["task_options"]["layout"], m["task_options"]["slip"]) for m in frozen.methods.values()
+    }
+    tuned = {m["task_options"]["layout"] for m in tuning.methods.values()}
+    assert len(lakes) == 4 and not {layout for layout, _ in lakes} & tuned
+    assert {slip for _, slip in lakes} == {0.0, 1 / 3, 2 / 3}
+    for layout, _ in lakes:
+        lake = load_layout(layout)
+        assert lake.has_holes and maze_stats(lake)["max_distance"] <= 100
+    keys = set()
+    for slug, method in frozen.methods.items():
+        run = SimpleNamespace(config={"task_options": method["task_options"]})
+        key = maze_key(run)  # type: ignore[arg-type]
+        assert slug.startswith(maze_name(*key) + ".")
+        keys.add(key)
+    assert len(keys) == 4
+
+
 def test_the_newer_methods_run_on_the_tuning_mazes_with_the_tuning_sets_baselines():
     """benchmark-newer: the tuning set's mazes; its UST, SG PMM and SG PMM +0.5 UST runs equal
     benchmark-tuning's (copy them in); every newer method of the registries is there."""

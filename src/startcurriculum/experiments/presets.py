@@ -544,6 +544,47 @@ for _split, _mazes, _paper, _methods, _what in (
     )
 
 
+#: FrozenLake-style lakes (``gen:frozen``: holes end an episode as a failure, no walls), with
+#: and without slip, none of them seen while the default was chosen: the benchmark's check on
+#: a kind of task it was not tuned on (docs/benchmark.md). (kind, size, seed, goal, slip);
+#: 2/3 is FrozenLake's slippery ice.
+BENCHMARK_FROZEN_LAKES = (
+    ("frozen", "8x8", 101, "corner", 0.0),
+    ("frozen", "8x8", 102, "corner", 2 / 3),
+    ("frozen", "12x12", 103, "corner", 0.0),
+    ("frozen", "12x12", 104, "corner", 1 / 3),
+)
+
+
+def _frozen_methods() -> dict[str, dict[str, Any]]:
+    grid: dict[str, dict[str, Any]] = {}
+    for kind, size, seed, goal, slip in BENCHMARK_FROZEN_LAKES:
+        name = f"{kind}-{seed}-{goal}" + (f"-slip{slip:.3g}" if slip else "")
+        options = {"layout": f"gen:{kind}:{size}:{seed}:{goal}", "success_rule": "enter"}
+        for method in BENCHMARK_TEST_METHODS:
+            grid[f"{name}.{method}"] = {
+                **BENCHMARK_METHODS[method],
+                "task_options": {**options, "slip": slip},
+            }
+    return grid
+
+
+PRESETS["benchmark-frozen"] = Preset(
+    name="benchmark-frozen",
+    description="The start-curriculum benchmark on FrozenLake-style lakes (ours, beyond the "
+    "paper): UST, SG PMM and SG PMM with 50 % uniform starts on 4 generated lakes (holes end "
+    "an episode as a failure; two with slip), a kind of task the default was not tuned on. "
+    "Leaderboard with 'startcurriculum maze report'; docs/benchmark.md.",
+    methods=_frozen_methods(),
+    common={"task": "maze-discrete"},
+    paper_seeds=0,
+    paper_iterations=0,
+    default_seeds=5,
+    default_iterations=1000,
+    report="mazes",
+)
+
+
 #: The point G-maze at a reduced budget (a third of the paper's 1,500 iterations), the
 #: benchmark's continuous MuJoCo task: UST, the paper's SG PMM and the default, on the fig6a
 #: preset's settings (the same configs as fig6a's UST and SG PMM but for the length).

@@ -64,26 +64,43 @@ STAT_KEYS = ("free_cells", "mean_distance", "dead_end_fraction", "mean_corridor_
 _GEN = re.compile(r"^gen:(?P<kind>[^:]+):(?P<size>[^:]+):(?P<seed>[^:]+)(?::(?P<goal>[^:]+))?$")
 
 
+#: how a slippery maze's key marks its slip: ``gen:frozen:8x8:3@slip0.333``
+SLIP_MARK = "@slip"
+
+
 def maze_key(run: Run) -> tuple[str, str]:
-    """(layout, success rule) of a run; the paper's maze is ``"paper"``."""
+    """(layout, success rule) of a run; the paper's maze is ``"paper"``, and a maze with slip
+    p > 0 is its layout with ``@slip{p}`` appended (the same lake, another task)."""
     options = run.config.get("task_options") or {}
-    return str(options.get("layout") or "paper"), str(options.get("success_rule") or "enter")
+    layout = str(options.get("layout") or "paper")
+    slip = float(options.get("slip") or 0.0)
+    if slip > 0:
+        layout = f"{layout}{SLIP_MARK}{slip:.3g}"
+    return layout, str(options.get("success_rule") or "enter")
+
+
+def _split_slip(layout: str) -> tuple[str, str]:
+    """A maze key's layout and its slip mark (empty without slip)."""
+    base, mark, slip = layout.partition(SLIP_MARK)
+    return base, (f"-slip{slip}" if mark else "")
 
 
 def maze_name(layout: str, rule: str) -> str:
-    """``gen:perfect:17x13:2:dead-end`` → ``perfect-2-dead-end``; a file → its stem; `` (stay)``
-    appended under the ``stay`` rule."""
+    """``gen:perfect:17x13:2:dead-end`` → ``perfect-2-dead-end``; a file → its stem; ``-slip{p}``
+    appended for a slippery maze, `` (stay)`` under the ``stay`` rule."""
+    layout, slip = _split_slip(layout)
     match = _GEN.match(layout)
     if match:
-        name = f"{match['kind']}-{match['seed']}-{match['goal'] or 'corner'}"
+        name = f"{match['kind']}-{match['seed']}-{match['goal'] or 'corner'}{slip}"
     else:
-        name = Path(layout).stem
+        name = Path(layout).stem + slip
     return name if rule == "enter" else f"{name} (stay)"
 
 
 def maze_facts(layout: str) -> dict[str, Any]:
     """Kind, goal rule and :func:`maze_stats` of a maze (kind and goal rule ``paper`` for the
     paper's maze, ``file`` for a layout file)."""
+    layout, _ = _split_slip(layout)
     maze = paper_layout() if layout == "paper" else load_layout(layout)
     match = _GEN.match(layout)
     other = "paper" if layout == "paper" else "file"
