@@ -137,3 +137,17 @@ def test_a_resumed_slippery_run_draws_what_an_uninterrupted_one_would(tmp_path: 
         _rows(tmp_path / "parts" / "metrics.csv"),
     )
     assert len(whole) == 4 and parts == whole
+
+
+def test_the_gymnasium_maze_slips_the_same_way_under_the_same_seed() -> None:
+    import gymnasium as gym
+
+    import startcurriculum  # noqa: F401  (registers the ids)
+
+    def walk(seed: int) -> list[tuple[float, ...]]:
+        env = gym.make("startcurriculum/DiscreteMaze-v0", slip=0.5, layout=None)
+        env.reset(seed=seed, options={"start": (2.0, 2.0)})
+        return [tuple(env.step(1)[0][:2].tolist()) for _ in range(20)]
+
+    assert walk(4) == walk(4)
+    assert walk(4) != walk(5)

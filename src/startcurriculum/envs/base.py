@@ -162,7 +162,9 @@ class TaskEnv(gym.Env):
     maze's far end of the corridor), else uniform over the feasible starts. Episodes end on
     termination (``terminated``) or after ``horizon`` steps (``truncated``);
     ``info["is_success"]`` (the Gymnasium-Robotics and Stable-Baselines3 convention) and
-    ``info["success"]`` tell whether the goal was reached.
+    ``info["success"]`` tell whether the goal was reached. ``reset(seed=...)`` also reseeds a
+    task whose dynamics draw random numbers (one with ``seed(seed)``: the ant's reset noise,
+    the discrete maze's slip), so the same seed gives the same episode.
     Reach the start space through wrappers with :func:`start_space_of`.
     """
 
@@ -191,6 +193,9 @@ class TaskEnv(gym.Env):
         self, *, seed: int | None = None, options: dict[str, object] | None = None
     ) -> tuple[np.ndarray, dict[str, object]]:
         super().reset(seed=seed)
+        reseed = getattr(self.task, "seed", None)
+        if seed is not None and callable(reseed):
+            reseed(seed)
         start = (options or {}).get("start")
         space = self.task.start_space
         if start is None:

@@ -59,13 +59,6 @@ class DiscreteMazeEnv(_MazeEnv):
         task = DiscreteMaze(layout=layout, horizon=horizon, slip=slip)
         super().__init__(task, render_mode=render_mode)
 
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, object] | None = None
-    ) -> tuple[np.ndarray, dict[str, object]]:
-        if seed is not None:
-            self.task.seed(seed)
-        return super().reset(seed=seed, options=options)
-
 
 class ContinuousMazeEnv(_MazeEnv):
     """The continuous maze as a Gymnasium environment (dynamics: :mod:`.continuous_maze`).

@@ -382,13 +382,6 @@ class AntUMazeEnv(TaskEnv):
         )
         super().__init__(task, render_mode)
 
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, object] | None = None
-    ) -> tuple[np.ndarray, dict[str, object]]:
-        if seed is not None:
-            self.task.seed(seed)
-        return super().reset(seed=seed, options=options)
-
 
 @dataclass
 class AntMazeSettings:
