@@ -484,22 +484,21 @@ BENCHMARK_NEWER_METHODS = (
 
 
 def _benchmark_methods(
-    mazes: tuple[tuple[str, str, int, str], ...], paper: bool, methods: tuple[str, ...]
+    mazes: tuple[tuple[Any, ...], ...], paper: bool, methods: tuple[str, ...]
 ) -> dict[str, dict[str, Any]]:
-    layouts = [
-        (f"{kind}-{seed}-{goal}", f"gen:{kind}:{size}:{seed}:{goal}")
-        for kind, size, seed, goal in mazes
-    ]
-    layout_of: dict[str, str | None] = dict(layouts)
+    """Every method on every maze: (kind, size, seed, goal) or, for a slippery discrete maze,
+    (kind, size, seed, goal, slip); plus the paper's maze where ``paper``."""
+    options_of: dict[str, dict[str, Any]] = {}
+    for kind, size, seed, goal, *slip in mazes:
+        name = f"{kind}-{seed}-{goal}" + (f"-slip{slip[0]:.3g}" if slip and slip[0] else "")
+        options = {"layout": f"gen:{kind}:{size}:{seed}:{goal}", "success_rule": "enter"}
+        options_of[name] = {**options, **({"slip": slip[0]} if slip else {})}
     if paper:
-        layout_of["paper"] = None  # the discrete maze's own layout
+        options_of["paper"] = {"layout": None, "success_rule": "enter"}  # the maze's own
     grid: dict[str, dict[str, Any]] = {}
-    for name, layout in layout_of.items():
+    for name, options in options_of.items():
         for method in methods:
-            grid[f"{name}.{method}"] = {
-                **BENCHMARK_METHODS[method],
-                "task_options": {"layout": layout, "success_rule": "enter"},
-            }
+            grid[f"{name}.{method}"] = {**BENCHMARK_METHODS[method], "task_options": dict(options)}
     return grid
 
 
@@ -556,26 +555,13 @@ BENCHMARK_FROZEN_LAKES = (
 )
 
 
-def _frozen_methods() -> dict[str, dict[str, Any]]:
-    grid: dict[str, dict[str, Any]] = {}
-    for kind, size, seed, goal, slip in BENCHMARK_FROZEN_LAKES:
-        name = f"{kind}-{seed}-{goal}" + (f"-slip{slip:.3g}" if slip else "")
-        options = {"layout": f"gen:{kind}:{size}:{seed}:{goal}", "success_rule": "enter"}
-        for method in BENCHMARK_TEST_METHODS:
-            grid[f"{name}.{method}"] = {
-                **BENCHMARK_METHODS[method],
-                "task_options": {**options, "slip": slip},
-            }
-    return grid
-
-
 PRESETS["benchmark-frozen"] = Preset(
     name="benchmark-frozen",
     description="The start-curriculum benchmark on FrozenLake-style lakes (ours, beyond the "
     "paper): UST, SG PMM and SG PMM with 50 % uniform starts on 4 generated lakes (holes end "
     "an episode as a failure; two with slip), a kind of task the default was not tuned on. "
     "Leaderboard with 'startcurriculum maze report'; docs/benchmark.md.",
-    methods=_frozen_methods(),
+    methods=_benchmark_methods(BENCHMARK_FROZEN_LAKES, False, BENCHMARK_TEST_METHODS),
     common={"task": "maze-discrete"},
     paper_seeds=0,
     paper_iterations=0,
