@@ -7,6 +7,7 @@ bits stick out 0.084 from its axis.
 
 from __future__ import annotations
 
+import csv
 import json
 import subprocess
 import sys
@@ -195,6 +196,19 @@ def test_leaving_the_sphere_terminates_as_a_failure(task, path):
     task._state[0, task._qpos : task._qpos + 7] = outside
     result = task.step(np.zeros((1, 7)))
     assert result.terminated[0] and not result.success[0] and result.reward[0] == 0.0
+
+
+def test_starts_fall_into_the_lock_or_above_it(task, path):
+    """The goal's tip is in the lock, the extraction path's last state's above it; every start
+    is in exactly one group, and the test's plate top is the task's."""
+    assert K.LOCK_TOP_Z == PLATE_TOP
+    states = np.stack([K.GOAL_QPOS, path[-1], *task.start_space.states[:200]])
+    groups = task.start_groups(states)
+    assert set(groups) == {"in_lock", "above_lock"}
+    assert groups["in_lock"][0] and groups["above_lock"][1]
+    np.testing.assert_array_equal(groups["in_lock"], ~groups["above_lock"])
+    tip_z = K.site_positions(states)[:, 0, 2]
+    np.testing.assert_array_equal(groups["in_lock"], tip_z < PLATE_TOP)
 
 
 def test_infeasible_starts_are_refused_by_name(task, path):
@@ -527,7 +541,15 @@ def test_train_smoke_sg_pmn_through_the_cli(tmp_path, cache):
     assert result.returncode == 0, result.stderr
     config = json.loads((out / "config.json").read_text())
     assert config["task"] == "key-insertion" and config["task_options"]["starts"] == COUNT
-    assert (out / "metrics.csv").read_text().count("\n") >= 3
+    with (out / "metrics.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) >= 2
+    for row in rows:  # evaluation reports the starts in the lock and above it apart
+        parts = [float(row[f"success_rate_{g}"]) for g in ("in_lock", "above_lock")]
+        assert all(np.isnan(p) or 0.0 <= p <= 1.0 for p in parts)
+        overall = float(row["success_rate"])
+        low, high = np.nanmin(parts), np.nanmax(parts)
+        assert low - 1e-9 <= overall <= high + 1e-9  # a mix of the two
 
 
 def test_train_starts_from_the_tasks_own_defaults_and_options_win():

@@ -97,6 +97,17 @@ class RowStepping(Protocol):
 
 
 @runtime_checkable
+class GroupsStarts(Protocol):
+    """A task whose starts fall into named groups worth reporting apart (the key insertion's
+    starts with the key in the lock and above it): ``start_groups(states)`` returns, for each
+    group's name (a lowercase identifier), a boolean mask over the rows of ``states`` (N, d).
+    Training's evaluation then writes each group's success beside the overall one
+    (``success_rate_<name>``)."""
+
+    def start_groups(self, states: np.ndarray) -> dict[str, np.ndarray]: ...
+
+
+@runtime_checkable
 class Demonstrating(Protocol):
     """A task that knows a demonstration of itself: ``demonstration()`` returns states s̄
     (L, d) of the start space from a first state to the goal, each a feasible start. Curricula

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from startcurriculum.baselines.base import DrawsStartMap, SelfPlaying, StartGenerator
-from startcurriculum.envs.base import observation_dim
+from startcurriculum.envs.base import GroupsStarts, observation_dim
 from startcurriculum.episodes import StartQueue, TrajectoryBatch, check_batch
 from startcurriculum.errors import UserError, warn
 from startcurriculum.experiments.components import make_env, make_generator
@@ -154,14 +154,23 @@ class Trainer:
         rng = stream(self.config.seed, TRUTH_ROLLOUTS, update)
         return run_episodes(self.eval_env, self.policy, starts, rng).to_batch()
 
-    def evaluate(self) -> tuple[float, int]:
-        """Goal-reaching probability under uniform starts, and the steps it cost."""
+    def evaluate(self) -> tuple[float, int, dict[str, float]]:
+        """Goal-reaching probability under uniform starts, the steps it cost, and for a task
+        that groups its starts (:class:`~startcurriculum.envs.base.GroupsStarts`) each
+        group's, as ``success_rate_<name>`` (NaN for a group no evaluation start is in)."""
         from startcurriculum.rl import run_episodes
 
         starts = evaluation_starts(self.config, self.space, self.iteration)
         rng = stream(self.config.seed, EVALUATION, self.iteration)
         episodes = run_episodes(self.eval_env, self.policy, starts, rng)
-        return float(episodes.success.mean()), int(episodes.lengths.sum())
+        groups: dict[str, float] = {}
+        if isinstance(self.eval_env, GroupsStarts):
+            for name, members in self.eval_env.start_groups(starts).items():
+                chosen = episodes.success[np.asarray(members, dtype=bool)]
+                groups[f"success_rate_{name}"] = (
+                    float(chosen.mean()) if chosen.size else float("nan")
+                )
+        return float(episodes.success.mean()), int(episodes.lengths.sum()), groups
 
     def _sample_starts(self, n: int) -> np.ndarray:
         return self.curriculum.sample(n, self.rng)
@@ -335,7 +344,7 @@ class Trainer:
     def _checkpoint_point(self, start_wall: float) -> float:
         """Evaluate, write a metrics row (and a map snapshot), checkpoint atomically."""
         t0 = time.perf_counter()
-        success_rate, steps = self.evaluate()
+        success_rate, steps, groups = self.evaluate()
         eval_time = time.perf_counter() - t0
         self.eval_steps += steps
         window = self._window
@@ -349,6 +358,7 @@ class Trainer:
             "eval_steps": self.eval_steps,
             **({"curriculum_steps": self.curriculum.extra_steps} if self.baseline else {}),
             "success_rate": success_rate,
+            **groups,
             "train_success": mean["train_success"],
             **self.curriculum.stats(),
             "kl": mean["kl"],
