@@ -27,6 +27,7 @@ This module imports torch.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -69,7 +70,7 @@ class ValueEnsemble:
             for k in range(members):
                 torch.manual_seed(int(seed) * 1000 + k)
                 widths = [space.dim, *hidden, 1]
-                nets.append([nn.Linear(a, b) for a, b in zip(widths, widths[1:], strict=False)])
+                nets.append([nn.Linear(a, b) for a, b in itertools.pairwise(widths)])
         self.weights = [
             torch.stack([net[i].weight.detach().T for net in nets]).contiguous().requires_grad_()
             for i in range(len(nets[0]))
