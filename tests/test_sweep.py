@@ -259,3 +259,36 @@ def test_a_sweep_states_its_cost_before_it_starts(tmp_path):
     )  # fmt: skip
     assert len(heard) == 1 and heard[0].startswith("cost: ") and "2 runs on 1 task" in heard[0]
     assert heard[0] in (tmp_path / "sweep" / "sweep.log").read_text()
+
+
+def test_reproduce_carries_the_opt_in_speed_settings_into_every_run(tmp_path):
+    from startcurriculum.cli import main
+
+    layout = tmp_path / "maze.txt"
+    layout.write_text(LAYOUT)
+    out = tmp_path / "fast"
+    code = main([
+        "reproduce", "long", "--seeds", "1", "--iterations", "10", "--batch-size", "200",
+        "--layout", str(layout), "--workers", "1", "--out", str(out), "--no-progress",
+        "--fisher-subsample", "5", "--critic-iters", "3", "--eval-every", "2",
+    ])  # fmt: skip
+    assert code == 0
+    runs = sorted(out.glob("*/seed_0"))
+    assert len(runs) == 2
+    for run in runs:
+        config = json.loads((run / "config.json").read_text())
+        trpo = config["trpo"]
+        assert (trpo["fisher_subsample"], trpo["critic_iters"], trpo["batch_size"]) == (5, 3, 200)
+        assert config["eval_every"] == 2
+        rows = (run / "metrics.csv").read_text().split()
+        assert [row.split(",")[0] for row in rows] == ["iteration", "10"]  # every 2nd update
+
+
+def test_a_bad_opt_in_setting_is_one_clear_error(tmp_path):
+    done = subprocess.run(
+        cli("reproduce", "long", "--out", str(tmp_path / "s"), "--critic-iters", "0"),
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 2 and not (tmp_path / "s").exists()
+    assert "--critic-iters" in done.stderr and "positive" in done.stderr

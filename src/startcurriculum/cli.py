@@ -321,6 +321,31 @@ def _add_reproduce(sub: _Subcommands) -> None:
         help="TRPO batch of every run (default: each run's own: 3200 on the grid mazes, the "
         "paper's per task on the MuJoCo ones)",
     )
+    speed = reproduce.add_argument_group(
+        "opt-in speed settings (docs/benchmarks.md: what each costs in learning; default: the "
+        "paper's)"
+    )
+    speed.add_argument(
+        "--fisher-subsample",
+        type=_positive_int,
+        default=None,
+        metavar="K",
+        help="Fisher-vector products on every K-th sample of every run (5 as OpenAI baselines)",
+    )
+    speed.add_argument(
+        "--critic-iters",
+        type=_positive_int,
+        default=None,
+        metavar="K",
+        help="L-BFGS iterations of every run's critic fit (the paper's: 25)",
+    )
+    speed.add_argument(
+        "--eval-every",
+        type=_positive_int,
+        default=None,
+        metavar="K",
+        help="evaluate (a metrics row and a checkpoint) at every K-th curriculum update only",
+    )
     reproduce.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -531,8 +556,19 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
         load_layout(args.layout)  # fail early, before anything is written
         overrides["task_options"] = {"layout": str(args.layout)}
-    if args.batch_size is not None:
-        overrides["trpo"] = {"batch_size": args.batch_size}
+    learner = {
+        key: value
+        for key, value in (
+            ("batch_size", args.batch_size),
+            ("fisher_subsample", args.fisher_subsample),
+            ("critic_iters", args.critic_iters),
+        )
+        if value is not None
+    }
+    if learner:
+        overrides["trpo"] = learner
+    if args.eval_every is not None:
+        overrides["eval_every"] = args.eval_every
     if args.address is not None and args.backend != "ray":
         raise UserError("--address names a Ray cluster; it needs --backend ray")
     executor = None
