@@ -201,14 +201,14 @@ def test_leaving_the_sphere_terminates_as_a_failure(task, path):
 def test_starts_fall_into_the_lock_or_above_it(task, path):
     """The goal's tip is in the lock, the extraction path's last state's above it; every start
     is in exactly one group, and the test's plate top is the task's."""
-    assert K.LOCK_TOP_Z == PLATE_TOP
+    assert K.IN_LOCK_Z == -0.55  # the released code's split, under the plate's top face
     states = np.stack([K.GOAL_QPOS, path[-1], *task.start_space.states[:200]])
     groups = task.start_groups(states)
     assert set(groups) == {"in_lock", "above_lock"}
     assert groups["in_lock"][0] and groups["above_lock"][1]
     np.testing.assert_array_equal(groups["in_lock"], ~groups["above_lock"])
     tip_z = K.site_positions(states)[:, 0, 2]
-    np.testing.assert_array_equal(groups["in_lock"], tip_z < PLATE_TOP)
+    np.testing.assert_array_equal(groups["in_lock"], tip_z < K.IN_LOCK_Z)
 
 
 def test_infeasible_starts_are_refused_by_name(task, path):
@@ -598,7 +598,7 @@ def test_walks_restart_evenly_over_tip_heights_so_the_set_leaves_the_lock(monkey
         return float((site_positions(states)[:, 0, 2] >= -0.525).mean())
 
     # short walks, so that they restart often (as the 230,000 set's do)
-    options = {"seed": 1, "walks": 50, "walk_length": 100}
+    options = {"seed": 1, "walks": 50, "walk_length": 100, "in_lock_share": None}
     balanced, _ = key_starts.generate_starts(3000, **options)
     monkeypatch.setattr(
         key_starts, "_restart_rows", lambda band, n, rng: rng.integers(band.shape[0], size=n)
@@ -608,6 +608,18 @@ def test_walks_restart_evenly_over_tip_heights_so_the_set_leaves_the_lock(monkey
     # plate here, against 0.53 with balanced restarts)
     assert above_plate(balanced) > 0.35
     assert above_plate(balanced) > 2 * above_plate(uniform)
+
+
+def test_the_set_has_the_released_sets_share_of_states_in_the_lock(task):
+    """At most ⌈0.307 · count⌉ states with the tip in the lock, as the authors' released set
+    (70,569 of 230,000 below z = −0.55); the walks fill the rest above it."""
+    import startcurriculum.envs.key.key_starts as key_starts
+
+    states = task.start_space.states
+    inside = key_starts.in_lock_mask(states)
+    assert inside.sum() == int(np.ceil(key_starts.IN_LOCK_SHARE * COUNT))
+    np.testing.assert_array_equal(inside, task.start_groups(states)["in_lock"])
+    assert abs(key_starts.IN_LOCK_SHARE - 0.3068) < 1e-4
 
 
 def test_the_task_demonstrates_its_insertion_for_demo_reverse(task, path):

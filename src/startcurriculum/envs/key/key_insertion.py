@@ -116,8 +116,9 @@ LOCK_BOXES = (
     ((-0.216, 0.3, -0.6715), (0.183, 0.469, 0.0205)),
     ((0.0, 0.38, -0.695), (0.183, 0.15, 0.002)),
 )
-#: the upper face of the lock's first plate layer: a tip below it is in the lock
-LOCK_TOP_Z = -0.525
+#: the lock's first plate layer's mid-plane: a tip below it is in the lock (the authors'
+#: released code splits its start set there: its "inside" states all have the tip below it)
+IN_LOCK_Z = -0.55
 #: the key's cylinders in the tool frame: (centre, half-length); all of radius KEY_RADIUS
 KEY_CYLINDERS = (
     ((0.0, 0.0, -0.1), 0.15),
@@ -485,12 +486,12 @@ class KeyInsertion(RowSteps):
         return np.ascontiguousarray(path[self.is_feasible(path)])
 
     def start_groups(self, states: np.ndarray) -> dict[str, np.ndarray]:
-        """Starts with the key's tip in the lock (below the first plate's upper face, z <
-        :data:`LOCK_TOP_Z`) and above it, as masks over joint angles (N, 7): evaluation
-        reports the two groups' success apart (:class:`~startcurriculum.envs.base.
-        GroupsStarts`)."""
+        """Starts with the key's tip in the lock (below the first plate's mid-plane, z <
+        :data:`IN_LOCK_Z`, the released code's split) and above it, as masks over joint
+        angles (N, 7): evaluation reports the two groups' success apart, as the released
+        code's does (:class:`~startcurriculum.envs.base.GroupsStarts`)."""
         tip_z = site_positions(np.asarray(states, dtype=np.float64).reshape(-1, 7))[:, 0, 2]
-        in_lock = tip_z < LOCK_TOP_Z
+        in_lock = tip_z < IN_LOCK_Z
         return {"in_lock": in_lock, "above_lock": ~in_lock}
 
     # -- geometry -------------------------------------------------------------------------

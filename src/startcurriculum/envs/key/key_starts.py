@@ -46,6 +46,7 @@ import numpy as np
 
 from startcurriculum.envs.key.key_insertion import (
     GOAL_QPOS,
+    IN_LOCK_Z,
     JOINT_HIGH,
     JOINT_LOW,
     KILL_RADIUS,
@@ -64,7 +65,12 @@ from startcurriculum.envs.mujoco.mujoco_maze import BatchedRollout, require_mujo
 #: the size of the authors' released set
 PAPER_STARTS = 230_000
 #: bump when the generator changes what it makes from the same options
-GENERATOR_VERSION = 2
+GENERATOR_VERSION = 3
+#: the share of the authors' released set with the key's tip in the lock (below the first
+#: plate's mid-plane, :data:`~startcurriculum.envs.key.key_insertion.IN_LOCK_Z`): its
+#: ``..._states_inside.npy`` holds 70,569 of the ``key_starts_230k_...`` set's states, every
+#: one with the tip below z = −0.55 (docs/settings.md §5.3)
+IN_LOCK_SHARE = 70_569 / PAPER_STARTS
 #: the tip-height bands over which walks restart evenly (m), counted up from the goal's tip
 #: height (docs/paper-settings.md §5: the tip's target z = −0.70, just above the floor)
 HEIGHT_BAND = 0.05
@@ -172,12 +178,19 @@ def generate_starts(
     stride: int = 10,
     walk_length: int = 1000,
     torque_scale: float = 1.0,
+    in_lock_share: float | None = IN_LOCK_SHARE,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``count`` feasible starts (count, 7), row 0 the goal, and each row's parent row (see
-    the module docstring)."""
+    the module docstring). With ``in_lock_share`` s, at most ⌈s · count⌉ of them have the
+    key's tip in the lock (the extraction path's included): once that many are found, walks
+    go on through the lock without recording there, until the rest are found above it (their
+    parents stay the rows their walks recorded last). None records every feasible state."""
     require_mujoco()
     if count < 1 or walks < 1 or stride < 1 or walk_length < stride:
         raise ValueError("count, walks and stride must be positive and walk_length >= stride")
+    if in_lock_share is not None and not 0.0 < in_lock_share <= 1.0:
+        raise ValueError(f"in_lock_share must be in (0, 1] or None, got {in_lock_share!r}")
+    quota = count if in_lock_share is None else int(np.ceil(in_lock_share * count))
     rng = np.random.default_rng([seed, 11])
     model = build_model()
     sim = BatchedRollout(model, stride, threads=1)
@@ -188,6 +201,7 @@ def generate_starts(
     path = extraction_path()[:count]
     found = path.shape[0]
     states[:found], parents[:found] = path, np.arange(found) - 1
+    in_lock = int(in_lock_mask(path).sum())
     sim.allocate(walks)
     band = np.empty(count, dtype=np.int64)  # each state's tip-height band
     band[:found] = _bands(states[:found])
@@ -205,7 +219,14 @@ def generate_starts(
             q = np.clip(sim.state[:, qpos : qpos + 7], JOINT_LOW, JOINT_HIGH)
             ok = np.array(stayed)
             ok[ok] = feasible_configurations(q[ok], contacts)
-            keep = np.flatnonzero(ok)[: count - found]
+            record = ok.copy()
+            if in_lock >= quota:  # the lock's share is full: record above it only
+                record &= ~in_lock_mask(q)
+            keep = np.flatnonzero(record)[: count - found]
+            inside = in_lock_mask(q[keep])
+            if in_lock + int(inside.sum()) > quota:  # the states in the lock up to the quota
+                keep = keep[~inside | (np.cumsum(inside) <= quota - in_lock)]
+            in_lock += int(in_lock_mask(q[keep]).sum())
             rows = found + np.arange(keep.shape[0])
             states[rows], parents[rows] = q[keep], last[keep]
             band[rows] = _bands(q[keep])
@@ -221,6 +242,11 @@ def generate_starts(
         sim.close()
         contacts.close()
     return states, parents
+
+
+def in_lock_mask(q: np.ndarray) -> np.ndarray:
+    """True where joint angles (N, 7) put the key's tip in the lock (z < ``IN_LOCK_Z``)."""
+    return site_positions(np.asarray(q, dtype=np.float64).reshape(-1, 7))[:, 0, 2] < IN_LOCK_Z
 
 
 def _bands(q: np.ndarray) -> np.ndarray:
@@ -254,6 +280,8 @@ def fingerprint(count: int, seed: int) -> str:
             "tolerance": PENETRATION_TOLERANCE,
             "lock": LOCK_BOXES,
             "height_band": HEIGHT_BAND,
+            "in_lock_share": IN_LOCK_SHARE,
+            "in_lock_z": IN_LOCK_Z,
         },
         sort_keys=True,
     )
