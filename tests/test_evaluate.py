@@ -220,3 +220,28 @@ def test_an_output_path_that_is_a_file_is_one_line(chain_run, tmp_path):
     (tmp_path / "taken").write_text("a file, not a directory\n")
     result = _cli("evaluate", str(chain_run), "--rollouts", "1", "--out", str(tmp_path / "taken"))
     _one_line_error(result, "cannot write to")
+
+
+def test_start_groups_are_reported_apart_and_saved(tmp_path):
+    """A task's start groups (the key insertion's in the lock, above it): each group's
+    episodes and success, NaN for an empty one, and their masks in the saved file."""
+    from startcurriculum.experiments.evaluate import StartEvaluation
+
+    evaluation = StartEvaluation(
+        iteration=4,
+        starts=np.zeros((4, 2)),
+        success=np.array([True, False, True, True]),
+        lengths=np.ones(4, dtype=np.int64),
+        distance=np.zeros(4),
+        distance_unit="state",
+        groups={
+            "in_lock": np.array([True, True, False, False]),
+            "above_lock": np.array([False, False, True, True]),
+            "nowhere": np.zeros(4, dtype=bool),
+        },
+    )
+    found = evaluation.group_success()
+    assert found["in_lock"] == (2, 0.5) and found["above_lock"] == (2, 1.0)
+    assert found["nowhere"][0] == 0 and np.isnan(found["nowhere"][1])
+    with np.load(evaluation.save(tmp_path / "e.npz")) as saved:
+        np.testing.assert_array_equal(saved["group_in_lock"], [True, True, False, False])

@@ -530,6 +530,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         f"{evaluation.success.size} new episodes, {evaluation.per_start} from each of {starts} "
         "starts (a fresh evaluation of the checkpointed policy, not the run's own rows)"
     )
+    for name, (count, rate) in evaluation.group_success().items():
+        print(f"  starts {name.replace('_', ' ')}: success {rate:.3f} over {count} episodes")
     unit = "cells" if evaluation.distance_unit == "cells" else "distance"
     print(f"{unit + ' from the goal, [low, high)':>30}  episodes  success")
     for low, high, count, rate in evaluation.by_distance():

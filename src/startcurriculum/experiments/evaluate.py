@@ -12,12 +12,13 @@ changed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 
+from startcurriculum.envs.base import GroupsStarts
 from startcurriculum.errors import UserError, warn
 from startcurriculum.experiments.config import TrainConfig
 from startcurriculum.experiments.rundir import RunDirectory, atomic_write
@@ -47,6 +48,17 @@ class StartEvaluation:
     #: the grid's free mask and goal cell, for drawing
     free: np.ndarray | None = None
     goal: np.ndarray | None = None
+    #: for a task that groups its starts (the key insertion: in the lock, above it), each
+    #: group's mask over the episodes (:class:`~startcurriculum.envs.base.GroupsStarts`)
+    groups: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def group_success(self) -> dict[str, tuple[int, float]]:
+        """Each start group's episodes and success rate (NaN for an empty group)."""
+        out = {}
+        for name, members in self.groups.items():
+            chosen = self.success[members]
+            out[name] = (int(chosen.size), float(chosen.mean()) if chosen.size else float("nan"))
+        return out
 
     @property
     def success_rate(self) -> float:
@@ -100,6 +112,7 @@ class StartEvaluation:
         }
         if self.cell_success is not None:
             arrays.update(cell_success=self.cell_success, free=self.free, goal=self.goal)
+        arrays.update({f"group_{name}": members for name, members in self.groups.items()})
         atomic_write(path, lambda handle: np.savez_compressed(handle, **arrays))
         return path
 
@@ -162,6 +175,11 @@ def evaluate_run(
             reseed(seed_key(config.seed, PER_START, iteration, seed, 1))
         torch.set_num_threads(1)
         episodes = run_episodes(env, policy, starts, rng)
+        groups = (
+            {k: np.asarray(v, dtype=bool) for k, v in env.start_groups(starts).items()}
+            if isinstance(env, GroupsStarts)
+            else {}
+        )
     finally:
         torch.set_num_threads(threads)
         close = getattr(env, "close", None)
@@ -182,6 +200,7 @@ def evaluate_run(
             success=success,
             lengths=lengths,
             per_start=per_start,
+            groups=groups,
         )
     index = cells.cell_index(starts)
     inside = index >= 0
@@ -200,4 +219,5 @@ def evaluate_run(
         success=success,
         lengths=lengths,
         per_start=per_start,
+        groups=groups,
     )
