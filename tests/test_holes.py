@@ -151,3 +151,24 @@ def test_the_gymnasium_maze_slips_the_same_way_under_the_same_seed() -> None:
 
     assert walk(4) == walk(4)
     assert walk(4) != walk(5)
+
+
+def test_a_lakes_map_snapshot_holds_its_holes_and_draws_them(tmp_path: Path) -> None:
+    from startcurriculum.experiments.config import TrainConfig
+    from startcurriculum.experiments.train import train
+    from startcurriculum.report.maps import load_snapshot, map_snapshots, plot_maps
+
+    config = TrainConfig.from_dict(
+        {
+            "task": "maze-discrete",
+            "task_options": {"layout": "gen:frozen:8x6:2", "horizon": 30},
+            "iterations": 5,
+            "map_every": 5,
+            "trpo": {"batch_size": 300},
+        }
+    )
+    train(config, tmp_path / "run")
+    snapshots = map_snapshots(tmp_path / "run")  # iteration 0's and 5's
+    arrays = load_snapshot(snapshots[5])
+    np.testing.assert_array_equal(arrays["holes"], generate_maze("frozen", 8, 6, 2).holes)
+    assert plot_maps(tmp_path / "run", 5, tmp_path / "maps.png").stat().st_size > 0

@@ -232,6 +232,9 @@ class Trainer:
             arrays["score"] = grid_gradient_norm(values, grid.free, self._half_one_sided)
             arrays["free"] = grid.free
             arrays["goal"] = np.asarray(grid.goal)
+            holes = getattr(getattr(self.env, "layout", None), "holes", None)
+            if isinstance(holes, np.ndarray) and holes.shape == grid.free.shape:
+                arrays["holes"] = holes  # the discrete maze's, drawn apart from walls
         self.run.save_map(self.iteration, **arrays)
 
     def _drawn_map(self, rng: np.random.Generator) -> dict[str, np.ndarray]:

@@ -111,6 +111,13 @@ def plot_maps(
                 goal[0], goal[1], marker="*", markersize=12, color=GOAL_COLOUR,
                 markeredgecolor="white", linestyle="none", label="goal",
             )  # fmt: skip
+        if "holes" in arrays:  # holes are masked like walls; a ring tells them apart
+            hx, hy = np.nonzero(np.asarray(arrays["holes"], dtype=bool))
+            axes.plot(
+                hx, hy, marker="o", markersize=8, markeredgewidth=1.5, fillstyle="none",
+                color="#9ecae1",
+                linestyle="none", label="hole",
+            )  # fmt: skip
         axes.set_title(title)
         axes.set_xlabel("x")
         axes.set_ylabel("y")
