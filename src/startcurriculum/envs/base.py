@@ -107,6 +107,18 @@ class GroupsStarts(Protocol):
     def start_groups(self, states: np.ndarray) -> dict[str, np.ndarray]: ...
 
 
+def group_success(
+    groups: dict[str, np.ndarray], success: np.ndarray
+) -> dict[str, tuple[int, float]]:
+    """Each start group's episodes and success rate (NaN for a group no episode is in), from
+    its mask over the episodes and their outcomes."""
+    out = {}
+    for name, members in groups.items():
+        chosen = np.asarray(success)[np.asarray(members, dtype=bool)]
+        out[name] = (int(chosen.size), float(chosen.mean()) if chosen.size else float("nan"))
+    return out
+
+
 @runtime_checkable
 class Demonstrating(Protocol):
     """A task that knows a demonstration of itself: ``demonstration()`` returns states s̄

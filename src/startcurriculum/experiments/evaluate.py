@@ -18,7 +18,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from startcurriculum.envs.base import GroupsStarts
+from startcurriculum.envs.base import GroupsStarts, group_success
 from startcurriculum.errors import UserError, warn
 from startcurriculum.experiments.config import TrainConfig
 from startcurriculum.experiments.rundir import RunDirectory, atomic_write
@@ -54,11 +54,7 @@ class StartEvaluation:
 
     def group_success(self) -> dict[str, tuple[int, float]]:
         """Each start group's episodes and success rate (NaN for an empty group)."""
-        out = {}
-        for name, members in self.groups.items():
-            chosen = self.success[members]
-            out[name] = (int(chosen.size), float(chosen.mean()) if chosen.size else float("nan"))
-        return out
+        return group_success(self.groups, self.success)
 
     @property
     def success_rate(self) -> float:

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from startcurriculum.baselines.base import DrawsStartMap, SelfPlaying, StartGenerator
-from startcurriculum.envs.base import GroupsStarts, observation_dim
+from startcurriculum.envs.base import GroupsStarts, group_success, observation_dim
 from startcurriculum.episodes import StartQueue, TrajectoryBatch, check_batch
 from startcurriculum.errors import UserError, warn
 from startcurriculum.experiments.components import make_env, make_generator
@@ -165,11 +165,8 @@ class Trainer:
         episodes = run_episodes(self.eval_env, self.policy, starts, rng)
         groups: dict[str, float] = {}
         if isinstance(self.eval_env, GroupsStarts):
-            for name, members in self.eval_env.start_groups(starts).items():
-                chosen = episodes.success[np.asarray(members, dtype=bool)]
-                groups[f"success_rate_{name}"] = (
-                    float(chosen.mean()) if chosen.size else float("nan")
-                )
+            found = group_success(self.eval_env.start_groups(starts), episodes.success)
+            groups = {f"success_rate_{name}": rate for name, (_, rate) in found.items()}
         return float(episodes.success.mean()), int(episodes.lengths.sum()), groups
 
     def _sample_starts(self, n: int) -> np.ndarray:
