@@ -112,6 +112,34 @@ def test_success_within_half_a_unit_terminates_with_reward_one(maze):
     assert result.reward.dtype == np.float32
 
 
+def test_the_factor_options_cell_size_goal_tolerance_and_the_horizon():
+    """The point-maze factor study's options: a coarser map whose 0.5-cells are unions of
+    four 0.25-cells (132 free cells for 528), a wider success radius, a bootstrapped horizon."""
+    coarse = PointMaze(cell_size=0.5)
+    space = coarse.start_space
+    assert space.shape == (28, 28) and len(space.free_cells) == 132
+    coords = np.stack(np.unravel_index(space.initial_index, space.shape), axis=1)
+    assert sorted(map(tuple, coords.tolist())) == [(21, 21), (21, 22), (22, 21), (22, 22)]
+    assert np.all(np.abs(space.sample_initial(200, np.random.default_rng(0)) - 10.0) <= 0.5)
+    fine = PointMaze().start_space
+    # every 0.5-cell is free exactly where its four 0.25-cells are
+    blocks = fine.free.reshape(28, 2, 28, 2).transpose(0, 2, 1, 3).reshape(28, 28, 4)
+    np.testing.assert_array_equal(space.free, blocks.all(axis=2))
+    np.testing.assert_array_equal(space.free, blocks.any(axis=2))
+    wide = PointMaze(goal_tolerance=1.0)
+    wide.reset(np.array([[9.2, 10.0], [8.9, 10.0]]))  # 0.8 and 1.1 from the goal
+    np.testing.assert_array_equal(wide.step(np.zeros((2, 2))).success, [True, False])
+    assert PointMaze().horizon_is_terminal
+    assert not PointMaze(horizon_is_terminal=False).horizon_is_terminal
+    options = {"cell_size": 0.5, "goal_tolerance": 1.0, "horizon_terminal": False}
+    task = make_task("maze-point", options)
+    assert task.start_space.shape == (28, 28) and not task.horizon_is_terminal
+    with pytest.raises(UserError, match="does not divide"):
+        PointMaze(cell_size=0.3)
+    with pytest.raises(UserError, match="goal_tolerance"):
+        PointMazeSettings(goal_tolerance=0.0)
+
+
 def test_observation_layout_and_wall_flags(maze):
     obs = maze.reset(np.array([[10.0, 9.6], [6.0, 6.0], [1.52, 1.52], [2.0, 10.48]]))
     assert obs.dtype == np.float32 and obs.shape == (4, 12)

@@ -140,11 +140,18 @@ class PointMaze(RowSteps):
         The ball's mass (not in the paper; see the module docstring).
     threads:
         Worker threads of the rollout pool; 1 steps on the calling thread.
+    cell_size:
+        Side of the start space's cells (paper: 0.25, 56 × 56 over [−1, 13]²): the cells of
+        the PMM, of SG's gradient and of the grid evaluation. It must divide the box's 14.
+    goal_tolerance:
+        Success radius around the goal (paper: 0.5).
+    horizon_is_terminal:
+        rllab, which the authors' released implementation trains with, ends every path at
+        the horizon and bootstraps with 0 there: the time limit is part of the task, as in
+        the mazes (the default, True). False bootstraps the critic at the horizon instead.
     """
 
-    #: rllab, which the authors' released implementation trains with, ends every path at the
-    #: horizon and bootstraps with 0 there: the time limit is part of the task, as in the mazes
-    horizon_is_terminal = True
+    horizon_is_terminal: bool
     control_range = CONTROL_RANGE
     #: RC's walks run the dynamics (velocity carries over), reset once per walk at its seed:
     #: that is RC's own Brownian motion on its MuJoCo tasks. The mazes' per-step velocity
@@ -158,11 +165,17 @@ class PointMaze(RowSteps):
         horizon: int = 500,
         mass: float = 10.0,
         threads: int = 1,
+        cell_size: float = CELL_SIZE,
+        goal_tolerance: float = GOAL_TOLERANCE,
+        horizon_is_terminal: bool = True,
     ):
         require_mujoco()
         self.horizon = positive("horizon", horizon, int)
         self.mass = positive("mass", mass)
         self.threads = positive("threads", threads, int)
+        self.cell_size = positive("cell_size", cell_size)
+        self.goal_tolerance = positive("goal_tolerance", goal_tolerance)
+        self.horizon_is_terminal = bool(horizon_is_terminal)
         if layout is None:
             layout = G_MAZE
         elif not isinstance(layout, MazeLayout):
@@ -178,13 +191,13 @@ class PointMaze(RowSteps):
         self._goal = BLOCK_SIZE * np.asarray(layout.goal, dtype=np.float64)
         low = np.full(2, -BLOCK_SIZE / 2)
         high = BLOCK_SIZE * np.array([nx, ny], dtype=np.float64) - BLOCK_SIZE / 2
-        around = np.round((self._goal - low) / CELL_SIZE).astype(np.int64)
+        around = np.round((self._goal - low) / self.cell_size).astype(np.int64)
         initial = np.array([[around[0] + dx, around[1] + dy] for dx in (-1, 0) for dy in (-1, 0)])
         self.start_space = BoxStartSpace(
             low=low,
             high=high,
             feasible=self.is_feasible,
-            cell_size=CELL_SIZE,
+            cell_size=self.cell_size,
             goal=self._goal,
             initial_cells=initial,
         )
@@ -317,7 +330,7 @@ class PointMaze(RowSteps):
     def _outcome(self, states: np.ndarray) -> StepResult:
         pos = states[:, self._qpos : self._qpos + 2]
         offset = pos - self._goal
-        success = np.einsum("ij,ij->i", offset, offset) <= GOAL_TOLERANCE**2
+        success = np.einsum("ij,ij->i", offset, offset) <= self.goal_tolerance**2
         return StepResult(self._observation(states), success.astype(np.float32), success, success)
 
 
@@ -363,10 +376,26 @@ class PointMazeSettings:
     threads: int = field(
         default=1, metadata={"help": "MuJoCo rollout threads per task (1: no pool)"}
     )
+    cell_size: float = field(
+        default=CELL_SIZE,
+        metadata={
+            "help": "side of the start cells: PMM, SG and the grid evaluation (paper: 0.25; "
+            "must divide 14)"
+        },
+    )
+    goal_tolerance: float = field(
+        default=GOAL_TOLERANCE, metadata={"help": "success radius around the goal (paper: 0.5)"}
+    )
+    horizon_terminal: bool = field(
+        default=True,
+        metadata={"help": "the horizon ends the task: no bootstrap there (rllab's, our reading)"},
+    )
 
     def __post_init__(self) -> None:
         positive("horizon", self.horizon, int)
         positive("mass", self.mass)
+        positive("cell_size", self.cell_size)
+        positive("goal_tolerance", self.goal_tolerance)
         check_threads(self.threads)
 
 
@@ -385,4 +414,7 @@ def make_point_maze(settings: PointMazeSettings) -> PointMaze:
         horizon=settings.horizon,
         mass=settings.mass,
         threads=settings.threads,
+        cell_size=settings.cell_size,
+        goal_tolerance=settings.goal_tolerance,
+        horizon_is_terminal=settings.horizon_terminal,
     )
