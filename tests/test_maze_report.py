@@ -261,3 +261,51 @@ def test_the_point_benchmark_runs_fig6a_settings_with_the_default():
     default = TrainConfig.from_dict({**point.common, **point.methods["sg-pmm-u0.5"]}).validate()
     assert default.task == "maze-point" and default.uniform_share == 0.5
     assert (point.default_seeds, point.default_iterations) == (3, 500)
+
+
+def test_the_point_factor_study_changes_one_thing_per_run():
+    """Every run of point-factors is fig6a's SG PMM or RC with exactly one setting changed
+    (the cell size brings its evaluation rollouts with it: 528 episodes either way)."""
+    from startcurriculum.experiments.config import TrainConfig
+    from startcurriculum.experiments.sweep import merge_settings
+
+    study, fig6a = PRESETS["point-factors"], PRESETS["fig6a"]
+
+    def flat(config: dict, prefix: str = "") -> dict:
+        out = {}
+        for key, value in config.items():
+            if isinstance(value, dict) and value:
+                out.update(flat(value, f"{prefix}{key}."))
+            else:
+                out[prefix + key] = value
+        return out
+
+    base = {
+        slug: flat(
+            TrainConfig.from_dict(merge_settings(fig6a.common, fig6a.methods[slug]))
+            .validate()
+            .to_dict()
+        )
+        for slug in ("sg-pmm", "rc")
+    }
+    expected = {
+        "sg-pmm": set(),
+        "rc": set(),
+        "sg-pmm-cell0.5": {"task_options.cell_size", "eval_rollouts"},
+        "sg-pmm-keep": {"performance_options.unvisited"},
+        "sg-pmm-full-one-sided": {"selector_options.half_one_sided"},
+        "sg-pmm-tol1.0": {"task_options.goal_tolerance"},
+        "rc-tol1.0": {"task_options.goal_tolerance"},
+        "sg-pmm-bootstrap": {"task_options.horizon_terminal"},
+        "rc-bootstrap": {"task_options.horizon_terminal"},
+        "sg-pmm-batch10k": {"trpo.batch_size"},
+        "rc-batch10k": {"trpo.batch_size"},
+    }
+    assert set(study.methods) == set(expected)
+    for slug, changed in expected.items():
+        config = TrainConfig.from_dict(merge_settings(study.common, study.methods[slug]))
+        mine = flat(config.validate().to_dict())
+        reference = base["rc" if slug.startswith("rc") else "sg-pmm"]
+        differs = {k for k in set(mine) | set(reference) if mine.get(k) != reference.get(k)}
+        assert differs == changed, slug
+    assert (study.default_seeds, study.default_iterations) == (2, 500)

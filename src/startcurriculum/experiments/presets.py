@@ -592,6 +592,43 @@ PRESETS["benchmark-point"] = Preset(
 )
 
 
+#: The point-maze factor study (issue "why RC beats SG on the point maze"): SG PMM and RC on
+#: fig6a's settings, then one factor changed at a time. Cell size 0.5 (the paper's map has
+#: 0.25; on a map SG's probe is one cell, so this is also SG's probe step) with 4 evaluation
+#: rollouts per cell, so that every run evaluates 528 episodes uniform over the same region;
+#: the PMM's unvisited cells keeping their value; SG's full one-sided differences at walls;
+#: a success radius of 1.0 (paper: 0.5); a bootstrapped horizon (ours: terminal); batch 10,000
+#: (paper: 20,000). Where a factor changes the task or the learner, RC gets it too.
+_POINT_SG = PRESETS["fig6a"].methods["sg-pmm"]
+_POINT_RC = PRESETS["fig6a"].methods["rc"]
+_POINT_FACTORS: dict[str, dict[str, object]] = {
+    "tol1.0": {"task_options": {"goal_tolerance": 1.0}},
+    "bootstrap": {"task_options": {"horizon_terminal": False}},
+    "batch10k": {"trpo": {"batch_size": 10000}},
+}
+PRESETS["point-factors"] = Preset(
+    name="point-factors",
+    description="Why RC beats SG PMM on the point G-maze (ours): SG PMM and RC on fig6a's "
+    "settings, then one factor at a time (cell size 0.5, unvisited cells keep their value, "
+    "SG's full one-sided differences, success radius 1.0, a bootstrapped horizon, batch "
+    "10,000; RC too where the factor changes the task or the learner). docs/results.md.",
+    methods={
+        "sg-pmm": dict(_POINT_SG),
+        "rc": dict(_POINT_RC),
+        "sg-pmm-cell0.5": {**_POINT_SG, "task_options": {"cell_size": 0.5}, "eval_rollouts": 4},
+        "sg-pmm-keep": {**_POINT_SG, "performance_options": {"unvisited": "keep"}},
+        "sg-pmm-full-one-sided": {**_POINT_SG, "selector_options": {"half_one_sided": False}},
+        **{f"sg-pmm-{name}": {**_POINT_SG, **change} for name, change in _POINT_FACTORS.items()},
+        **{f"rc-{name}": {**_POINT_RC, **change} for name, change in _POINT_FACTORS.items()},
+    },
+    common=dict(PRESETS["fig6a"].common),
+    paper_seeds=0,
+    paper_iterations=0,
+    default_seeds=2,
+    default_iterations=500,
+)
+
+
 def get_preset(name: str) -> Preset:
     try:
         return PRESETS[name]
