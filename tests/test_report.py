@@ -596,6 +596,23 @@ def test_group_by_a_nested_config_key(tmp_path: Path) -> None:
     assert [name for _, name in groups] == ["SG PMM (layout=a.txt)", "SG PMM (layout=b.txt)"]
 
 
+def test_a_factor_studys_groups_are_named_by_what_each_changed(tmp_path: Path) -> None:
+    """Three or more groups: the value most share is left out of the names, so the baseline
+    keeps the plain name and each variant shows only its own change."""
+    variants = {"base": (3200, "a.txt"), "batch": (1600, "a.txt"), "layout": (3200, "b.txt")}
+    for name, (batch, layout) in variants.items():
+        for seed in (0, 1):
+            run = write_run(tmp_path / name / f"seed_{seed}", "maze/sg/pmm", seed, rows_of([0.1]))
+            _update_config(run, task_options={"layout": layout}, trpo={"batch_size": batch})
+    groups = group_runs(find_runs(tmp_path), group_by=["trpo.batch_size", "layout"])
+    named = {name: {run.path.parent.name for run in runs} for (_, name), runs in groups.items()}
+    assert named == {
+        "SG PMM": {"base"},
+        "SG PMM (batch_size=1600)": {"batch"},
+        "SG PMM (layout=b.txt)": {"layout"},
+    }
+
+
 def test_label_template_names_the_groups(tmp_path: Path) -> None:
     _two_layouts(tmp_path / "runs")
     write_report(

@@ -608,7 +608,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
         paths = write_maze_report([args.out], args.out / "report")
     else:  # with --only, the other methods' runs may be part-trained
-        paths = write_report(args.out, finished_only=args.only is not None)
+        paths = write_report(
+            args.out, finished_only=args.only is not None, group_by=preset.group_by
+        )
     for path in paths:
         print(path)
     return 0

@@ -58,6 +58,9 @@ class Preset:
     #: what ``reproduce`` writes at the end: "curves" (``report``: one curve per method and
     #: task) or "mazes" (``maze report``: per generated maze, and across them)
     report: str = "curves"
+    #: config keys the "curves" report also groups runs by (methods that differ in more than
+    #: their curriculum and PM model, e.g. a factor study's variants), named by their values
+    group_by: tuple[str, ...] = ()
 
     @property
     def tasks(self) -> list[str]:
@@ -626,6 +629,14 @@ PRESETS["point-factors"] = Preset(
     paper_iterations=0,
     default_seeds=2,
     default_iterations=500,
+    group_by=(
+        "task_options.cell_size",
+        "performance_options.unvisited",
+        "selector_options.half_one_sided",
+        "task_options.goal_tolerance",
+        "task_options.horizon_terminal",
+        "trpo.batch_size",
+    ),
 )
 
 

@@ -15,6 +15,7 @@ import contextlib
 import json
 import os
 import re
+from collections import Counter
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -341,7 +342,9 @@ def group_runs(
     its runs must agree in every other setting but the seed, or this raises a
     :class:`UserError` naming the keys in which they differ. A group is named by ``label``
     (see :func:`render_label`), by default the method plus ``(key=value, …)`` for each
-    ``group_by`` key whose value differs between the groups of that method.
+    ``group_by`` key whose value differs between the groups of that method, leaving out the
+    value most of them share where there is one (a factor study's baseline keeps the
+    method's plain name, each variant shows what it changed).
     """
     runs = list(runs)
     group_by = [key.strip() for key in group_by if key.strip()]
@@ -367,7 +370,7 @@ def group_runs(
             shown = [
                 f"{key.rsplit('.', 1)[-1]}={value}"
                 for k, (key, value) in enumerate(zip(group_by, values, strict=True))
-                if len({sibling[k] for sibling in siblings}) > 1
+                if _sets_apart(value, [sibling[k] for sibling in siblings])
             ]
             name = method + (f" ({', '.join(shown)})" if shown else "")
         if (task, name) in named:
@@ -386,6 +389,19 @@ def group_runs(
         origin[task, name] = values
     order = sorted(named, key=lambda key: (key[0], key[1] != "UST", key[1]))
     return {key: named[key] for key in order}
+
+
+def _sets_apart(value: str, values: list[str]) -> bool:
+    """Whether a group's name shows its ``value`` of a key, given every sibling group's
+    (``values``, its own included): not when all agree, nor when the value is the one most
+    siblings share (so a study's baseline keeps the plain name and each variant shows only
+    what it changed); where no value is shared by more siblings than any other, always."""
+    counts = Counter(values)
+    if len(counts) == 1:
+        return False
+    ranked = counts.most_common(2)
+    has_mode = ranked[0][1] > 1 and ranked[0][1] > ranked[1][1]
+    return not (has_mode and value == ranked[0][0])
 
 
 def _check_agreement(task: str, method: str, members: list[Run], group_by: Sequence[str]) -> None:
