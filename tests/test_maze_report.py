@@ -117,6 +117,29 @@ def test_per_maze_scores_and_gains(study: Path, tmp_path: Path):
     assert "| perfect-1-corner | SG PMM | 3 |" in text and "+0.200" in text
 
 
+def test_runs_of_one_method_with_other_settings_are_rows_of_their_own(tmp_path: Path):
+    """A study's variants (the same curriculum and PM model, one setting changed) are never
+    pooled: each is a row named by the setting that sets it apart."""
+    root = tmp_path / "variants"
+    for seed in range(2):
+        write_run(root, PERFECT, "ust", seed, (0.0, 0.2, 0.4))
+        write_run(root, PERFECT, "sg", seed, (0.2, 0.4, 0.6))
+        for variant, change, success in (
+            ("sg-l1", {"update_every": 1}, (0.1, 0.1, 0.1)),
+            ("sg-eval2", {"eval_every": 2}, (0.9,) * 3),
+        ):
+            run = write_run(root, PERFECT, variant, seed, success)
+            config = json.loads((run / "config.json").read_text())
+            config |= {"curriculum": "sg", **change}
+            (run / "config.json").write_text(json.dumps(config))
+    write_maze_report([root], tmp_path / "out")
+    rows = {row["method"]: row for row in rows_of(tmp_path / "out" / "mazes.csv")}
+    assert set(rows) == {"UST", "SG PMM", "SG PMM (update_every=1)", "SG PMM (eval_every=2)"}
+    assert float(rows["SG PMM (update_every=1)"]["auc_mean"]) == pytest.approx(0.1)
+    assert float(rows["SG PMM (eval_every=2)"]["auc_mean"]) == pytest.approx(0.9)
+    assert float(rows["SG PMM"]["auc_mean"]) == pytest.approx(0.4)
+
+
 def test_across_mazes_kinds_and_the_success_rule(study: Path, tmp_path: Path):
     write_maze_report([study], tmp_path / "out")
     rows = rows_of(tmp_path / "out" / "across.csv")
@@ -309,3 +332,29 @@ def test_the_point_factor_study_changes_one_thing_per_run():
         differs = {k for k in set(mine) | set(reference) if mine.get(k) != reference.get(k)}
         assert differs == changed, slug
     assert (study.default_seeds, study.default_iterations) == (2, 500)
+
+
+def test_the_causes_preset_changes_one_thing_of_sg_pmm_and_evaluates_at_the_same_iterations():
+    from startcurriculum.experiments.config import TrainConfig
+
+    causes, tuning = PRESETS["benchmark-causes"], PRESETS["benchmark-tuning"]
+    maze = "rooms-1-corner"
+    for slug in ("ust", "sg-pmm"):  # the same runs as the tuning set's: copied in, skipped
+        same = [
+            TrainConfig.from_dict({**p.common, **p.methods[f"{maze}.{slug}"]}).validate().to_dict()
+            for p in (causes, tuning)
+        ]
+        assert same[0] == same[1]
+    sg = TrainConfig.from_dict({**causes.common, **causes.methods[f"{maze}.sg-pmm"]}).validate()
+    variants = {
+        slug: TrainConfig.from_dict(
+            {**causes.common, **causes.methods[f"{maze}.{slug}"]}
+        ).validate()
+        for slug in ("sg-pmm-keep", "sg-pmm-l1", "sg-pmm-full-one-sided")
+    }
+    assert variants["sg-pmm-keep"].performance_options["unvisited"] == "keep"
+    assert not variants["sg-pmm-full-one-sided"].selector_options["half_one_sided"]
+    l1 = variants["sg-pmm-l1"]
+    # evaluations every 5 iterations either way
+    assert l1.update_every * l1.eval_every == sg.update_every * sg.eval_every == 5
+    assert len(causes.methods) == 12 * 5 and causes.default_seeds == 3

@@ -470,6 +470,19 @@ BENCHMARK_METHODS: dict[str, dict[str, object]] = {
     "demo-reverse": {"curriculum": "demo-reverse", "performance": "pmm"},
     "plr": {"curriculum": "plr", "performance": "pmm"},
     "vds": {"curriculum": "vds", "performance": "pmm"},
+    # the candidate causes of SG's losses on easy mazes (``benchmark-causes``), one at a time
+    "sg-pmm-keep": {
+        "curriculum": "sg",
+        "performance": "pmm",
+        "performance_options": {"unvisited": "keep"},
+    },
+    # evaluated every 5th update: the same iterations as the others' every update
+    "sg-pmm-l1": {"curriculum": "sg", "performance": "pmm", "update_every": 1, "eval_every": 5},
+    "sg-pmm-full-one-sided": {
+        "curriculum": "sg",
+        "performance": "pmm",
+        "selector_options": {"half_one_sided": False},
+    },
 }
 
 
@@ -484,6 +497,11 @@ BENCHMARK_NEWER_METHODS = (
     "ust", "sg-pmm", "sg-pmm-u0.5", "learnability-pmm", "sg-graph-pmm", "alp-gmm",
     "demo-reverse", "plr", "vds",
 )  # fmt: skip
+#: ``benchmark-causes``: why SG loses to UST on easy mazes, one candidate cause at a time
+#: (docs/benchmark.md): the PMM's unvisited cells keeping their value instead of reading 0,
+#: a curriculum update every iteration instead of every l = 5, SG's one-sided differences at
+#: walls without the ½; beside UST and SG PMM, whose runs equal benchmark-tuning's
+BENCHMARK_CAUSES_METHODS = ("ust", "sg-pmm", "sg-pmm-keep", "sg-pmm-l1", "sg-pmm-full-one-sided")
 
 
 def _benchmark_methods(
@@ -529,6 +547,16 @@ for _split, _mazes, _paper, _methods, _what in (
         BENCHMARK_NEWER_METHODS,
         "the methods since the paper (learnability, SG on a graph, ALP-GMM, reverse along a "
         "demonstration, PLR, VDS) beside UST, SG PMM and SG PMM +0.5 UST on the tuning set's 12 "
+        "mazes",
+    ),
+    (
+        "causes",
+        BENCHMARK_TUNING_MAZES,
+        False,
+        BENCHMARK_CAUSES_METHODS,
+        "why SG loses to uniform starts on easy mazes, one candidate cause at a time: SG PMM "
+        "with unvisited cells keeping their value, with an update every iteration, and with "
+        "full one-sided differences at walls, beside UST and SG PMM on the tuning set's 12 "
         "mazes",
     ),
 ):

@@ -48,7 +48,7 @@ from startcurriculum.report.groups import (
     new_figure,
 )
 from startcurriculum.report.maps import load_snapshot, map_snapshots
-from startcurriculum.report.runs import Run, find_runs
+from startcurriculum.report.runs import Run, find_runs, split_by_settings
 from startcurriculum.report.stats import (
     area_under_curve,
     bootstrap_ci,
@@ -115,7 +115,9 @@ def maze_facts(layout: str) -> dict[str, Any]:
 
 
 def study_groups(runs: Sequence[Run]) -> dict[tuple[str, str], dict[str, AlignedGroup]]:
-    """Finished discrete-maze runs: maze key → method label → their aligned group."""
+    """Finished discrete-maze runs: maze key → method label → their aligned group; runs of one
+    method that differ in more than the seed are split, each part named by what sets it apart
+    (:func:`~startcurriculum.report.runs.split_by_settings`)."""
     members: dict[tuple[str, str], dict[str, list[Run]]] = {}
     for run in runs:
         if run.task != "maze-discrete" or not (run.path / "done.json").exists():
@@ -124,8 +126,14 @@ def study_groups(runs: Sequence[Run]) -> dict[tuple[str, str], dict[str, Aligned
     groups: dict[tuple[str, str], dict[str, AlignedGroup]] = {}
     for key in sorted(members):
         name = maze_name(*key)
-        for label in sorted(members[key], key=lambda label: (label != REFERENCE, label)):
-            group = align_group(name, label, sorted(members[key][label], key=lambda r: r.path))
+        # runs of one method that differ in a setting (a study's variants) are separate rows
+        split = {
+            part: runs
+            for label, runs in members[key].items()
+            for part, runs in split_by_settings(label, runs).items()
+        }
+        for label in sorted(split, key=lambda label: (label != REFERENCE, label)):
+            group = align_group(name, label, sorted(split[label], key=lambda r: r.path))
             if group is not None:
                 groups.setdefault(key, {})[label] = group
     return groups

@@ -391,6 +391,34 @@ def group_runs(
     return {key: named[key] for key in order}
 
 
+def split_by_settings(label: str, members: Sequence[Run]) -> dict[str, list[Run]]:
+    """Runs of one method (``label``) split by every setting but the seed in which they differ,
+    each part named ``label (key=value, …)`` by what sets it apart (see :func:`group_runs`'s
+    naming); runs that agree stay one group under ``label``."""
+    members = list(members)
+    reference = _comparable(members[0].config, ())
+    keys: list[str] = []
+    for run in members[1:]:
+        for key in differing_keys(reference, _comparable(run.config, ())):
+            if key not in keys:
+                keys.append(key)
+    if not keys:
+        return {label: members}
+    parts: dict[tuple[str, ...], list[Run]] = {}
+    for run in members:
+        values = tuple(format_value(config_value(run.config, key)) for key in keys)
+        parts.setdefault(values, []).append(run)
+    named: dict[str, list[Run]] = {}
+    for values, runs in parts.items():
+        shown = [
+            f"{key.rsplit('.', 1)[-1]}={value}"
+            for k, (key, value) in enumerate(zip(keys, values, strict=True))
+            if _sets_apart(value, [other[k] for other in parts])
+        ]
+        named[label + (f" ({', '.join(shown)})" if shown else "")] = runs
+    return named
+
+
 def _sets_apart(value: str, values: list[str]) -> bool:
     """Whether a group's name shows its ``value`` of a key, given every sibling group's
     (``values``, its own included): not when all agree, nor when the value is the one most
