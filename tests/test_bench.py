@@ -36,7 +36,12 @@ def test_the_iteration_profile_books_every_part_once(monkeypatch):
     pytest.importorskip("torch")
     from startcurriculum.errors import UserError
     from startcurriculum.experiments.config import TrainConfig
-    from startcurriculum.experiments.profile import PARTS, profile_config, profile_training
+    from startcurriculum.experiments.profile import (
+        PARTS,
+        PROFILED,
+        profile_config,
+        profile_training,
+    )
     from startcurriculum.rl.config import TRPOConfig
 
     config = TrainConfig(iterations=1, trpo=TRPOConfig(batch_size=400))
@@ -52,6 +57,8 @@ def test_the_iteration_profile_books_every_part_once(monkeypatch):
     assert profile.seconds["rollout: physics"] == 0.0  # the discrete maze has no simulator
     assert "| **total** |" in profile.table()
     assert profile_config("maze-point")[:2] == ("fig6a", "sg-pmm")
+    for task in PROFILED:  # every profiled run exists in its preset and trains on its task
+        assert profile_config(task)[2].task == task
     with pytest.raises(UserError, match="no profile for task 'nope'; valid are: maze-discrete"):
         profile_config("nope")
 

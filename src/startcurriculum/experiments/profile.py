@@ -34,7 +34,7 @@ from startcurriculum.experiments.config import TrainConfig
 
 #: the configuration profiled for each task: (preset, method)
 PROFILED = {
-    "maze-discrete": ("fig2a", "sg-pmm"),
+    "maze-discrete": ("fig2b", "sg-pmm"),  # SG over the PMM of training rollouts
     "maze-continuous": ("fig3", "sg-pmm"),
     "maze-point": ("fig6a", "sg-pmm"),
     "maze-ant": ("fig6b", "sg-pmm"),
