@@ -34,7 +34,23 @@ import numpy as np
 
 EVAL_EVERY = 10_000
 EVAL_STARTS = 200
-METHODS = ("ust", "sg-pmm", "sg-pmm-u0.5")
+#: method → (curriculum: None for uniform starts, else SG PMM's uniform share; the
+#: curriculum's update_every in PPO rollouts; PPO's n_steps per env). The first three are the
+#: benchmark's; the others measure the cadence (docs/benchmark.md, "Rollouts and updates"):
+#: an update every 4 or 16 rollouts of 8 × 128 steps, and PPO's own default rollout of
+#: 8 × 2048 = 16,384 steps with an update after each, UST beside it at the same n_steps.
+METHOD_SETTINGS: dict[str, tuple[float | None, int, int]] = {
+    "ust": (None, 1, 128),
+    "sg-pmm": (0.0, 1, 128),
+    "sg-pmm-u0.5": (0.5, 1, 128),
+    "sg-pmm-u0.5-every4": (0.5, 4, 128),
+    "sg-pmm-u0.5-every16": (0.5, 16, 128),
+    "ust-n2048": (None, 1, 2048),
+    "sg-pmm-u0.5-n2048": (0.5, 1, 2048),
+}
+METHODS = tuple(METHOD_SETTINGS)
+#: the methods ``run`` trains unless told (the benchmark's own)
+DEFAULT_METHODS = ("ust", "sg-pmm", "sg-pmm-u0.5")
 STEP = 0.5
 HORIZON = 100
 GOAL_RADIUS = 1.0
@@ -119,7 +135,8 @@ def train(task: str, method: str, seed: int, steps: int, out: Path) -> str:
 
     torch.set_num_threads(1)
     point, space = make_task(task)
-    uniform = method == "ust"
+    share, update_every, n_steps = METHOD_SETTINGS[method]
+    uniform = share is None
 
     def to_start(env, obs):
         return np.asarray(obs, dtype=float)
@@ -158,12 +175,15 @@ def train(task: str, method: str, seed: int, steps: int, out: Path) -> str:
             return True
 
     envs = make_vec_env(make_env, n_envs=8, seed=seed)
-    model = PPO("MlpPolicy", envs, n_steps=128, seed=seed, verbose=0)
+    model = PPO("MlpPolicy", envs, n_steps=n_steps, seed=seed, verbose=0)
     callbacks: list[BaseCallback] = [Evaluate()]
-    if not uniform:
-        share = 0.5 if method == "sg-pmm-u0.5" else 0.0
+    if share is not None:
         curriculum = StartCurriculum(
-            space, PerformanceMap(space), SpatialGradient(), update_every=1, uniform_share=share
+            space,
+            PerformanceMap(space),
+            SpatialGradient(),
+            update_every=update_every,
+            uniform_share=share,
         )
         callbacks.insert(0, CurriculumCallback(curriculum, seed=seed))
     model.learn(steps, callback=CallbackList(callbacks))
@@ -241,24 +261,33 @@ def _report(args: argparse.Namespace) -> None:
                 cells.append(f"{values.mean():.3f} [{lo:.2f}, {hi:.2f}]")
             lines.append(f"| {int(step)} | " + " | ".join(cells) + " |")
         lines.append("")
-        for method in (m for m in found if m != "ust"):
-            lines += _against_ust(steps, ust, *found[method], method, bootstrap_difference_ci)
+        for method in (m for m in found if not m.startswith("ust")):
+            # a PPO of another rollout size is held against UST of the same rollout size
+            reference = "ust-n2048" if method.endswith("-n2048") else "ust"
+            if reference not in found:
+                continue
+            lines += _against_ust(
+                *found[reference], *found[method], method, bootstrap_difference_ci, reference
+            )
     (args.out / "summary.md").write_text("\n".join(lines), encoding="utf-8")
     print(args.out / "summary.md")
 
 
-def _against_ust(steps, ust, method_steps, curves, method, difference_ci) -> list[str]:
-    """The method's success minus UST's at the budgets where UST's mean is ≥ 0.9 and where it
-    is < 0.5 (evaluations after step 0), the mean over those budgets of the per-seed
-    differences of means, with a bootstrap interval per budget."""
+def _against_ust(
+    steps, ust, method_steps, curves, method, difference_ci, reference="ust"
+) -> list[str]:
+    """The method's success minus UST's (``reference``'s) at the budgets where UST's mean is
+    ≥ 0.9 and where it is < 0.5 (evaluations after step 0), the mean over those budgets of the
+    per-seed differences of means, with a bootstrap interval per budget."""
+    reference = {"ust": "UST", "ust-n2048": "UST (n_steps 2048)"}.get(reference, reference)
     length = min(len(steps), len(method_steps))
     lines = []
     for name, chosen in (
-        ("UST's mean ≥ 0.9", [i for i in range(1, length) if ust[:, i].mean() >= 0.9]),
-        ("UST's mean < 0.5", [i for i in range(1, length) if ust[:, i].mean() < 0.5]),
+        (f"{reference}'s mean ≥ 0.9", [i for i in range(1, length) if ust[:, i].mean() >= 0.9]),
+        (f"{reference}'s mean < 0.5", [i for i in range(1, length) if ust[:, i].mean() < 0.5]),
     ):
         if not chosen:
-            lines.append(f"- {method} − UST where {name}: no such budget")
+            lines.append(f"- {method} − {reference} where {name}: no such budget")
             continue
         parts = []
         for i in chosen:
@@ -268,7 +297,9 @@ def _against_ust(steps, ust, method_steps, curves, method, difference_ci) -> lis
                 f"[{low:+.2f}, {high:+.2f}]"
             )
         mean = np.mean([curves[:, i].mean() - ust[:, i].mean() for i in chosen])
-        lines.append(f"- {method} − UST where {name}: mean {mean:+.3f}; " + "; ".join(parts))
+        lines.append(
+            f"- {method} − {reference} where {name}: mean {mean:+.3f}; " + "; ".join(parts)
+        )
     return [*lines, ""]
 
 
@@ -277,7 +308,7 @@ def main() -> None:
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="train the runs not yet finished")
     run.add_argument("--tasks", nargs="+", choices=list(TASKS), default=list(TASKS))
-    run.add_argument("--methods", nargs="+", choices=METHODS, default=list(METHODS))
+    run.add_argument("--methods", nargs="+", choices=METHODS, default=list(DEFAULT_METHODS))
     run.add_argument("--seeds", type=int, default=4)
     run.add_argument("--steps", type=int, default=150_000)
     run.add_argument("--workers", type=int, default=2)
