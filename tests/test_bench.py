@@ -100,3 +100,18 @@ def test_the_sb3_contrib_comparison_times_as_many_iterations_of_each(monkeypatch
     assert figures["ours_iteration_time"] > 0 and figures["sb3_contrib_iteration_time"] > 0
     ratio = figures["sb3_contrib_iteration_time"] / figures["ours_iteration_time"]
     assert figures["sb3_contrib_ratio"] == pytest.approx(ratio)
+
+
+def test_the_sliced_fit_benchmark_times_both_ways_of_the_same_fit(monkeypatch):
+    pytest.importorskip("torch")
+    import bench_sliced_fit as bench
+
+    monkeypatch.setattr(bench, "FITS", {"tiny": (300, 5)})
+    monkeypatch.setattr(bench, "ROWS_PER_SLICE", 64)
+    figures = bench.run(repeats=2)
+    assert figures["rows_per_slice"] == 64
+    assert figures["tiny_one_pass_time"] > 0 and figures["tiny_sliced_time"] > 0
+    ratio = figures["tiny_one_pass_time"] / figures["tiny_sliced_time"]
+    assert figures["tiny_speedup"] == pytest.approx(ratio)
+    with pytest.raises(ValueError, match="repeats must be positive"):
+        bench.run(repeats=0)

@@ -471,3 +471,41 @@ def test_short_run_learns_the_corridor() -> None:
     assert all(s["kl"] <= 1e-2 for s in stats)
     assert sum(s["accepted"] for s in stats) >= 20
     assert trained >= untrained + 0.3 and trained >= 0.8, (untrained, trained)
+
+
+@pytest.mark.parametrize("weighted", [False, True])
+def test_the_squared_error_in_slices_is_the_one_pass_sum(weighted):
+    """Slices of rows give one pass's loss and gradient up to float rounding; a batch of one
+    slice or less is the one-pass expression, bit for bit."""
+    from startcurriculum.rl.fitting import squared_error_backward
+
+    torch.manual_seed(0)
+    net = torch.nn.Sequential(torch.nn.Linear(3, 16), torch.nn.ReLU(), torch.nn.Linear(16, 1))
+    x, y = torch.randn(1000, 3), torch.randn(1000)
+    w = torch.rand(1000) if weighted else None
+    w = None if w is None else w / w.sum()
+
+    def predict(rows):
+        return net(rows).squeeze(-1)
+
+    def one_pass():
+        err = predict(x) - y
+        loss = (err * err).mean() if w is None else (err * err * w).sum()
+        return loss, torch.autograd.grad(loss, list(net.parameters()))
+
+    def sliced(rows_per_slice):
+        net.zero_grad(set_to_none=True)
+        loss = squared_error_backward(predict, x, y, w, rows_per_slice)
+        assert not loss.requires_grad
+        return loss, [p.grad.clone() for p in net.parameters()]
+
+    loss, grads = one_pass()
+    for rows_per_slice in (1000, 5000):  # one slice: the same expression, bit for bit
+        same_loss, same_grads = sliced(rows_per_slice)
+        assert torch.equal(same_loss, loss.detach())
+        assert all(torch.equal(a, b) for a, b in zip(same_grads, grads, strict=True))
+    for rows_per_slice in (7, 128, 999):  # uneven last slices too
+        part_loss, part_grads = sliced(rows_per_slice)
+        torch.testing.assert_close(part_loss, loss.detach(), rtol=1e-5, atol=1e-7)
+        for a, b in zip(part_grads, grads, strict=True):
+            torch.testing.assert_close(a, b, rtol=1e-4, atol=1e-6)

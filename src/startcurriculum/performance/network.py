@@ -23,6 +23,7 @@ import torch
 from torch import nn
 
 from startcurriculum.episodes import TrajectoryBatch
+from startcurriculum.rl.fitting import squared_error_backward
 from startcurriculum.spaces import StartSpace, input_bounds
 
 
@@ -77,11 +78,12 @@ class StartValueNetwork:
             self.net.parameters(), max_iter=self.fit_iters, line_search_fn="strong_wolfe"
         )
 
+        def predict(rows: torch.Tensor) -> torch.Tensor:
+            return self.net(rows).squeeze(-1)
+
         def closure() -> torch.Tensor:
             optimizer.zero_grad()
-            loss = torch.mean((self.net(x).squeeze(-1) - y) ** 2)
-            loss.backward()
-            return loss
+            return squared_error_backward(predict, x, y)
 
         optimizer.step(closure)
 

@@ -38,6 +38,7 @@ import torch
 from torch import nn
 
 from startcurriculum.rl.config import TRPOConfig
+from startcurriculum.rl.fitting import squared_error_backward
 from startcurriculum.rl.policies import (
     DistParams,
     Policy,
@@ -387,10 +388,7 @@ class TRPO:
 
         def closure() -> torch.Tensor:
             optimizer.zero_grad(set_to_none=True)
-            err = value_fn(obs) - target_t
-            loss = _weighted(err * err, weights)
-            loss.backward()
-            return loss
+            return squared_error_backward(value_fn, obs, target_t, weights)
 
         optimizer.step(closure)
         with torch.no_grad():

@@ -1,0 +1,49 @@
+"""The full-batch squared-error loss and its gradient, in slices of rows.
+
+TRPO's critic and the PMN are fit by L-BFGS on every row of a batch (20,000–80,000 on the
+MuJoCo tasks), each evaluation a forward and a backward pass through a 64-wide network. Over
+the whole batch at once every activation is 5 MB or more and each ReLU, mask and loss term
+streams it through memory; in slices of :data:`ROWS_PER_SLICE` rows they stay in cache, and
+one evaluation of the point maze's critic on 20,000 rows takes about two thirds of the time
+(``benchmarks/critic_pass_floor.py`` has both). The loss is the same sum, accumulated slice by
+slice; only the order of float additions differs. A batch of one slice or less is evaluated
+as one expression, exactly as before.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import torch
+
+#: rows per slice of a loss-and-gradient evaluation (8,192 rows × 64 float32 = 2 MB)
+ROWS_PER_SLICE = 8192
+
+
+def squared_error_backward(
+    predict: Callable[[torch.Tensor], torch.Tensor],
+    inputs: torch.Tensor,
+    targets: torch.Tensor,
+    weights: torch.Tensor | None = None,
+    rows_per_slice: int = ROWS_PER_SLICE,
+) -> torch.Tensor:
+    """The mean squared error of ``predict(inputs)`` (one value per row) against ``targets``,
+    or with ``weights`` (per row, summing to 1) their weighted sum; its gradient is
+    accumulated into the parameters' ``.grad`` (backward), and the loss returned detached.
+    Rows are taken ``rows_per_slice`` at a time when there are more."""
+    n = inputs.shape[0]
+    if n <= rows_per_slice:
+        err = predict(inputs) - targets
+        per_row = err * err
+        loss = per_row.mean() if weights is None else (per_row * weights).sum()
+        loss.backward()
+        return loss.detach()
+    total = torch.zeros((), dtype=targets.dtype)
+    for start in range(0, n, rows_per_slice):
+        rows = slice(start, start + rows_per_slice)
+        err = predict(inputs[rows]) - targets[rows]
+        per_row = err * err
+        part = per_row.sum() / n if weights is None else (per_row * weights[rows]).sum()
+        part.backward()
+        total += part.detach()
+    return total
