@@ -292,6 +292,30 @@ def test_analytic_fisher_equals_the_kl_hessian(discrete: bool, weighted: bool) -
 
 
 @pytest.mark.parametrize("discrete", [True, False])
+@pytest.mark.parametrize("weighted", [False, True])
+def test_the_analytic_fisher_in_slices_of_rows_is_the_same_matrix(
+    discrete: bool, weighted: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A batch over ROWS_PER_SLICE rows is linearised slice by slice (the last one short):
+    F v is the KL Hessian's, as from one pass."""
+    import startcurriculum.rl.policies as policies
+
+    policy, obs = _random_policy_and_obs(discrete, seed=5 + int(weighted))
+    weights = torch.rand(obs.shape[0]) if weighted else None
+    if weights is not None:
+        weights /= weights.sum()
+    params = [p for p in policy.parameters() if p.requires_grad]
+    v = torch.randn(sum(p.numel() for p in params), generator=torch.Generator().manual_seed(3))
+    one_pass = policy.fisher_product(obs, weights)(v)
+    monkeypatch.setattr(policies, "ROWS_PER_SLICE", 7)  # 40 rows: 5 slices of 7 and one of 5
+    sliced = policy.fisher_product(obs, weights)(v)
+    expected = kl_hessian_product(policy, obs, weights, params)(v)
+    scale = 1e-5 * float(expected.abs().max())
+    torch.testing.assert_close(sliced, one_pass, rtol=1e-4, atol=scale)
+    torch.testing.assert_close(sliced, expected, rtol=1e-4, atol=scale)
+
+
+@pytest.mark.parametrize("discrete", [True, False])
 def test_analytic_fisher_with_unnormalised_weights(discrete: bool) -> None:
     policy, obs = _random_policy_and_obs(discrete, seed=11)
     weights = 3.0 * torch.rand(obs.shape[0])

@@ -24,6 +24,7 @@ import torch
 from torch import nn
 
 from startcurriculum.envs.base import VectorTask, action_shape, observation_dim
+from startcurriculum.rl.fitting import ROWS_PER_SLICE
 
 #: Distribution parameters: categorical (log_probs,), Gaussian (mean, log_std).
 DistParams = tuple[torch.Tensor, ...]
@@ -257,20 +258,32 @@ class Policy(nn.Module, metaclass=abc.ABCMeta):
         net = getattr(self, "net", None)
         if net is None or not _Linearization.supports(net):
             return kl_hessian_product(self, obs, weights, params)
-        lin = _Linearization(net, obs)
+        n_rows = obs.shape[0]
+        row_weights = (
+            torch.full((n_rows, 1), 1.0 / n_rows) if weights is None else weights.reshape(-1, 1)
+        )
+        # Linearised slice by slice on a large batch, so that a product's activations stay in
+        # cache (startcurriculum.rl.fitting); F v is the sum of the slices' parts.
+        slices = (
+            [slice(start, start + ROWS_PER_SLICE) for start in range(0, n_rows, ROWS_PER_SLICE)]
+            if n_rows > ROWS_PER_SLICE
+            else [slice(None)]
+        )
+        pieces = []
+        for rows in slices:
+            lin = _Linearization(net, obs[rows])
+            output_hessian = self._output_fisher(lin.output)
+            if output_hessian is None:  # no analytic form: the fallback
+                return kl_hessian_product(self, obs, weights, params)
+            pieces.append((lin, output_hessian, row_weights[rows]))
         layer_params = [q for layer in lin.linears for q in (layer.weight, layer.bias)]
         position = {id(q): i for i, q in enumerate(params)}
         if not all(id(q) in position for q in layer_params):
             return kl_hessian_product(self, obs, weights, params)
         layer_slots = [position[id(q)] for q in layer_params]
         extra_slots = sorted(set(range(len(params))) - set(layer_slots))
-        n_rows = obs.shape[0]
-        row_weights = (
-            torch.full((n_rows, 1), 1.0 / n_rows) if weights is None else weights.reshape(-1, 1)
-        )
-        output_hessian = self._output_fisher(lin.output)
         extra_block = self._extra_fisher([params[i] for i in extra_slots], float(row_weights.sum()))
-        if output_hessian is None or extra_block is None:  # no analytic form: the fallback
+        if extra_block is None:  # no analytic form: the fallback
             return kl_hessian_product(self, obs, weights, params)
         sizes = [q.numel() for q in params]
 
@@ -278,9 +291,17 @@ class Policy(nn.Module, metaclass=abc.ABCMeta):
             chunks = [c.view_as(q) for c, q in zip(torch.split(v, sizes), params, strict=True)]
             layer_chunks = [chunks[i] for i in layer_slots]
             tangents = list(zip(layer_chunks[0::2], layer_chunks[1::2], strict=True))
-            u = output_hessian(lin.jvp(tangents)).mul_(row_weights)
+            layer_parts: list[torch.Tensor] = []
+            for lin, output_hessian, piece_weights in pieces:
+                u = output_hessian(lin.jvp(tangents)).mul_(piece_weights)
+                found = [g for pair in lin.vjp(u) for g in pair]
+                layer_parts = (
+                    found
+                    if not layer_parts
+                    else [total.add_(g) for total, g in zip(layer_parts, found, strict=True)]
+                )
             parts: list[torch.Tensor] = [torch.empty(0)] * len(params)
-            for slot, g in zip(layer_slots, (g for pair in lin.vjp(u) for g in pair), strict=True):
+            for slot, g in zip(layer_slots, layer_parts, strict=True):
                 parts[slot] = g
             extra_parts = extra_block([chunks[i] for i in extra_slots])
             for slot, g in zip(extra_slots, extra_parts, strict=True):
