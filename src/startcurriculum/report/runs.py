@@ -367,12 +367,7 @@ def group_runs(
             name = render_label(label, method, task, members[0].config)
         else:
             siblings = [v for (t, m, v) in groups if (t, m) == (task, method)]
-            shown = [
-                f"{key.rsplit('.', 1)[-1]}={value}"
-                for k, (key, value) in enumerate(zip(group_by, values, strict=True))
-                if _sets_apart(value, [sibling[k] for sibling in siblings])
-            ]
-            name = method + (f" ({', '.join(shown)})" if shown else "")
+            name = _group_name(method, group_by, values, siblings)
         if (task, name) in named:
             other = origin[task, name]
             raise UserError(
@@ -408,15 +403,20 @@ def split_by_settings(label: str, members: Sequence[Run]) -> dict[str, list[Run]
     for run in members:
         values = tuple(format_value(config_value(run.config, key)) for key in keys)
         parts.setdefault(values, []).append(run)
-    named: dict[str, list[Run]] = {}
-    for values, runs in parts.items():
-        shown = [
-            f"{key.rsplit('.', 1)[-1]}={value}"
-            for k, (key, value) in enumerate(zip(keys, values, strict=True))
-            if _sets_apart(value, [other[k] for other in parts])
-        ]
-        named[label + (f" ({', '.join(shown)})" if shown else "")] = runs
-    return named
+    return {_group_name(label, keys, values, list(parts)): runs for values, runs in parts.items()}
+
+
+def _group_name(
+    method: str, keys: Sequence[str], values: tuple[str, ...], siblings: list[tuple[str, ...]]
+) -> str:
+    """``method (key=value, …)`` for the keys whose value sets this group apart from its
+    ``siblings`` (every group of the method's values, its own included; :func:`_sets_apart`)."""
+    shown = [
+        f"{key.rsplit('.', 1)[-1]}={value}"
+        for k, (key, value) in enumerate(zip(keys, values, strict=True))
+        if _sets_apart(value, [sibling[k] for sibling in siblings])
+    ]
+    return method + (f" ({', '.join(shown)})" if shown else "")
 
 
 def _sets_apart(value: str, values: list[str]) -> bool:
