@@ -132,8 +132,21 @@ def test_runs_of_one_method_with_other_settings_are_rows_of_their_own(tmp_path: 
             config = json.loads((run / "config.json").read_text())
             config |= {"curriculum": "sg", **change}
             (run / "config.json").write_text(json.dumps(config))
+    # on a second maze only the variant ran: it keeps its name there
+    for seed in range(2):
+        write_run(root, OPEN, "ust", seed, (0.0, 0.2, 0.4))
+        run = write_run(root, OPEN, "sg-l1", seed, (0.3, 0.3, 0.3))
+        config = json.loads((run / "config.json").read_text())
+        (run / "config.json").write_text(
+            json.dumps(config | {"curriculum": "sg", "update_every": 1})
+        )
     write_maze_report([root], tmp_path / "out")
-    rows = {row["method"]: row for row in rows_of(tmp_path / "out" / "mazes.csv")}
+    found = rows_of(tmp_path / "out" / "mazes.csv")
+    assert {row["method"] for row in found if row["maze"] == "open-2-room"} == {
+        "UST",
+        "SG PMM (update_every=1)",
+    }
+    rows = {row["method"]: row for row in found if row["maze"] == "perfect-1-corner"}
     assert set(rows) == {"UST", "SG PMM", "SG PMM (update_every=1)", "SG PMM (eval_every=2)"}
     assert float(rows["SG PMM (update_every=1)"]["auc_mean"]) == pytest.approx(0.1)
     assert float(rows["SG PMM (eval_every=2)"]["auc_mean"]) == pytest.approx(0.9)

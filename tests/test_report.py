@@ -597,20 +597,30 @@ def test_group_by_a_nested_config_key(tmp_path: Path) -> None:
 
 
 def test_a_factor_studys_groups_are_named_by_what_each_changed(tmp_path: Path) -> None:
-    """Three or more groups: the value most share is left out of the names, so the baseline
-    keeps the plain name and each variant shows only its own change."""
-    variants = {"base": (3200, "a.txt"), "batch": (1600, "a.txt"), "layout": (3200, "b.txt")}
-    for name, (batch, layout) in variants.items():
+    """Each group shows the settings in which it departs from the method's defaults, so the
+    baseline keeps the plain name and a variant reads the same with or without it."""
+    variants = {"base": (3200, 5), "batch": (1600, 5), "rollouts": (3200, 2)}
+    for name, (batch, rollouts) in variants.items():
         for seed in (0, 1):
             run = write_run(tmp_path / name / f"seed_{seed}", "maze/sg/pmm", seed, rows_of([0.1]))
-            _update_config(run, task_options={"layout": layout}, trpo={"batch_size": batch})
-    groups = group_runs(find_runs(tmp_path), group_by=["trpo.batch_size", "layout"])
+            _update_config(
+                run, task="maze-discrete", trpo={"batch_size": batch}, eval_rollouts=rollouts
+            )
+    keys = ["trpo.batch_size", "eval_rollouts"]
+    groups = group_runs(find_runs(tmp_path), group_by=keys)
     named = {name: {run.path.parent.name for run in runs} for (_, name), runs in groups.items()}
     assert named == {
         "SG PMM": {"base"},
         "SG PMM (batch_size=1600)": {"batch"},
-        "SG PMM (layout=b.txt)": {"layout"},
+        "SG PMM (eval_rollouts=2)": {"rollouts"},
     }
+    alone = group_runs(find_runs(tmp_path / "batch"), group_by=keys)
+    assert [name for _, name in alone] == ["SG PMM (batch_size=1600)"]
+    # a preset's key that none of these runs has: refused, or left out on request
+    with pytest.raises(UserError, match="no run's config has key 'nope'"):
+        group_runs(find_runs(tmp_path), group_by=[*keys, "nope"])
+    skipped = group_runs(find_runs(tmp_path), group_by=[*keys, "nope"], skip_missing=True)
+    assert [name for _, name in skipped] == [name for _, name in groups]
 
 
 def test_label_template_names_the_groups(tmp_path: Path) -> None:

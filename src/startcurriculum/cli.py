@@ -609,7 +609,10 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         paths = write_maze_report([args.out], args.out / "report")
     else:  # with --only, the other methods' runs may be part-trained
         paths = write_report(
-            args.out, finished_only=args.only is not None, group_by=preset.group_by
+            args.out,
+            finished_only=args.only is not None,
+            group_by=preset.group_by,
+            skip_missing=True,  # a preset's keys that only some of its methods have
         )
     for path in paths:
         print(path)

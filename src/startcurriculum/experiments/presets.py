@@ -625,11 +625,13 @@ PRESETS["benchmark-point"] = Preset(
 
 #: The point-maze factor study (issue "why RC beats SG on the point maze"): SG PMM and RC on
 #: fig6a's settings, then one factor changed at a time. Cell size 0.5 (the paper's map has
-#: 0.25; on a map SG's probe is one cell, so this is also SG's probe step) with 4 evaluation
+#: 0.25; on a map SG's probe is one cell, so this is also SG's probe step; the first starts'
+#: four cells around the goal grow with it, from 0.5 × 0.5 to 1 × 1) with 4 evaluation
 #: rollouts per cell, so that every run evaluates 528 episodes uniform over the same region;
 #: the PMM's unvisited cells keeping their value; SG's full one-sided differences at walls;
 #: a success radius of 1.0 (paper: 0.5); a bootstrapped horizon (ours: terminal); batch 10,000
-#: (paper: 20,000). Where a factor changes the task or the learner, RC gets it too.
+#: (paper: 20,000). Where a factor changes what RC trains on (the task or the learner, not
+#: the PMM and SG), RC gets it too.
 _POINT_SG = PRESETS["fig6a"].methods["sg-pmm"]
 _POINT_RC = PRESETS["fig6a"].methods["rc"]
 _POINT_FACTORS: dict[str, dict[str, object]] = {
@@ -642,7 +644,7 @@ PRESETS["point-factors"] = Preset(
     description="Why RC beats SG PMM on the point G-maze (ours): SG PMM and RC on fig6a's "
     "settings, then one factor at a time (cell size 0.5, unvisited cells keep their value, "
     "SG's full one-sided differences, success radius 1.0, a bootstrapped horizon, batch "
-    "10,000; RC too where the factor changes the task or the learner). docs/results.md.",
+    "10,000; RC too where the factor changes what RC trains on). docs/results.md.",
     methods={
         "sg-pmm": dict(_POINT_SG),
         "rc": dict(_POINT_RC),

@@ -58,6 +58,7 @@ def write_report(
     finished_only: bool = False,
     group_by: Sequence[str] = (),
     label: str | None = None,
+    skip_missing: bool = False,
 ) -> list[Path]:
     """Draw learning curves per task and write ``summary.csv``/``summary.md`` (plus the IQM,
     probability-of-improvement and performance-profile aggregates, ``aggregate.md``) for all runs
@@ -67,7 +68,8 @@ def write_report(
     ``out`` defaults to ``root/"report"``. ``finished_only`` leaves out runs without
     ``done.json`` (still training), which would otherwise cut their method's curve to the
     shortest run. Runs are grouped into rows by task, method and the ``group_by`` config keys,
-    and named by the ``label`` template (see :func:`~startcurriculum.report.runs.group_runs`);
+    and named by the ``label`` template (see :func:`~startcurriculum.report.runs.group_runs`,
+    which also says what ``skip_missing`` leaves out);
     runs of one row that differ in anything but the seed are refused. Returns the written
     paths.
     """
@@ -93,7 +95,7 @@ def write_report(
         finished = "finished " if finished_only else ""
         raise UserError(f"no {finished}runs with metrics found under {where}")
     aligned = []
-    for (task, name), members in group_runs(runs, group_by, label).items():
+    for (task, name), members in group_runs(runs, group_by, label, skip_missing).items():
         group = align_group(task, name, members)
         if group is None:
             paths = ", ".join(str(run.path) for run in members)

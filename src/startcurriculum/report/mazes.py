@@ -48,7 +48,7 @@ from startcurriculum.report.groups import (
     new_figure,
 )
 from startcurriculum.report.maps import load_snapshot, map_snapshots
-from startcurriculum.report.runs import Run, find_runs, split_by_settings
+from startcurriculum.report.runs import Run, differing_settings, find_runs, split_by_settings
 from startcurriculum.report.stats import (
     area_under_curve,
     bootstrap_ci,
@@ -64,6 +64,8 @@ STAT_KEYS = ("free_cells", "mean_distance", "dead_end_fraction", "mean_corridor_
 _GEN = re.compile(r"^gen:(?P<kind>[^:]+):(?P<size>[^:]+):(?P<seed>[^:]+)(?::(?P<goal>[^:]+))?$")
 
 
+#: the settings that make a maze a maze (its key, :func:`maze_key`), not a method's variant
+MAZE_KEYS = ("task_options.layout", "task_options.success_rule", "task_options.slip")
 #: how a slippery maze's key marks its slip: ``gen:frozen:8x8:3@slip0.333``
 SLIP_MARK = "@slip"
 
@@ -123,15 +125,23 @@ def study_groups(runs: Sequence[Run]) -> dict[tuple[str, str], dict[str, Aligned
         if run.task != "maze-discrete" or not (run.path / "done.json").exists():
             continue
         members.setdefault(maze_key(run), {}).setdefault(run.label, []).append(run)
+    # Runs of one method that differ in a setting (a study's variants) are separate rows,
+    # split by the settings in which that method's runs differ over the whole study (a maze's
+    # own options aside), so that a variant reads the same on every maze.
+    by_label: dict[str, list[Run]] = {}
+    for methods in members.values():
+        for label, runs in methods.items():
+            by_label.setdefault(label, []).extend(runs)
+    keys = {label: differing_settings(runs, MAZE_KEYS) for label, runs in by_label.items()}
     groups: dict[tuple[str, str], dict[str, AlignedGroup]] = {}
     for key in sorted(members):
         name = maze_name(*key)
-        # runs of one method that differ in a setting (a study's variants) are separate rows
-        split = {
-            part: runs
-            for label, runs in members[key].items()
-            for part, runs in split_by_settings(label, runs).items()
-        }
+        split: dict[str, list[Run]] = {}
+        for label, runs in members[key].items():
+            for part, part_runs in split_by_settings(label, runs, keys[label]).items():
+                if part in split:
+                    raise UserError(f"two groups of runs on {name} would both be named {part!r}")
+                split[part] = part_runs
         for label in sorted(split, key=lambda label: (label != REFERENCE, label)):
             group = align_group(name, label, sorted(split[label], key=lambda r: r.path))
             if group is not None:

@@ -15,7 +15,6 @@ import contextlib
 import json
 import os
 import re
-from collections import Counter
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -334,7 +333,10 @@ def _resolve(config: dict, key: str) -> str:
 
 
 def group_runs(
-    runs: Iterable[Run], group_by: Sequence[str] = (), label: str | None = None
+    runs: Iterable[Run],
+    group_by: Sequence[str] = (),
+    label: str | None = None,
+    skip_missing: bool = False,
 ) -> dict[tuple[str, str], list[Run]]:
     """Runs keyed by ``(task, name)``: per task, UST first, then by name.
 
@@ -342,18 +344,25 @@ def group_runs(
     its runs must agree in every other setting but the seed, or this raises a
     :class:`UserError` naming the keys in which they differ. A group is named by ``label``
     (see :func:`render_label`), by default the method plus ``(key=value, …)`` for each
-    ``group_by`` key whose value differs between the groups of that method, leaving out the
-    value most of them share where there is one (a factor study's baseline keeps the
-    method's plain name, each variant shows what it changed).
+    ``group_by`` key whose value is not what a run of that task and method gets by default
+    (a factor study's baseline keeps the method's plain name, each variant shows what it
+    changed, whichever of them a report holds; see :func:`_group_name`). A ``group_by`` key
+    that no run has is refused, or left out with ``skip_missing`` (a preset's keys, some of
+    which only some of its methods have).
     """
     runs = list(runs)
     group_by = [key.strip() for key in group_by if key.strip()]
+    kept = []
     for key in group_by:
         if key == SEED_KEY:
             raise UserError("cannot --group-by seed: a report row pools the seeds of a method")
         if all(config_value(run.config, key) is MISSING for run in runs):
+            if skip_missing:
+                continue
             known = sorted({k for run in runs for k in leaf_keys(run.config)} - {SEED_KEY})
             raise UserError(f"no run's config has key {key!r}; valid keys are: {', '.join(known)}")
+        kept.append(key)
+    group_by = kept
     groups: dict[tuple[str, str, tuple[str, ...]], list[Run]] = {}
     for run in runs:
         values = tuple(format_value(config_value(run.config, key)) for key in group_by)
@@ -367,7 +376,7 @@ def group_runs(
             name = render_label(label, method, task, members[0].config)
         else:
             siblings = [v for (t, m, v) in groups if (t, m) == (task, method)]
-            name = _group_name(method, group_by, values, siblings)
+            name = _group_name(method, group_by, values, siblings, members[0].config)
         if (task, name) in named:
             other = origin[task, name]
             raise UserError(
@@ -386,50 +395,99 @@ def group_runs(
     return {key: named[key] for key in order}
 
 
-def split_by_settings(label: str, members: Sequence[Run]) -> dict[str, list[Run]]:
-    """Runs of one method (``label``) split by every setting but the seed in which they differ,
-    each part named ``label (key=value, …)`` by what sets it apart (see :func:`group_runs`'s
-    naming); runs that agree stay one group under ``label``."""
+#: settings that change no trained number: runs that differ only in them are one group
+UNTRAINED_KEYS = ("map_every",)
+
+
+def split_by_settings(
+    label: str, members: Sequence[Run], keys: Sequence[str] | None = None
+) -> dict[str, list[Run]]:
+    """Runs of one method (``label``) split by the values of ``keys`` (by default every setting
+    but the seed and :data:`UNTRAINED_KEYS` in which they differ), each part named by
+    :func:`_group_name`: ``label (key=value, …)`` for the keys whose value is not the
+    default, the plain ``label`` for the part with every default. Two parts that would read
+    the same are refused."""
     members = list(members)
+    if keys is None:
+        keys = differing_settings(members)
+    if not keys:
+        return {label: members}
+    parts: dict[str, list[Run]] = {}
+    for run in members:
+        raw = json.dumps([config_value(run.config, key) for key in keys], default=str)
+        parts.setdefault(raw, []).append(run)
+    shown = [
+        tuple(format_value(config_value(runs[0].config, key)) for key in keys)
+        for runs in parts.values()
+    ]
+    named: dict[str, list[Run]] = {}
+    for values, runs in zip(shown, parts.values(), strict=True):
+        name = _group_name(label, keys, values, shown, runs[0].config)
+        if name in named:
+            raise UserError(
+                f"runs of {label} in {named[name][0].path} and {runs[0].path} differ in "
+                f"{', '.join(keys)} but would both be named {name!r}"
+            )
+        named[name] = runs
+    return named
+
+
+def differing_settings(members: Sequence[Run], ignore: Sequence[str] = ()) -> list[str]:
+    """The dotted keys in which the configs of ``members`` differ, but the seed,
+    :data:`UNTRAINED_KEYS` and ``ignore``, in first-seen order."""
+    if not members:
+        return []
+    left_out = {SEED_KEY, *UNTRAINED_KEYS, *ignore}
     reference = _comparable(members[0].config, ())
     keys: list[str] = []
     for run in members[1:]:
         for key in differing_keys(reference, _comparable(run.config, ())):
-            if key not in keys:
+            if key not in keys and key not in left_out:
                 keys.append(key)
-    if not keys:
-        return {label: members}
-    parts: dict[tuple[str, ...], list[Run]] = {}
-    for run in members:
-        values = tuple(format_value(config_value(run.config, key)) for key in keys)
-        parts.setdefault(values, []).append(run)
-    return {_group_name(label, keys, values, list(parts)): runs for values, runs in parts.items()}
+    return keys
+
+
+_DEFAULTS: dict[tuple[str, str, str], dict[str, Any] | None] = {}
+
+
+def _default_config(config: dict) -> dict[str, Any] | None:
+    """The config a run of ``config``'s task, curriculum and PM model gets with nothing else
+    set (the task's own defaults included), or None where it does not build."""
+    from startcurriculum.experiments.config import TrainConfig
+
+    names = ("task", "curriculum", "performance")
+    key = (str(config.get("task")), str(config.get("curriculum")), str(config.get("performance")))
+    if key not in _DEFAULTS:
+        base = {name: config[name] for name in names if name in config}
+        try:
+            _DEFAULTS[key] = TrainConfig.from_dict(base).validate().to_dict()
+        except (UserError, TypeError, ValueError):
+            _DEFAULTS[key] = None
+    return _DEFAULTS[key]
 
 
 def _group_name(
-    method: str, keys: Sequence[str], values: tuple[str, ...], siblings: list[tuple[str, ...]]
+    method: str,
+    keys: Sequence[str],
+    values: tuple[str, ...],
+    siblings: Sequence[tuple[str, ...]],
+    config: dict,
 ) -> str:
-    """``method (key=value, …)`` for the keys whose value sets this group apart from its
-    ``siblings`` (every group of the method's values, its own included; :func:`_sets_apart`)."""
-    shown = [
-        f"{key.rsplit('.', 1)[-1]}={value}"
-        for k, (key, value) in enumerate(zip(keys, values, strict=True))
-        if _sets_apart(value, [sibling[k] for sibling in siblings])
-    ]
+    """``method (key=value, …)`` for the keys whose value is not the default a run of the
+    config's task and method gets; where that default is unknown (a task or component not
+    registered), for the keys whose value differs between the method's groups (``siblings``,
+    its own values included). The name depends on the run alone, not on which other groups
+    a report holds."""
+    defaults = _default_config(config)
+    shown = []
+    for k, (key, value) in enumerate(zip(keys, values, strict=True)):
+        if defaults is not None:
+            apart = value != format_value(config_value(defaults, key))
+        else:
+            apart = len({sibling[k] for sibling in siblings}) > 1
+        if apart:
+            shown.append(f"{key.rsplit('.', 1)[-1]}={value}")
     return method + (f" ({', '.join(shown)})" if shown else "")
-
-
-def _sets_apart(value: str, values: list[str]) -> bool:
-    """Whether a group's name shows its ``value`` of a key, given every sibling group's
-    (``values``, its own included): not when all agree, nor when the value is the one most
-    siblings share (so a study's baseline keeps the plain name and each variant shows only
-    what it changed); where no value is shared by more siblings than any other, always."""
-    counts = Counter(values)
-    if len(counts) == 1:
-        return False
-    ranked = counts.most_common(2)
-    has_mode = ranked[0][1] > 1 and ranked[0][1] > ranked[1][1]
-    return not (has_mode and value == ranked[0][0])
 
 
 def _check_agreement(task: str, method: str, members: list[Run], group_by: Sequence[str]) -> None:

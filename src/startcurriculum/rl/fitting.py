@@ -4,8 +4,8 @@ TRPO's critic and the PMN are fit by L-BFGS on every row of a batch (20,000–80
 MuJoCo tasks), each evaluation a forward and a backward pass through a 64-wide network. Over
 the whole batch at once every activation is 5 MB or more and each ReLU, mask and loss term
 streams it through memory; in slices of :data:`ROWS_PER_SLICE` rows they stay in cache, and
-one evaluation of the point maze's critic on 20,000 rows takes about two thirds of the time
-(``benchmarks/critic_pass_floor.py`` has both). The loss is the same sum, accumulated slice by
+a fit of the point maze's critic on 20,000 rows takes about three quarters of the time
+(``benchmarks/bench_sliced_fit.py`` times both). The loss is the same sum, accumulated slice by
 slice; only the order of float additions differs. A batch of one slice or less is evaluated
 as one expression, exactly as before.
 """
@@ -38,12 +38,12 @@ def squared_error_backward(
         loss = per_row.mean() if weights is None else (per_row * weights).sum()
         loss.backward()
         return loss.detach()
-    total = torch.zeros((), dtype=targets.dtype)
+    parts = []
     for start in range(0, n, rows_per_slice):
         rows = slice(start, start + rows_per_slice)
         err = predict(inputs[rows]) - targets[rows]
         per_row = err * err
         part = per_row.sum() / n if weights is None else (per_row * weights[rows]).sum()
         part.backward()
-        total += part.detach()
-    return total
+        parts.append(part.detach())
+    return torch.stack(parts).sum()
