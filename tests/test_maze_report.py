@@ -371,3 +371,16 @@ def test_the_causes_preset_changes_one_thing_of_sg_pmm_and_evaluates_at_the_same
     # evaluations every 5 iterations either way
     assert l1.update_every * l1.eval_every == sg.update_every * sg.eval_every == 5
     assert len(causes.methods) == 12 * 5 and causes.default_seeds == 3
+
+
+def test_the_point_pmn_preset_is_fig6a_with_the_critic_as_pm_network():
+    from startcurriculum.experiments.config import TrainConfig
+    from startcurriculum.experiments.sweep import merge_settings
+
+    pmn, fig6a = PRESETS["point-pmn"], PRESETS["fig6a"]
+    config = TrainConfig.from_dict(merge_settings(pmn.common, pmn.methods["sg-pmn"])).validate()
+    base = TrainConfig.from_dict(merge_settings(fig6a.common, fig6a.methods["sg-pmm"])).validate()
+    assert (config.curriculum, config.performance) == ("sg", "critic")
+    assert config.selector_options["delta"] == 0.25
+    assert config.trpo == base.trpo and config.task_options == base.task_options
+    assert (pmn.default_seeds, pmn.default_iterations) == (2, 500)

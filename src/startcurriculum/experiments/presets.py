@@ -670,6 +670,31 @@ PRESETS["point-factors"] = Preset(
 )
 
 
+#: The paper's footnote 3 on the point maze (SG PMM clearly ahead of SG PMN there too, as in
+#: Fig. 3): SG with TRPO's critic as the PM network, probed at zero velocity, as fig3's SG PMN
+#: on the continuous maze, on fig6a's settings. Δ: fig3's Δ = 1 is one map cell of the
+#: continuous maze; here one cell is 0.25 (ours: the paper gives no Δ for the point mass).
+#: Its SG PMM runs of the same length are point-factors' (the same pinned commit).
+PRESETS["point-pmn"] = Preset(
+    name="point-pmn",
+    description="The paper's footnote 3 (§5.2.5, ours to run): SG with TRPO's critic as PMN on "
+    "the point G-maze (fig6a's settings, Δ = 0.25, one map cell), beside point-factors' SG "
+    "PMM. docs/results.md.",
+    methods={
+        "sg-pmn": {
+            "curriculum": "sg",
+            "performance": "critic",
+            "selector_options": {"delta": 0.25},
+        },
+    },
+    common=dict(PRESETS["fig6a"].common),
+    paper_seeds=0,
+    paper_iterations=0,
+    default_seeds=2,
+    default_iterations=500,
+)
+
+
 def get_preset(name: str) -> Preset:
     try:
         return PRESETS[name]
