@@ -384,3 +384,16 @@ def test_the_point_pmn_preset_is_fig6a_with_the_critic_as_pm_network():
     assert config.selector_options["delta"] == 0.25
     assert config.trpo == base.trpo and config.task_options == base.task_options
     assert (pmn.default_seeds, pmn.default_iterations) == (2, 500)
+
+
+def test_runs_that_differ_only_in_map_snapshots_are_one_row(tmp_path: Path):
+    """map_every changes no trained number: runs that differ only there pool as one method."""
+    root = tmp_path / "snapshots"
+    for seed in range(2):
+        write_run(root, PERFECT, "ust", seed, (0.0, 0.2, 0.4))
+        run = write_run(root, PERFECT, "sg", seed, (0.2, 0.4, 0.6))
+        config = json.loads((run / "config.json").read_text())
+        (run / "config.json").write_text(json.dumps(config | {"map_every": 10 + seed}))
+    write_maze_report([root], tmp_path / "out")
+    rows = {row["method"]: row for row in rows_of(tmp_path / "out" / "mazes.csv")}
+    assert set(rows) == {"UST", "SG PMM"} and rows["SG PMM"]["seeds"] == "2"
