@@ -75,6 +75,11 @@ SUBSTEPS = 5
 GOAL_TOLERANCE = 0.5
 WALL_SENSOR_RANGE = 0.75
 CELL_SIZE = 0.25
+#: the 8 sensor directions (1, 8, 2) and each ray's reach (the range along the direction)
+_SENSOR_SIGN = NEIGHBOUR_OFFSETS[None].astype(np.float64)
+_SENSOR_REACH = (
+    WALL_SENSOR_RANGE * _SENSOR_SIGN / np.linalg.norm(_SENSOR_SIGN, axis=2, keepdims=True)
+)
 #: a start keeps at least this far per axis from every block centre (half-size + radius)
 START_MARGIN = BLOCK_SIZE / 2 + BALL_RADIUS
 #: how far the ball of a restarted state may overlap a block (soft-contact penetration)
@@ -225,8 +230,7 @@ class PointMaze(RowSteps):
         """(N, 8) float32: 1 where a block lies within 0.75 of (x, y) along each of the 8
         directions (NW, N, NE, W, E, SW, S, SE). Positions must lie outside every block."""
         p = np.asarray(positions, dtype=np.float64).reshape(-1, 1, 2)
-        sign = NEIGHBOUR_OFFSETS[None].astype(np.float64)  # (1, 8, 2)
-        reach = WALL_SENSOR_RANGE * sign / np.linalg.norm(sign, axis=2, keepdims=True)
+        sign, reach = _SENSOR_SIGN, _SENSOR_REACH
         # Lattice cell h of p (cell k spans [2k - 1, 2k + 1)), boundary ahead 2h + s.
         h = np.floor((p + BLOCK_SIZE / 2) / BLOCK_SIZE)
         boundary = BLOCK_SIZE * h + sign * (BLOCK_SIZE / 2)
