@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -246,8 +247,13 @@ def test_a_sweep_states_its_cost_before_it_starts(tmp_path):
     hours = 1000 * SECONDS_PER_ITERATION["maze-discrete"] / 3600
     line = sweep_cost(jobs, workers=2)
     assert line is not None
-    assert line.startswith(f"cost: {195 * hours:.1f} core-hours for 195 runs on 13 tasks")
-    assert f"({15 * hours:.2f} core-hours each)" in line and "with 2 workers" in line
+    found = re.match(
+        r"cost: ([0-9.]+) core-hours for 195 runs on 13 tasks \(([0-9.]+) core-hours each\)", line
+    )
+    assert found is not None and "with 2 workers" in line, line
+    # printed to 1 and 2 decimals; a sum of equal shares may round to either side of a half
+    assert abs(float(found.group(1)) - 195 * hours) <= 0.05 + 1e-9
+    assert abs(float(found.group(2)) - 15 * hours) <= 0.005 + 1e-9
     assert sweep_cost([]) is None
     layout = tmp_path / "maze.txt"
     layout.write_text(LAYOUT)
