@@ -18,7 +18,8 @@ half its starts uniform, ``uniform_share=0.5``). Every 10,000 steps the policy i
 without its ``.done`` starts over, so ``run`` resumes a stopped study.
 
 ``report`` writes ``OUT/summary.md``: per task and method the mean success at each
-evaluation budget with a 95 % bootstrap interval over seeds, and the budgets where UST first
+evaluation budget with a percentile-bootstrap bracket over seeds (a 95 % CI with 5 seeds or
+more, else the seeds' range, marked †), and the budgets where UST first
 reaches ≥ 0.9 and where it is still < 0.5.
 """
 
@@ -227,9 +228,16 @@ def _curves(out: Path, task: str, method: str) -> tuple[np.ndarray, np.ndarray] 
 
 def _report(args: argparse.Namespace) -> None:
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
-    from startcurriculum.report.stats import bootstrap_ci, bootstrap_difference_ci
+    from startcurriculum.report.stats import (
+        FEW_SEEDS_NOTE,
+        bootstrap_ci,
+        bootstrap_difference_ci,
+        format_interval,
+        is_confidence_interval,
+    )
 
     lines = ["# SB3 PPO through the wrapper: success from 200 uniform starts", ""]
+    few = False
     for task in TASKS:
         found = {m: _curves(args.out, task, m) for m in METHODS}
         found = {m: c for m, c in found.items() if c is not None}
@@ -258,7 +266,9 @@ def _report(args: argparse.Namespace) -> None:
                     cells.append("–")
                     continue
                 lo, hi = bootstrap_ci(values)
-                cells.append(f"{values.mean():.3f} [{lo:.2f}, {hi:.2f}]")
+                spread = (values.min(), values.max())
+                cells.append(format_interval(values.mean(), lo, hi, values.size, spread=spread))
+                few = few or not is_confidence_interval(values.size)
             lines.append(f"| {int(step)} | " + " | ".join(cells) + " |")
         lines.append("")
         for method in (m for m in found if not m.startswith("ust")):
@@ -269,6 +279,8 @@ def _report(args: argparse.Namespace) -> None:
             lines += _against_ust(
                 *found[reference], *found[method], method, bootstrap_difference_ci, reference
             )
+    if few:
+        lines += ["", FEW_SEEDS_NOTE, ""]
     (args.out / "summary.md").write_text("\n".join(lines), encoding="utf-8")
     print(args.out / "summary.md")
 
@@ -290,11 +302,14 @@ def _against_ust(
             lines.append(f"- {method} − {reference} where {name}: no such budget")
             continue
         parts = []
+        from startcurriculum.report.stats import is_confidence_interval
+
+        mark = "" if is_confidence_interval(min(len(curves), len(ust))) else " †"
         for i in chosen:
             low, high = difference_ci(curves[:, i], ust[:, i])
             parts.append(
                 f"{int(steps[i])}: {curves[:, i].mean() - ust[:, i].mean():+.3f} "
-                f"[{low:+.2f}, {high:+.2f}]"
+                f"[{low:+.2f}, {high:+.2f}]{mark}"
             )
         mean = np.mean([curves[:, i].mean() - ust[:, i].mean() for i in chosen])
         lines.append(

@@ -115,6 +115,12 @@ def test_per_maze_scores_and_gains(study: Path, tmp_path: Path):
     assert int(sg["free_cells"]) == int(load_layout(PERFECT).free.sum())
     text = (tmp_path / "out" / "mazes.md").read_text()
     assert "| perfect-1-corner | SG PMM | 3 |" in text and "+0.200" in text
+    # 3 seeds a maze: a score's bracket is its runs' range, a gain's a marked spread, no CI
+    assert "| 0.400 (0.400–0.400) † | +0.200 [+0.200, +0.200] † |" in text
+    assert "95% CI" not in text and "AUC [interval]" in text and "† fewer than 5 seeds" in text
+    across = (tmp_path / "out" / "across.md").read_text()  # 6 runs over 2 mazes: a CI
+    assert "| all mazes | SG PMM | 2 | 6 | 0.400 [0.400, 0.400] |" in across
+    assert "| kind = open | SG PMM | 1 | 3 | 0.400 [0.400, 0.400] † |" in across  # 3 runs
 
 
 def test_runs_of_one_method_with_other_settings_are_rows_of_their_own(tmp_path: Path):

@@ -265,20 +265,20 @@ def test_write_report(runs_root: Path) -> None:
 
     lines = (out / "summary.md").read_text().splitlines()
     rows = [line.split(" | ") for line in lines if line.startswith("|")]
-    assert rows[0][0] == "| task" and "final success [95% CI]" in rows[0]
+    assert rows[0][0] == "| task" and "final success [interval]" in rows[0]
     table = {(row[0].lstrip("| "), row[1]): row[2:] for row in rows[2:]}
-    # UST: finals are the means of the last 3 rows, 0.4 and 0.6; AUCs 9/30 and 14/30. The two
-    # resample means at the extremes each have chance ¼, so they are the CI bounds.
+    # UST: finals are the means of the last 3 rows, 0.4 and 0.6; AUCs 9/30 and 14/30. With 2
+    # seeds the brackets are the two runs' range, marked as no CI.
     assert table["maze-discrete", "UST"] == [
-        "2", "30", "0.500 [0.400, 0.600] †", "0.383 [0.300, 0.467] †", "315", "55", "0 |",
+        "2", "30", "0.500 (0.400–0.600) †", "0.383 (0.300–0.467) †", "315", "55", "0 |",
     ]  # fmt: skip
     # SG PMM: seed 1 stopped after iteration 20 (its cut line dropped), so both runs are cut
     # to 0, 10, 20. Finals mean(0.1, 0.3, 0.9) = 0.433 and 0.5; AUCs 8/20 and 10/20.
     assert table["maze-discrete", "SG PMM"] == [
-        "2", "20", "0.467 [0.433, 0.500] †", "0.450 [0.400, 0.500] †", "200", "0", "0 |",
+        "2", "20", "0.467 (0.433–0.500) †", "0.450 (0.400–0.500) †", "200", "0", "0 |",
     ]  # fmt: skip
     assert table["point-mass", "SG"] == [
-        "1", "20", "0.750 [0.750, 0.750] †", "0.500 [0.500, 0.500] †", "200", "4,000", "0 |",
+        "1", "20", "0.750 (0.750–0.750) †", "0.500 (0.500–0.500) †", "200", "4,000", "0 |",
     ]  # fmt: skip
     assert list(table) == [
         ("maze-discrete", "UST"),
@@ -309,7 +309,7 @@ def test_write_report_edge_cases(tmp_path: Path) -> None:
     summary = (tmp_path / "report" / "summary.md").read_text().splitlines()
     table = [line for line in summary if line.startswith("|")]
     assert table[2:] == [
-        "| m | UST | 1 | 0 | 0.250 [0.250, 0.250] † | 0.250 [0.250, 0.250] † | 0 | 0 | 0 |"
+        "| m | UST | 1 | 0 | 0.250 (0.250–0.250) † | 0.250 (0.250–0.250) † | 0 | 0 | 0 |"
     ]
 
 
@@ -493,7 +493,7 @@ def test_variants_table_pairs_a_variant_with_its_base(tmp_path: Path) -> None:
             "5",
             "0.400 (n=2)",
             "0.250 (n=2)",
-            "-0.150 [-0.250, -0.050]",
+            "-0.150 [-0.250, -0.050] †",
         ]
     ]
     # without a pair there is no variants table, and an old one is removed
@@ -514,7 +514,7 @@ def test_variants_compare_at_common_iterations(tmp_path: Path) -> None:
     write_report(tmp_path, tmp_path / "out")
     (row,) = _table_rows(tmp_path / "out" / "variants.md")
     assert row[1:5] == ["TPG PMM", "TPG PMM (all gains)", "10", "0.300 (n=1)"]
-    assert row[6] == "+0.000 [+0.000, +0.000]"
+    assert row[6] == "+0.000 [+0.000, +0.000] †"  # 1 run each: a spread, no CI
 
 
 def test_copied_runs_count_once(tmp_path: Path) -> None:
@@ -588,9 +588,9 @@ def test_group_by_a_nested_config_key(tmp_path: Path) -> None:
         }
     write_report(tmp_path / "runs", tmp_path / "out", group_by=["task_options.layout"])
     table = {row[1]: row for row in _table_rows(tmp_path / "out" / "summary.md")}
-    assert table["SG PMM (layout=a.txt)"][2:5] == ["2", "20", "0.300 [0.300, 0.300] †"]
+    assert table["SG PMM (layout=a.txt)"][2:5] == ["2", "20", "0.300 (0.300–0.300) †"]
     # b.txt's seed 1 stopped at iteration 10: its row is cut there, a.txt's is not
-    assert table["SG PMM (layout=b.txt)"][2:5] == ["2", "10", "0.400 [0.400, 0.400] †"]
+    assert table["SG PMM (layout=b.txt)"][2:5] == ["2", "10", "0.400 (0.400–0.400) †"]
     # a --group-by key that is the same for every group of a method is not shown
     groups = group_runs(runs, group_by=["layout", "asymmetric"])
     assert [name for _, name in groups] == ["SG PMM (layout=a.txt)", "SG PMM (layout=b.txt)"]
@@ -680,10 +680,11 @@ def test_aggregate_table_by_hand(runs_root: Path) -> None:
     assert sg["reference"] == "" and float(sg["iqm_final_ci_low"]) == pytest.approx(0.75)
     table = (out / "aggregate.md").read_text()
     assert (
-        "| SG PMM | 1 | 2 | 0.467 [0.433, 0.500] | 0.450 [0.400, 0.500] | 0.500 [0.000, 1.000]"
-        in table
+        "| SG PMM | 1 | 2 | 0.467 [0.433, 0.500] † | 0.450 [0.400, 0.500] † | "
+        "0.500 [0.000, 1.000] †" in table
     )
-    assert "| SG | 1 | 1 | 0.750 [0.750, 0.750] | 0.500 [0.500, 0.500] | – | – |" in table
+    assert "| SG | 1 | 1 | 0.750 [0.750, 0.750] † | 0.500 [0.500, 0.500] † | – | – |" in table
+    assert "IQM AUC [interval]" in table and "† fewer than 5 seeds (runs)" in table
     assert (out / "performance_profiles.png").read_bytes()[:8] == PNG_MAGIC
 
 
@@ -709,7 +710,7 @@ def test_a_tpg_temperature_other_than_the_default_names_a_variant():
     assert hot == "TPG PMM (η=1)" and base_method(hot) == "TPG PMM"
 
 
-def test_intervals_on_fewer_than_four_seeds_are_marked_as_no_confidence_interval(tmp_path):
+def test_brackets_of_fewer_than_five_seeds_are_never_called_a_confidence_interval(tmp_path):
     for seed in range(2):
         write_run(tmp_path / f"few{seed}", "m/sg/pmm", seed, rows_of([0.1, 0.2 + 0.1 * seed]))
     for seed in range(5):
@@ -717,8 +718,18 @@ def test_intervals_on_fewer_than_four_seeds_are_marked_as_no_confidence_interval
     write_report(tmp_path)
     text = (tmp_path / "report" / "summary.md").read_text()
     rows = {line.split(" | ")[1]: line for line in text.splitlines() if line.startswith("| m ")}
-    assert rows["SG PMM"].count(" †") == 2 and " †" not in rows["UST"]
-    assert "† fewer than 5 seeds: the bracket is the percentile bootstrap" in text
+    # SG PMM's two finals (means of their rows, fewer than 3) are 0.15 and 0.2: their range
+    assert "| 0.175 (0.150–0.200) † |" in rows["SG PMM"] and " †" not in rows["UST"]
+    assert "[95% CI]" not in text and "final success [interval]" in text
+    assert "† fewer than 5 seeds (runs): no confidence interval" in text
+    aggregate = (tmp_path / "report" / "aggregate.md").read_text()
+    cells = {line.split(" | ")[0]: line for line in aggregate.splitlines() if "| 2 |" in line}
+    assert cells["| SG PMM"].count("] †") == 4 and "95% CI" not in aggregate.split("\n\n")[1]
+    # five seeds alone: 95 % CIs, called so, and no mark
+    write_report([tmp_path / f"many{seed}" for seed in range(5)], tmp_path / "five")
+    five = (tmp_path / "five" / "summary.md").read_text()
+    assert "final success [95% CI]" in five and "†" not in five
+    assert "†" not in (tmp_path / "five" / "aggregate.md").read_text()
 
 
 @pytest.mark.parametrize("span", [(1.5e4, 4.8e4), (2e3, 9e5), (1.7e4, 1.6e8), (3e5, 3.2e5)])

@@ -1,5 +1,6 @@
 """Tables and a figure of the PointMaze SB3 experiment (`run.sh`): success from the fixed
-evaluation set against PPO steps, mean over seeds with 95 % bootstrap intervals, per method.
+evaluation set against PPO steps, mean over seeds with 95 % bootstrap intervals (with fewer
+than 5 seeds the runs' range, marked †), per method.
 
     .venv/bin/python results/point-maze-sb3/report.py   # writes summary.md and curves.png here
 """
@@ -11,7 +12,15 @@ from pathlib import Path
 
 import numpy as np
 
-from startcurriculum.report.stats import area_under_curve, bootstrap_ci, bootstrap_difference_ci
+from startcurriculum.report.stats import (
+    FEW_SEEDS_NOTE,
+    area_under_curve,
+    bootstrap_ci,
+    bootstrap_difference_ci,
+    format_interval,
+    interval_heading,
+    is_confidence_interval,
+)
 
 HERE = Path(__file__).parent
 NAMES = {"sg-pmm": "SG PMM", "ust": "UST"}
@@ -31,11 +40,13 @@ def curves(method: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 def main() -> None:
+    data = {m: curves(m) for m in NAMES}
+    seeds = [success.shape[0] for _, success in data.values() if success.size]
+    heading = interval_heading(seeds)
     lines = [
-        "| method | seeds | steps | final success [95% CI] | AUC [95% CI] |",
+        f"| method | seeds | steps | final success [{heading}] | AUC [{heading}] |",
         "|---|---|---|---|---|",
     ]
-    data = {m: curves(m) for m in NAMES}
     finals, areas = {}, {}
     for method, (steps, success) in data.items():
         if success.size == 0:
@@ -44,20 +55,26 @@ def main() -> None:
         areas[method] = np.array([area_under_curve(steps, s) for s in success])
         lo, hi = bootstrap_ci(finals[method])
         alo, ahi = bootstrap_ci(areas[method])
+        n, final, area = success.shape[0], finals[method], areas[method]
         lines.append(
-            f"| {NAMES[method]} | {success.shape[0]} | {steps[-1]:,} | "
-            f"{finals[method].mean():.3f} [{lo:.3f}, {hi:.3f}] | "
-            f"{areas[method].mean():.3f} [{alo:.3f}, {ahi:.3f}] |"
+            f"| {NAMES[method]} | {n} | {steps[-1]:,} | "
+            f"{format_interval(final.mean(), lo, hi, n, spread=(final.min(), final.max()))} | "
+            f"{format_interval(area.mean(), alo, ahi, n, spread=(area.min(), area.max()))} |"
         )
     if len(finals) == 2:
         lo, hi = bootstrap_difference_ci(finals["sg-pmm"], finals["ust"])
         alo, ahi = bootstrap_difference_ci(areas["sg-pmm"], areas["ust"])
         lines.append("")
+        runs = min(finals["sg-pmm"].size, finals["ust"].size)
+        final_change = finals["sg-pmm"].mean() - finals["ust"].mean()
+        area_change = areas["sg-pmm"].mean() - areas["ust"].mean()
         lines.append(
-            f"SG PMM − UST: final {finals['sg-pmm'].mean() - finals['ust'].mean():+.3f} "
-            f"[{lo:+.3f}, {hi:+.3f}], AUC {areas['sg-pmm'].mean() - areas['ust'].mean():+.3f} "
-            f"[{alo:+.3f}, {ahi:+.3f}] (95 % bootstrap intervals of the difference)."
+            f"SG PMM − UST: final {format_interval(final_change, lo, hi, runs, signed=True)}, "
+            f"AUC {format_interval(area_change, alo, ahi, runs, signed=True)} (percentile "
+            "bootstrap of the difference)."
         )
+    if not all(is_confidence_interval(n) for n in seeds):
+        lines += ["", FEW_SEEDS_NOTE]
     (HERE / "summary.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     import matplotlib

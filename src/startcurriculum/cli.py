@@ -184,8 +184,9 @@ def _add_report(sub: _Subcommands) -> None:
         "report",
         help="learning curves and tables over all runs under a directory",
         description="Learning curves (mean ± s.e. over seeds) and a table of final and "
-        "area-under-curve success with 95% bootstrap CIs, over all runs under DIR (several "
-        "DIRs are drawn together, e.g. fig5a next to fig5b).",
+        "area-under-curve success with 95% bootstrap CIs (with fewer than 5 seeds the runs' "
+        "range, marked †), over all runs under DIR (several DIRs are drawn together, e.g. "
+        "fig5a next to fig5b).",
     )
     report.add_argument("dir", type=Path, nargs="+")
     report.add_argument(

@@ -25,8 +25,12 @@ from startcurriculum.report.groups import (
     new_figure,
 )
 from startcurriculum.report.stats import (
+    FEW_SEEDS_NOTE,
     area_under_curve,
+    format_interval,
+    interval_heading,
     iqm_ci,
+    is_confidence_interval,
     performance_profile,
     probability_of_improvement,
 )
@@ -43,6 +47,7 @@ AGGREGATE_COLUMNS = (
     "runs",
     *(f"iqm_{score}_{part}" for score in SCORES for part in ("point", "ci_low", "ci_high")),
     "reference",
+    "p_runs",
     *(f"p_{score}_{part}" for score in SCORES for part in ("point", "ci_low", "ci_high")),
 )
 
@@ -107,6 +112,15 @@ def aggregate_rows(groups: list[AlignedGroup]) -> list[dict[str, Any]]:
             else []
         )
         row["reference"] = reference if shared else ""
+        # the fewer runs of the two sides on the shared tasks: what P's bracket rests on
+        row["p_runs"] = (
+            min(
+                sum(method.by_task("final")[task].size for task in shared),
+                sum(by_label[str(reference)].by_task("final")[task].size for task in shared),
+            )
+            if shared
+            else 0
+        )
         for score in SCORES:
             if shared:
                 mine = method.by_task(score)
@@ -122,11 +136,33 @@ def aggregate_rows(groups: list[AlignedGroup]) -> list[dict[str, Any]]:
     return rows
 
 
-def _cell(row: dict[str, Any], name: str) -> str:
+def cell_runs(row: dict[str, Any], name: str) -> int:
+    """The runs an aggregate's bracket rests on: the method's for an IQM, the fewer of the
+    method's and the reference's on their shared tasks for a P(> UST)."""
+    return int(row["p_runs"] if name.startswith("p_") else row["runs"])
+
+
+def aggregate_cell(row: dict[str, Any], name: str, digits: int = 3) -> str:
+    """``point [low, high]``, marked † when the bracket rests on too few runs to be a CI."""
     point, low, high = (float(row[f"{name}_{part}"]) for part in ("point", "ci_low", "ci_high"))
-    if np.isnan(point):
-        return "–"
-    return f"{point:.3f} [{low:.3f}, {high:.3f}]"
+    return format_interval(point, low, high, cell_runs(row, name), digits=digits)
+
+
+def aggregate_heading(rows: list[dict[str, Any]], name: str) -> str:
+    """The bracket label of an aggregate column (``95% CI`` or ``interval``)."""
+    return interval_heading(
+        [cell_runs(row, name) for row in rows if not np.isnan(float(row[f"{name}_point"]))]
+    )
+
+
+def few_runs(rows: list[dict[str, Any]], names: tuple[str, ...]) -> bool:
+    """Whether any shown bracket of ``names`` in ``rows`` rests on too few runs to be a CI."""
+    return any(
+        not is_confidence_interval(cell_runs(row, name))
+        for row in rows
+        for name in names
+        if not np.isnan(float(row[f"{name}_point"]))
+    )
 
 
 def write_aggregate(groups: list[AlignedGroup], out: Path) -> list[Path]:
@@ -141,10 +177,10 @@ def write_aggregate(groups: list[AlignedGroup], out: Path) -> list[Path]:
         "method",
         "tasks",
         "runs",
-        "IQM final success [95% CI]",
-        "IQM AUC [95% CI]",
-        "P(> UST) final [95% CI]",
-        "P(> UST) AUC [95% CI]",
+        f"IQM final success [{aggregate_heading(rows, 'iqm_final')}]",
+        f"IQM AUC [{aggregate_heading(rows, 'iqm_auc')}]",
+        f"P(> UST) final [{aggregate_heading(rows, 'p_final')}]",
+        f"P(> UST) AUC [{aggregate_heading(rows, 'p_auc')}]",
     )
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     for row in rows:
@@ -152,10 +188,10 @@ def write_aggregate(groups: list[AlignedGroup], out: Path) -> list[Path]:
             str(row["method"]),
             str(row["tasks"]),
             str(row["runs"]),
-            _cell(row, "iqm_final"),
-            _cell(row, "iqm_auc"),
-            _cell(row, "p_final"),
-            _cell(row, "p_auc"),
+            aggregate_cell(row, "iqm_final"),
+            aggregate_cell(row, "iqm_auc"),
+            aggregate_cell(row, "p_final"),
+            aggregate_cell(row, "p_auc"),
         )
         lines.append("| " + " | ".join(cells) + " |")
     text = (
@@ -163,10 +199,14 @@ def write_aggregate(groups: list[AlignedGroup], out: Path) -> list[Path]:
         "mean of the runs of all tasks pooled (the mean of the middle 50 %, fractional weights "
         "at the quartiles). P(> UST): the probability that a run of the method beats a run of "
         "UST on the same task (Mann-Whitney U / n m, ties ½), averaged over the tasks both "
-        "have; under asymmetric dynamics against UST (asym). 95% intervals: percentile "
-        "stratified bootstrap, runs resampled within each task (10,000 resamples). Final "
-        "success and AUC as in summary.md.\n\n" + "\n".join(lines) + "\n"
+        "have; under asymmetric dynamics against UST (asym). Brackets: percentile "
+        "stratified bootstrap, runs resampled within each task (10,000 resamples), a 95% CI "
+        "where enough runs stand behind it. Final success and AUC as in summary.md.\n\n"
+        + "\n".join(lines)
+        + "\n"
     )
+    if few_runs(rows, ("iqm_final", "iqm_auc", "p_final", "p_auc")):
+        text += "\n" + FEW_SEEDS_NOTE + "\n"
     md_path = out / "aggregate.md"
     md_path.write_text(text, encoding="utf-8")
     return [

@@ -26,9 +26,13 @@ from startcurriculum.report.groups import (
 )
 from startcurriculum.report.runs import Run, find_runs, group_runs
 from startcurriculum.report.stats import (
+    FEW_SEEDS_NOTE,
     area_under_curve,
     bootstrap_ci,
     bootstrap_difference_ci,
+    format_interval,
+    interval_heading,
+    is_confidence_interval,
     mean_and_sem,
 )
 
@@ -49,6 +53,10 @@ SUMMARY_COLUMNS = (
     "env_steps",
     "extra_steps",
     "map_steps",
+    "final_success_min",
+    "final_success_max",
+    "auc_min",
+    "auc_max",
 )
 
 
@@ -138,9 +146,11 @@ def write_report(
 
 def _write_variants_md(groups: list[AlignedGroup], path: Path) -> Path | None:
     """Each variant (e.g. "SG PMM (asym)") against its base method on the same task: the
-    change of final success with a 95% bootstrap interval. None if no pair is present."""
+    change of final success with its bootstrap bracket (a 95% CI from enough seeds). None if
+    no pair is present."""
     by_key = {(group.task, group.label): group for group in groups}
     lines = []
+    sizes: list[int] = []
     for group in groups:
         base = by_key.get((group.task, base_method(group.label)))
         if base is None or base is group:
@@ -152,6 +162,9 @@ def _write_variants_md(groups: list[AlignedGroup], path: Path) -> Path | None:
         base_final = final_success(joint.success[: len(base.runs)])
         variant_final = final_success(joint.success[len(base.runs) :])
         low, high = bootstrap_difference_ci(variant_final, base_final)
+        runs = min(base_final.size, variant_final.size)
+        sizes.append(runs)
+        change = variant_final.mean() - base_final.mean()
         cells = (
             group.task,
             base.label,
@@ -159,18 +172,20 @@ def _write_variants_md(groups: list[AlignedGroup], path: Path) -> Path | None:
             str(int(joint.iterations[-1])),
             f"{base_final.mean():.3f} (n={base_final.size})",
             f"{variant_final.mean():.3f} (n={variant_final.size})",
-            f"{variant_final.mean() - base_final.mean():+.3f} [{low:+.3f}, {high:+.3f}]",
+            format_interval(change, low, high, runs, signed=True),
         )
         lines.append("| " + " | ".join(cells) + " |")
     if not lines:
         return None
     header = (
-        "task", "method", "variant", "iterations", "final", "variant final", "change [95% CI]"
+        "task", "method", "variant", "iterations", "final", "variant final",
+        f"change [{interval_heading(sizes)}]",
     )  # fmt: skip
     text = (
         f"Final success (each run's mean over its last {FINAL_ROWS} evaluations) of each "
-        "variant against its base method; the 95% interval of the change resamples the two "
-        "groups' runs independently.\n\n"
+        "variant against its base method; the bracket of the change is a percentile bootstrap "
+        "resampling the two groups' runs independently (a 95% CI where both have "
+        "enough seeds).\n\n"
         "| "
         + " | ".join(header)
         + " |\n|"
@@ -179,12 +194,15 @@ def _write_variants_md(groups: list[AlignedGroup], path: Path) -> Path | None:
         + "\n".join(lines)
         + "\n"
     )
+    if not all(is_confidence_interval(n) for n in sizes):
+        text += "\n" + FEW_SEEDS_NOTE + "\n"
     path.write_text(text, encoding="utf-8")
     return path
 
 
 def summarise(group: AlignedGroup) -> dict[str, object]:
-    """One summary row: final success and AUC (means with 95% bootstrap CIs) and data cost."""
+    """One summary row: final success and AUC (means with 95% bootstrap CIs, and the runs'
+    range for tables of few seeds) and data cost."""
     final = final_success(group.success)
     auc = np.array([area_under_curve(group.iterations, curve) for curve in group.success])
     final_low, final_high = bootstrap_ci(final)
@@ -203,6 +221,10 @@ def summarise(group: AlignedGroup) -> dict[str, object]:
         "env_steps": float(group.env_steps[:, -1].mean()),
         "extra_steps": float(group.extra_steps[:, -1].mean()),
         "map_steps": float(group.map_steps[:, -1].mean()),
+        "final_success_min": float(final.min()),
+        "final_success_max": float(final.max()),
+        "auc_min": float(auc.min()),
+        "auc_max": float(auc.max()),
     }
 
 
@@ -245,13 +267,14 @@ STEPS_NOTE = (
 
 
 def _write_summary_md(rows: list[dict[str, object]], path: Path, preamble: str = "") -> Path:
+    seeds = [int(str(row["seeds"])) for row in rows]
     header = (
         "task",
         "method",
         "seeds",
         "iterations",
-        "final success [95% CI]",
-        "AUC [95% CI]",
+        f"final success [{interval_heading(seeds)}]",
+        f"AUC [{interval_heading(seeds)}]",
         "env steps",
         "extra steps",
         "map steps",
@@ -263,33 +286,18 @@ def _write_summary_md(rows: list[dict[str, object]], path: Path, preamble: str =
             str(row["method"]),
             str(row["seeds"]),
             str(row["iterations"]),
-            _interval(row, "final_success") + _few(row),
-            _interval(row, "auc") + _few(row),
+            _interval(row, "final_success"),
+            _interval(row, "auc"),
             f"{row['env_steps']:,.0f}",
             f"{row['extra_steps']:,.0f}",
             f"{row['map_steps']:,.0f}",
         )
         lines.append("| " + " | ".join(cells) + " |")
     text = preamble + "\n".join(lines) + "\n\n" + STEPS_NOTE
-    if any(_few(row) for row in rows):
+    if not all(is_confidence_interval(n) for n in seeds):
         text += "\n\n" + FEW_SEEDS_NOTE
     path.write_text(text, encoding="utf-8")
     return path
-
-
-#: fewer seeds than this and a percentile bootstrap interval is no confidence interval
-FEW_SEEDS = 5
-FEW_SEEDS_NOTE = (
-    f"† fewer than {FEW_SEEDS} seeds: the bracket is the percentile bootstrap over the seeds, "
-    "not a confidence interval (with 2 seeds it is the two values). It says how far the runs "
-    f"spread, not where the method's mean lies; compare methods with {FEW_SEEDS} seeds or more."
-)
-
-
-def _few(row: dict[str, object]) -> str:
-    """The mark of a row whose interval rests on too few seeds to be a confidence interval."""
-    seeds = row["seeds"]
-    return " †" if isinstance(seeds, (int, float)) and seeds < FEW_SEEDS else ""
 
 
 #: per-iteration timing columns of metrics.csv (means over the iterations since the last row)
@@ -348,8 +356,10 @@ def _write_timing_md(groups: list[AlignedGroup], path: Path) -> Path:
 
 
 def _interval(row: dict[str, object], name: str) -> str:
-    mean, low, high = (row[f"{name}_{part}"] for part in ("mean", "ci_low", "ci_high"))
-    return f"{mean:.3f} [{low:.3f}, {high:.3f}]"
+    mean, low, high, least, most = (
+        float(str(row[f"{name}_{part}"])) for part in ("mean", "ci_low", "ci_high", "min", "max")
+    )
+    return format_interval(mean, low, high, int(str(row["seeds"])), spread=(least, most))
 
 
 def _file_safe(name: str) -> str:

@@ -11,6 +11,8 @@ iterations.
 - ``mazes.md`` / ``mazes.csv``: each maze's statistics (:func:`maze_stats`) and, per method, its
   final success and AUC with 95 % bootstrap intervals and the change against UST on the same
   maze (the difference of means, with a 95 % bootstrap interval over the two sets of runs);
+  with fewer than :data:`~startcurriculum.report.stats.FEW_SEEDS` seeds a score shows its
+  runs' range and a change its bootstrap bracket marked †, neither called a CI;
 - ``across.md`` / ``across.csv``: over the mazes of the ``enter`` rule, each method's IQM and
   P(> UST) with stratified-bootstrap intervals (:mod:`startcurriculum.report.aggregate`; each
   maze a stratum), over all mazes and per maze kind and goal rule; and the success-rule factor:
@@ -39,7 +41,13 @@ import numpy as np
 from startcurriculum.envs.generate import dead_ends, maze_stats
 from startcurriculum.envs.layout import load_layout, paper_layout
 from startcurriculum.errors import UserError
-from startcurriculum.report.aggregate import REFERENCE, aggregate_rows
+from startcurriculum.report.aggregate import (
+    REFERENCE,
+    aggregate_cell,
+    aggregate_heading,
+    aggregate_rows,
+    few_runs,
+)
 from startcurriculum.report.groups import (
     AlignedGroup,
     align_group,
@@ -50,9 +58,13 @@ from startcurriculum.report.groups import (
 from startcurriculum.report.maps import load_snapshot, map_snapshots
 from startcurriculum.report.runs import Run, differing_settings, find_runs, split_by_settings
 from startcurriculum.report.stats import (
+    FEW_SEEDS_NOTE,
     area_under_curve,
     bootstrap_ci,
     bootstrap_difference_ci,
+    format_interval,
+    interval_heading,
+    is_confidence_interval,
     performance_profile,
 )
 
@@ -186,11 +198,13 @@ def per_maze_rows(
                 "seeds": len(group.runs),
                 "iterations": int(group.iterations[-1]),
                 "ust_auc": float(ref_auc.mean()) if ref_auc is not None else float("nan"),
+                "ust_seeds": len(reference.runs) if reference is not None else 0,
             }
             for name, values, ref in (("final", final, ref_final), ("auc", auc, ref_auc)):
                 row[f"{name}_mean"], row[f"{name}_ci_low"], row[f"{name}_ci_high"] = _interval(
                     values
                 )
+                row[f"{name}_min"], row[f"{name}_max"] = float(values.min()), float(values.max())
                 if ref is not None and label != REFERENCE:
                     delta = _difference(values, ref)
                 else:
@@ -238,6 +252,7 @@ def rule_rows(groups: dict[tuple[str, str], dict[str, AlignedGroup]]) -> list[di
                     continue
                 gain = _difference(_scores(pair[label])[1], _scores(pair[REFERENCE])[1])
                 row[f"{name}_gain"], row[f"{name}_ci_low"], row[f"{name}_ci_high"] = gain
+                row[f"{name}_runs"] = min(len(pair[label].runs), len(pair[REFERENCE].runs))
                 row[f"{name}_ust_auc"] = float(_scores(pair[REFERENCE])[1].mean())
             rows.append(row)
     return rows
@@ -346,21 +361,15 @@ def _write_csv(rows: list[dict[str, Any]], path: Path) -> Path:
 
 
 def _pm(row: dict[str, Any], name: str, signed: bool = False) -> str:
-    """``point [low, high]`` of ``name`` (a ``_mean`` score, or a gain when ``signed``)."""
+    """``point [low, high]`` of ``name`` (a ``_mean`` score, or a gain over UST when
+    ``signed``); with too few seeds a score's range or a gain's marked bracket."""
     point = float(row[name if signed else f"{name}_mean"])
-    if np.isnan(point):
-        return "–"
     low, high = float(row[f"{name}_ci_low"]), float(row[f"{name}_ci_high"])
-    form = "+.3f" if signed else ".3f"
-    return f"{point:{form}} [{low:{form}}, {high:{form}}]"
-
-
-def _aggregate_cell(row: dict[str, Any], name: str, digits: int = 3) -> str:
-    point = float(row[f"{name}_point"])
-    if np.isnan(point):
-        return "–"
-    low, high = float(row[f"{name}_ci_low"]), float(row[f"{name}_ci_high"])
-    return f"{point:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
+    if signed:
+        runs = min(int(row["seeds"]), int(row["ust_seeds"]))
+        return format_interval(point, low, high, runs, signed=True)
+    spread = (float(row[f"{name}_min"]), float(row[f"{name}_max"]))
+    return format_interval(point, low, high, int(row["seeds"]), spread=spread)
 
 
 def _table(header: Sequence[str], lines: Sequence[Sequence[str]]) -> str:
@@ -392,9 +401,12 @@ def _write_mazes_md(
             for layout in dict.fromkeys(layout for layout, _ in groups)
         ],
     )  # fmt: skip
+    seeds = [int(row["seeds"]) for row in rows]
+    gains = [min(int(row["seeds"]), int(row["ust_seeds"])) for row in rows if row["ust_seeds"]]
     scores = _table(
-        ("maze", "method", "seeds", "final success [95% CI]", "Δ final vs UST",
-         "AUC [95% CI]", "Δ AUC vs UST"),
+        ("maze", "method", "seeds", f"final success [{interval_heading(seeds)}]",
+         f"Δ final vs UST [{interval_heading(gains)}]", f"AUC [{interval_heading(seeds)}]",
+         f"Δ AUC vs UST [{interval_heading(gains)}]"),
         [
             (
                 row["maze"], row["method"], str(row["seeds"]), _pm(row, "final"),
@@ -407,12 +419,12 @@ def _write_mazes_md(
     text = (
         "Per maze: finished runs only; final success is the mean of the last evaluations, AUC "
         "the normalised area under the learning curve; 95% percentile bootstrap intervals "
-        "(10,000 resamples); Δ: the difference of the method's and UST's means on the same "
-        "maze, its interval from resampling both sets of runs.\n\n## The mazes\n\n"
-        + stats
-        + "\n## Scores\n\n"
-        + scores
+        "(10,000 resamples) where a maze has enough seeds; Δ: the difference of the method's "
+        "and UST's means on the same maze, its bracket from resampling both sets of runs."
+        "\n\n## The mazes\n\n" + stats + "\n## Scores\n\n" + scores
     )
+    if not all(is_confidence_interval(n) for n in seeds + gains):
+        text += "\n" + FEW_SEEDS_NOTE + "\n"
     path.write_text(text, encoding="utf-8")
     return path
 
@@ -421,30 +433,37 @@ def _write_across_md(rows: list[dict[str, Any]], rules: list[dict[str, Any]], ou
     lines = [
         (
             row["mazes"], row["method"], str(row["tasks"]), str(row["runs"]),
-            _aggregate_cell(row, "iqm_auc"), _aggregate_cell(row, "p_auc", 2),
-            _aggregate_cell(row, "p_final", 2),
+            aggregate_cell(row, "iqm_auc"), aggregate_cell(row, "p_auc", 2),
+            aggregate_cell(row, "p_final", 2),
         )
         for row in rows
     ]  # fmt: skip
     text = (
         "Across mazes (success rule 'enter'): each maze is a stratum. IQM: interquartile mean "
         "of the runs pooled over the mazes; P(> UST): the probability that a run of the method "
-        "beats a run of UST on the same maze, averaged over the mazes; 95% stratified-bootstrap "
-        "intervals (runs resampled within each maze).\n\n"
+        "beats a run of UST on the same maze, averaged over the mazes; stratified-bootstrap "
+        "brackets (runs resampled within each maze), a 95% CI where enough runs stand "
+        "behind it.\n\n"
         + _table(
-            ("mazes", "method", "mazes (n)", "runs", "IQM AUC [95% CI]", "P(> UST) AUC",
-             "P(> UST) final"),
+            ("mazes", "method", "mazes (n)", "runs",
+             f"IQM AUC [{aggregate_heading(rows, 'iqm_auc')}]",
+             f"P(> UST) AUC [{aggregate_heading(rows, 'p_auc')}]",
+             f"P(> UST) final [{aggregate_heading(rows, 'p_final')}]"),
             lines,
         )
     )  # fmt: skip
+    if few_runs(rows, ("iqm_auc", "p_auc", "p_final")):
+        text += "\n" + FEW_SEEDS_NOTE + "\n"
     if rules:
+        heading = interval_heading(_rule_runs(rules))
         text += (
             "\n## The success rule at the goal\n\nAUC gain over UST on the same maze and rule "
-            "(95% bootstrap interval), and UST's own AUC, under 'enter' (the paper's rule) and "
-            "'stay' (a bump into a wall while on the goal succeeds).\n\n"
+            "(a bootstrap bracket over both sets of runs), and UST's own AUC, under 'enter' "
+            "(the paper's rule) and 'stay' (a bump into a wall while on the goal succeeds)."
+            "\n\n"
             + _table(
-                ("maze", "method", "UST AUC (enter)", "gain (enter)", "UST AUC (stay)",
-                 "gain (stay)"),
+                ("maze", "method", "UST AUC (enter)", f"gain (enter) [{heading}]",
+                 "UST AUC (stay)", f"gain (stay) [{heading}]"),
                 [
                     (
                         row["maze"], row["method"], f"{row.get('enter_ust_auc', np.nan):.3f}",
@@ -455,16 +474,22 @@ def _write_across_md(rows: list[dict[str, Any]], rules: list[dict[str, Any]], ou
                 ],
             )
         )  # fmt: skip
+        if not all(is_confidence_interval(n) for n in _rule_runs(rules)):
+            text += "\n" + FEW_SEEDS_NOTE + "\n"
     path = out / "across.md"
     path.write_text(text, encoding="utf-8")
     return path
 
 
 def _rule_cell(row: dict[str, Any], rule: str) -> str:
-    point = float(row[f"{rule}_gain"])
-    if np.isnan(point):
-        return "–"
-    return f"{point:+.3f} [{row[f'{rule}_ci_low']:+.3f}, {row[f'{rule}_ci_high']:+.3f}]"
+    low, high = float(row[f"{rule}_ci_low"]), float(row[f"{rule}_ci_high"])
+    runs = int(row.get(f"{rule}_runs", 0))
+    return format_interval(float(row[f"{rule}_gain"]), low, high, runs, signed=True)
+
+
+def _rule_runs(rules: list[dict[str, Any]]) -> list[int]:
+    return [int(row[f"{rule}_runs"]) for row in rules for rule in ("enter", "stay")
+            if f"{rule}_runs" in row]  # fmt: skip
 
 
 _DIAGNOSTIC_COLUMNS = (

@@ -16,6 +16,53 @@ Scores = np.ndarray | Sequence[np.ndarray] | Sequence[Sequence[float]]
 _BOOTSTRAP_BLOCK = 2_000_000
 
 
+#: fewer runs than this, and a percentile bootstrap over them is no confidence interval: a
+#: table prints a group's range instead, and marks a difference's or an aggregate's bracket
+FEW_SEEDS = 5
+FEW_SEEDS_NOTE = (
+    f"† fewer than {FEW_SEEDS} seeds (runs): no confidence interval. A score's bracket "
+    "(a–b) is the range of its runs; a difference's or an aggregate's bracket [a, b] † is the "
+    "percentile bootstrap's spread over the runs (with 2 seeds, close to the extremes). Both say "
+    f"how far the runs spread, not where the mean lies; compare methods with {FEW_SEEDS} seeds "
+    "or more."
+)
+
+
+def is_confidence_interval(runs: int) -> bool:
+    """Whether a percentile bootstrap over ``runs`` runs is reported as a 95 % CI."""
+    return runs >= FEW_SEEDS
+
+
+def format_interval(
+    point: float,
+    low: float,
+    high: float,
+    runs: int,
+    *,
+    spread: tuple[float, float] | None = None,
+    signed: bool = False,
+    digits: int = 3,
+) -> str:
+    """``point [low, high]`` when the bracket is a 95 % CI (:func:`is_confidence_interval`);
+    with fewer runs ``point (min–max) †`` given the runs' ``spread`` (a score), else
+    ``point [low, high] †`` (a difference or an aggregate: the bootstrap's spread). ``–``
+    for a missing point."""
+    if np.isnan(point):
+        return "–"
+    form = f"+.{digits}f" if signed else f".{digits}f"
+    if is_confidence_interval(runs):
+        return f"{point:{form}} [{low:{form}}, {high:{form}}]"
+    if spread is not None:
+        return f"{point:{form}} ({spread[0]:{form}}–{spread[1]:{form}}) †"
+    return f"{point:{form}} [{low:{form}}, {high:{form}}] †"
+
+
+def interval_heading(runs: Sequence[int]) -> str:
+    """A column's bracket label: ``95% CI`` when every row's is one, else ``interval`` (the
+    footnote :data:`FEW_SEEDS_NOTE` says what a † bracket is)."""
+    return "95% CI" if all(is_confidence_interval(n) for n in runs) else "interval"
+
+
 def mean_and_sem(values: np.ndarray, axis: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Mean and standard error of the mean along ``axis``.
 
