@@ -12,8 +12,11 @@ within 1 of the goal, and has 100 steps. Each run trains Stable-Baselines3's PPO
 ``n_steps`` 128: a curriculum update per 1,024 steps) through :class:`CurriculumWrapper`
 with one of: ``ust`` (uniform starts through the same wrapper, no curriculum),
 ``sg-pmm`` (the paper's SG over a PMM on 1 × 1 cells) and ``sg-pmm-u0.5`` (the same with
-half its starts uniform, ``uniform_share=0.5``). Every 10,000 steps the policy is evaluated
-(deterministic actions) from 200 fixed uniform starts; each run writes
+half its starts uniform, ``uniform_share=0.5``); or, asked for by ``--methods``, one of the
+methods since the paper at its defaults (:data:`NEWER`: learnability and SG on a graph over the
+same PMM, ALP-GMM, reverse along the shortest path from the farthest cell, PLR scored by the
+empirical value loss the callback sees, VDS), each updated every rollout. Every 10,000 steps
+the policy is evaluated (deterministic actions) from 200 fixed uniform starts; each run writes
 ``OUT/TASK/METHOD/seed_K.csv`` (steps, success) and, once finished, ``seed_K.done``. A run
 without its ``.done`` starts over, so ``run`` resumes a stopped study.
 
@@ -49,7 +52,10 @@ METHOD_SETTINGS: dict[str, tuple[float | None, int, int]] = {
     "ust-n2048": (None, 1, 2048),
     "sg-pmm-u0.5-n2048": (0.5, 1, 2048),
 }
-METHODS = tuple(METHOD_SETTINGS)
+#: the start curricula since the paper (docs/methods.md) at their own defaults, through the same
+#: wrapper and callback, updated every rollout of 8 × 128 steps as the benchmark's SG PMM is
+NEWER = ("learnability", "sg-graph", "alp-gmm", "demo-reverse", "plr", "vds")
+METHODS = (*METHOD_SETTINGS, *NEWER)
 #: the methods ``run`` trains unless told (the benchmark's own)
 DEFAULT_METHODS = ("ust", "sg-pmm", "sg-pmm-u0.5")
 STEP = 0.5
@@ -136,7 +142,7 @@ def train(task: str, method: str, seed: int, steps: int, out: Path) -> str:
 
     torch.set_num_threads(1)
     point, space = make_task(task)
-    share, update_every, n_steps = METHOD_SETTINGS[method]
+    share, update_every, n_steps = METHOD_SETTINGS.get(method, (0.0, 1, 128))
     uniform = share is None
 
     def to_start(env, obs):
@@ -178,7 +184,9 @@ def train(task: str, method: str, seed: int, steps: int, out: Path) -> str:
     envs = make_vec_env(make_env, n_envs=8, seed=seed)
     model = PPO("MlpPolicy", envs, n_steps=n_steps, seed=seed, verbose=0)
     callbacks: list[BaseCallback] = [Evaluate()]
-    if share is not None:
+    if method in NEWER:
+        callbacks.insert(0, CurriculumCallback(_newer(method, space, seed), seed=seed))
+    elif share is not None:
         curriculum = StartCurriculum(
             space,
             PerformanceMap(space),
@@ -197,6 +205,24 @@ def train(task: str, method: str, seed: int, steps: int, out: Path) -> str:
     partial.replace(out)
     out.with_suffix(".done").touch()
     return f"{task} {method} seed {seed}: final {rows[-1][1]:.3f}"
+
+
+def _newer(method: str, space, seed: int):  # noqa: ANN001, ANN202  (imported in the worker)
+    """One of :data:`NEWER` on ``space`` at its defaults, updated every PPO rollout."""
+    from startcurriculum import PerformanceMap, StartCurriculum
+    from startcurriculum.baselines import AlpGmm, DemoReverse, PrioritizedReplay, ValueDisagreement
+    from startcurriculum.selection import make_selector
+
+    if method in ("learnability", "sg-graph"):
+        return StartCurriculum(space, PerformanceMap(space), make_selector(method), update_every=1)
+    rng = np.random.default_rng(seed)
+    if method == "alp-gmm":
+        return AlpGmm(space, update_every=1, rng=rng)
+    if method == "vds":
+        return ValueDisagreement(space, update_every=1, seed=seed, rng=rng)
+    if method == "plr":
+        return PrioritizedReplay(space, update_every=1)
+    return DemoReverse(space, update_every=1)  # the shortest path from the farthest cell
 
 
 def _run(args: argparse.Namespace) -> None:
