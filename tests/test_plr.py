@@ -129,3 +129,13 @@ def test_a_resumed_generator_continues_identically() -> None:
 def test_bad_settings_are_one_clear_error(options: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         PrioritizedReplay(grid(), **options)
+
+
+def test_a_batch_with_non_finite_advantages_says_how_many_and_which_kind():
+    from startcurriculum.episodes import check_batch
+    from startcurriculum.errors import UserError
+
+    with pytest.raises(UserError, match=r"advantages must be finite, 1 of 2 are not"):
+        check_batch(batch([A], [False], advantages=[0.5, float("nan")], lengths=[2]))
+    with pytest.raises(UserError, match=r"advantages must be one per state \(2,\), got \(3,\)"):
+        check_batch(batch([A], [False], advantages=[0.5, 1.0, 2.0], lengths=[2]))

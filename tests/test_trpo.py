@@ -533,3 +533,41 @@ def test_the_squared_error_in_slices_is_the_one_pass_sum(weighted):
         torch.testing.assert_close(part_loss, loss.detach(), rtol=1e-5, atol=1e-7)
         for a, b in zip(part_grads, grads, strict=True):
             torch.testing.assert_close(a, b, rtol=1e-4, atol=1e-6)
+
+
+def test_an_lbfgs_step_that_leaves_a_parameter_non_finite_is_undone():
+    """PyTorch's L-BFGS can step to NaN (pytorch/pytorch#5953; a critic of benchmark-newer did
+    so once): the fit is then undone, and a finite fit is exactly ``optimizer.step``'s."""
+    from startcurriculum.rl.fitting import lbfgs_step_or_keep
+
+    def fit(lr: float, guarded: bool) -> tuple[torch.nn.Linear, bool]:
+        torch.manual_seed(0)
+        net = torch.nn.Linear(3, 1)
+        x, y = torch.randn(50, 3), torch.randn(50)
+        optimizer = torch.optim.LBFGS(net.parameters(), lr=lr, max_iter=5, line_search_fn=None)
+
+        def closure() -> torch.Tensor:
+            optimizer.zero_grad()
+            loss = ((net(x).squeeze(-1) - y) ** 2).mean()
+            loss.backward()
+            return loss
+
+        if not guarded:
+            optimizer.step(closure)
+            return net, True
+        return net, lbfgs_step_or_keep(optimizer, closure)
+
+    torch.manual_seed(0)
+    start = [p.detach().clone() for p in torch.nn.Linear(3, 1).parameters()]
+    # a step overflowing float32: the unguarded fit leaves the weights non-finite
+    blown, _ = fit(1e38, guarded=False)
+    assert not all(bool(torch.isfinite(p).all()) for p in blown.parameters())
+    kept, ok = fit(1e38, guarded=True)
+    assert not ok
+    for p, q in zip(kept.parameters(), start, strict=True):
+        assert torch.equal(p, q)
+    plain, _ = fit(1.0, guarded=False)
+    guarded, ok = fit(1.0, guarded=True)
+    assert ok
+    for p, q in zip(guarded.parameters(), plain.parameters(), strict=True):
+        assert torch.equal(p, q)

@@ -245,10 +245,11 @@ def check_batch(batch: TrajectoryBatch, space: StartSpace | None = None) -> Traj
         raise UserError("each episode's start must be its first state")
     if batch.advantages is not None:
         advantages = np.asarray(batch.advantages)
-        if advantages.shape != (n,) or not np.isfinite(advantages).all():
-            raise UserError(
-                f"advantages must be finite, one per state ({n},), got {advantages.shape}"
-            )
+        if advantages.shape != (n,):
+            raise UserError(f"advantages must be one per state ({n},), got {advantages.shape}")
+        if not np.isfinite(advantages).all():
+            bad = int((~np.isfinite(advantages)).sum())
+            raise UserError(f"advantages must be finite, {bad} of {n} are not (NaN or ±inf)")
     if space is not None and n:
         inside = space.contains(states)
         if not inside.all():

@@ -23,7 +23,7 @@ import torch
 from torch import nn
 
 from startcurriculum.episodes import TrajectoryBatch
-from startcurriculum.rl.fitting import squared_error_backward
+from startcurriculum.rl.fitting import lbfgs_step_or_keep, squared_error_backward
 from startcurriculum.spaces import StartSpace, input_bounds
 
 
@@ -85,7 +85,7 @@ class StartValueNetwork:
             optimizer.zero_grad()
             return squared_error_backward(predict, x, y)
 
-        optimizer.step(closure)
+        lbfgs_step_or_keep(optimizer, closure)
 
     def refit(self) -> None:
         """Nothing to do: the network is fit on every batch in :meth:`observe`."""

@@ -47,3 +47,25 @@ def squared_error_backward(
         part.backward()
         parts.append(part.detach())
     return torch.stack(parts).sum()
+
+
+def lbfgs_step_or_keep(optimizer: torch.optim.LBFGS, closure: Callable[[], torch.Tensor]) -> bool:
+    """``optimizer.step(closure)``, undone when it leaves a parameter non-finite.
+
+    PyTorch's L-BFGS can step to NaN on a fit that is already nearly exact (a curvature pair
+    of rounding noise; pytorch/pytorch#5953): seen once in 324 runs of ``benchmark-newer``,
+    where the critic of a run at success 0.99 went to NaN in one fit and every later advantage
+    with it. The parameters are then set back to where the fit began, so the model stays as it
+    was for this batch. Returns whether the step was kept. A fit that ends finite is untouched
+    (bit for bit what ``optimizer.step`` gives).
+    """
+    params = [p for group in optimizer.param_groups for p in group["params"]]
+    before = [p.detach().clone() for p in params]
+    optimizer.step(closure)
+    if all(bool(torch.isfinite(p).all()) for p in params):
+        return True
+    with torch.no_grad():
+        for p, kept in zip(params, before, strict=True):
+            p.copy_(kept)
+    optimizer.state.clear()
+    return False

@@ -38,7 +38,7 @@ import torch
 from torch import nn
 
 from startcurriculum.rl.config import TRPOConfig
-from startcurriculum.rl.fitting import squared_error_backward
+from startcurriculum.rl.fitting import lbfgs_step_or_keep, squared_error_backward
 from startcurriculum.rl.policies import (
     DistParams,
     Policy,
@@ -390,8 +390,9 @@ class TRPO:
             optimizer.zero_grad(set_to_none=True)
             return squared_error_backward(value_fn, obs, target_t, weights)
 
-        optimizer.step(closure)
+        kept = lbfgs_step_or_keep(optimizer, closure)
         with torch.no_grad():
             err = value_fn(obs) - target_t
             loss_after = float(_weighted(err * err, weights)) + offset
-        return {"value_loss_before": loss_before, "value_loss": loss_after}
+        stats = {"value_loss_before": loss_before, "value_loss": loss_after}
+        return stats if kept else {**stats, "critic_fit_undone": 1.0}
