@@ -296,7 +296,7 @@ def _report(args: argparse.Namespace) -> None:
                 cells.append(format_interval(values.mean(), lo, hi, values.size, spread=spread))
                 few = few or not is_confidence_interval(values.size)
             lines.append(f"| {int(step)} | " + " | ".join(cells) + " |")
-        lines.append("")
+        lines += ["", *_areas(found), ""]
         for method in (m for m in found if not m.startswith("ust")):
             # a PPO of another rollout size is held against UST of the same rollout size
             reference = "ust-n2048" if method.endswith("-n2048") else "ust"
@@ -309,6 +309,26 @@ def _report(args: argparse.Namespace) -> None:
         lines += ["", FEW_SEEDS_NOTE, ""]
     (args.out / "summary.md").write_text("\n".join(lines), encoding="utf-8")
     print(args.out / "summary.md")
+
+
+def _areas(found: dict[str, tuple[np.ndarray, np.ndarray]], up_to: int = 100_000) -> list[str]:
+    """Per method: the mean over seeds (and the seeds' range) of the normalised area under the
+    success curve up to ``up_to`` steps (trapezoids over the evaluations) and of the success
+    at the last evaluation up to it."""
+    lines = [
+        f"| method (to {up_to:,} steps) | seeds | AUC, mean (range) | final, mean (range) |",
+        "|---|---|---|---|",
+    ]
+    for method, (steps, curves) in found.items():
+        keep = steps <= up_to
+        span = steps[keep][-1] - steps[keep][0]
+        areas = np.trapezoid(curves[:, keep], steps[keep], axis=1) / span
+        finals = curves[:, keep][:, -1]
+        lines.append(
+            f"| {method} | {curves.shape[0]} | {areas.mean():.3f} ({areas.min():.3f}–"
+            f"{areas.max():.3f}) | {finals.mean():.3f} ({finals.min():.3f}–{finals.max():.3f}) |"
+        )
+    return lines
 
 
 def _against_ust(
