@@ -337,6 +337,8 @@ def _against_ust(
     """The method's success minus UST's (``reference``'s) at the budgets where UST's mean is
     ≥ 0.9 and where it is < 0.5 (evaluations after step 0), the mean over those budgets of the
     per-seed differences of means, with a bootstrap interval per budget."""
+    from startcurriculum.report.stats import is_confidence_interval  # src/ is on the path
+
     reference = {"ust": "UST", "ust-n2048": "UST (n_steps 2048)"}.get(reference, reference)
     length = min(len(steps), len(method_steps))
     lines = []
@@ -348,8 +350,6 @@ def _against_ust(
             lines.append(f"- {method} − {reference} where {name}: no such budget")
             continue
         parts = []
-        from startcurriculum.report.stats import is_confidence_interval
-
         mark = "" if is_confidence_interval(min(len(curves), len(ust))) else " †"
         for i in chosen:
             low, high = difference_ci(curves[:, i], ust[:, i])

@@ -455,7 +455,8 @@ def _write_across_md(rows: list[dict[str, Any]], rules: list[dict[str, Any]], ou
     if few_runs(rows, ("iqm_auc", "p_auc", "p_final")):
         text += "\n" + FEW_SEEDS_NOTE + "\n"
     if rules:
-        heading = interval_heading(_rule_runs(rules))
+        rule_runs = _rule_runs(rules)
+        heading = interval_heading(rule_runs)
         text += (
             "\n## The success rule at the goal\n\nAUC gain over UST on the same maze and rule "
             "(a bootstrap bracket over both sets of runs), and UST's own AUC, under 'enter' "
@@ -474,7 +475,7 @@ def _write_across_md(rows: list[dict[str, Any]], rules: list[dict[str, Any]], ou
                 ],
             )
         )  # fmt: skip
-        if not all(is_confidence_interval(n) for n in _rule_runs(rules)):
+        if not all(is_confidence_interval(n) for n in rule_runs):
             text += "\n" + FEW_SEEDS_NOTE + "\n"
     path = out / "across.md"
     path.write_text(text, encoding="utf-8")
