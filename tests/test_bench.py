@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -115,3 +116,21 @@ def test_the_sliced_fit_benchmark_times_both_ways_of_the_same_fit(monkeypatch):
     assert figures["tiny_speedup"] == pytest.approx(ratio)
     with pytest.raises(ValueError, match="repeats must be positive"):
         bench.run(repeats=0)
+
+
+def test_profile_options_merge_blocks_key_by_key_and_refuse_bad_settings():
+    from startcurriculum.errors import UserError
+    from startcurriculum.experiments.profile import profile_config, with_options
+
+    config = profile_config("maze-point")[2]
+    fast = with_options(config, '{"trpo": {"fisher_subsample": 5}, "eval_every": 10}')
+    assert (fast.trpo.fisher_subsample, fast.trpo.critic_iters) == (5, config.trpo.critic_iters)
+    assert fast.eval_every == 10 and fast.trpo.batch_size == config.trpo.batch_size
+    for bad, message in (
+        ("{x", "--options is not JSON"),
+        ("[1]", "must be a JSON object"),
+        ('{"nope": 1}', "no setting 'nope'; valid are: task,"),
+        ('{"trpo": {"nope": 1}}', "unknown trpo keys: nope"),
+    ):
+        with pytest.raises(UserError, match=re.escape(message)):
+            with_options(config, bad)

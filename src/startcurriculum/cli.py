@@ -386,6 +386,13 @@ def _add_bench(sub: _Subcommands) -> None:
         default=None,
         help="--profile: iterations trained untimed first (default: one update's worth)",
     )
+    bench.add_argument(
+        "--options",
+        metavar="JSON",
+        default=None,
+        help="--profile: a JSON object merged into the profiled config (blocks such as trpo "
+        'key by key), e.g. \'{"trpo": {"fisher_subsample": 5, "critic_iters": 5}}\'',
+    )
 
 
 def _add_maze(sub: _Subcommands) -> None:
@@ -622,9 +629,15 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 def _cmd_bench(args: argparse.Namespace) -> int:
     if args.profile is not None:
-        from startcurriculum.experiments.profile import profile_config, profile_training
+        from startcurriculum.experiments.profile import (
+            profile_config,
+            profile_training,
+            with_options,
+        )
 
         preset, method, config = profile_config(args.profile)
+        if args.options is not None:
+            config = with_options(config, args.options)
         every = config.update_every
         profile = profile_training(
             config,

@@ -160,6 +160,29 @@ def profile_config(task: str) -> tuple[str, str, TrainConfig]:
     return preset_name, method, jobs[0].config
 
 
+def with_options(config: TrainConfig, options: str) -> TrainConfig:
+    """``config`` with the JSON object ``options`` merged in: a block such as ``trpo`` or
+    ``task_options`` key by key, any other key replaced. Bad JSON or a bad setting is one
+    :class:`UserError`."""
+    import json
+
+    try:
+        changes = json.loads(options)
+    except json.JSONDecodeError as error:
+        raise UserError(f"--options is not JSON ({error.msg} at {error.pos}): {options!r}") from None
+    if not isinstance(changes, dict):
+        raise UserError(f"--options must be a JSON object, got {options!r}")
+    data = config.to_dict()
+    for key, value in changes.items():
+        if key not in data:
+            raise UserError(f"--options: no setting {key!r}; valid are: {', '.join(data)}")
+        if isinstance(value, dict) and isinstance(data[key], dict):
+            data[key] = {**data[key], **value}
+        else:
+            data[key] = value
+    return TrainConfig.from_dict(data)
+
+
 def profile_training(
     config: TrainConfig,
     iterations: int,
