@@ -12,6 +12,10 @@ the median of its rows' is dropped. The sweeps ran 2 workers on a 2-core machine
     .venv/bin/python results/timings.py           # rewrite the file
     .venv/bin/python results/timings.py --check   # exit 1 if the file is out of date
 
+Where a task's runs use PM models of different cost (the discrete maze's ground-truth map
+pays 4,750 rollouts every l iterations), the file also gives each model's own mean
+(``by_performance``), which the estimates prefer.
+
 Run it after committing finished runs, and commit the file with them.
 """
 
@@ -27,11 +31,14 @@ import numpy as np
 from startcurriculum.report import find_runs
 
 RESULTS = Path(__file__).resolve().parent
+#: runs a PM model needs on a task before its own figure replaces the task's
+MIN_RUNS = 3
 TARGET = RESULTS.parent / "src" / "startcurriculum" / "experiments" / "timings.json"
 
 
 def measure() -> dict[str, object]:
     per_task: dict[str, list[float]] = {}
+    per_model: dict[str, dict[str, list[float]]] = {}
     sweeps = sorted(path.parent for path in RESULTS.glob("*/sweep.json"))
     for sweep in sweeps:
         for run in find_runs(sweep):
@@ -45,6 +52,8 @@ def measure() -> dict[str, object]:
             if seconds > 1.5 * np.median(np.diff(wall) / np.diff(iterations)):
                 continue
             per_task.setdefault(run.task, []).append(float(seconds))
+            model = str(run.config.get("performance", "pmm"))
+            per_model.setdefault(run.task, {}).setdefault(model, []).append(float(seconds))
     return {
         "generated_by": "results/timings.py",
         "rule": "mean over finished committed runs of last wall_time / last iteration, "
@@ -53,6 +62,17 @@ def measure() -> dict[str, object]:
             task: round(float(np.mean(values)), 4) for task, values in sorted(per_task.items())
         },
         "runs": {task: len(values) for task, values in sorted(per_task.items())},
+        # the same by PM model where a task's models differ in cost (the ground-truth map's
+        # rollouts), from at least MIN_RUNS runs each
+        "by_performance": {
+            task: {
+                model: round(float(np.mean(values)), 4)
+                for model, values in sorted(models.items())
+                if len(values) >= MIN_RUNS
+            }
+            for task, models in sorted(per_model.items())
+            if sum(len(values) >= MIN_RUNS for values in models.values()) > 1
+        },
         "sweeps": [sweep.name for sweep in sweeps],
     }
 

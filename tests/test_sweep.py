@@ -200,20 +200,35 @@ def test_failure_in_a_worker_process_keeps_its_traceback(tmp_path):
 def test_time_estimates_come_from_the_measured_table_of_every_presets_task():
     # SECONDS_PER_ITERATION is read from experiments/timings.json, which the repository's
     # results/timings.py writes from the committed runs (its --check says if it is current)
-    from startcurriculum.experiments.presets import SECONDS_PER_ITERATION
+    from startcurriculum.experiments.presets import (
+        SECONDS_PER_ITERATION,
+        SECONDS_PER_ITERATION_BY_MODEL,
+        iteration_seconds,
+    )
 
     assert {task for preset in PRESETS.values() for task in preset.tasks} <= set(
         SECONDS_PER_ITERATION
     )
     assert all(seconds > 0 for seconds in SECONDS_PER_ITERATION.values())
-    # the estimate of a sweep is runs × iterations × that figure over the workers
+    # the estimate of a sweep is runs × iterations × each run's figure over the workers
     fig3 = get_preset("fig3")
+    rates = [
+        iteration_seconds("maze-continuous", settings.get("performance"))
+        for settings in fig3.methods.values()
+    ]
     assert fig3.estimated_seconds(seeds=2, iterations=100, workers=3) == pytest.approx(
-        3 * 2 * 100 * SECONDS_PER_ITERATION["maze-continuous"] / 3
+        2 * 100 * sum(rates) / 3
     )
     assert fig3.estimated_seconds(seeds=1, iterations=100, workers=8) == pytest.approx(
-        3 * 100 * SECONDS_PER_ITERATION["maze-continuous"] / 3  # 3 runs keep 3 workers busy
+        100 * sum(rates) / 3  # 3 runs keep 3 workers busy
     )
+    # a PM model measured on its own (the discrete maze's ground-truth map pays its rollouts)
+    # has its own figure, and an unmeasured one falls back to the task's
+    truth = SECONDS_PER_ITERATION_BY_MODEL["maze-discrete"]["truth"]
+    assert iteration_seconds("maze-discrete", "truth") == truth
+    assert truth > SECONDS_PER_ITERATION_BY_MODEL["maze-discrete"]["pmm"]
+    assert iteration_seconds("maze-discrete", "nope") == SECONDS_PER_ITERATION["maze-discrete"]
+    assert iteration_seconds("nope") is None
 
 
 def test_only_trains_the_named_methods_and_leaves_the_others(tmp_path):
@@ -240,11 +255,14 @@ def test_only_trains_the_named_methods_and_leaves_the_others(tmp_path):
 def test_a_sweep_states_its_cost_before_it_starts(tmp_path):
     """Core-hours in all and per task (a task and its layout) from the measured seconds per
     iteration, and the wall-clock time on the workers; announced and logged before a run."""
-    from startcurriculum.experiments.presets import SECONDS_PER_ITERATION
+    from startcurriculum.experiments.presets import iteration_seconds
     from startcurriculum.experiments.sweep import plan, sweep_cost
 
     jobs = plan(get_preset("benchmark-test"), 5, 1000, tmp_path / "plan")  # 13 mazes × 3
-    hours = 1000 * SECONDS_PER_ITERATION["maze-discrete"] / 3600
+    # each run's share from its task's and PM model's figure, the same on every maze
+    maze = [job for job in jobs if job.config.task_options == jobs[0].config.task_options]
+    hours = sum(1000 * iteration_seconds(j.config.task, j.config.performance) for j in maze)
+    hours /= 15 * 3600
     line = sweep_cost(jobs, workers=2)
     assert line is not None
     found = re.match(

@@ -14,22 +14,36 @@ from typing import Any
 from startcurriculum.errors import UserError
 
 
-def _measured_timings() -> dict[str, float]:
-    """Seconds per training iteration of one run, by task, as measured over the committed
-    runs: ``timings.json`` beside this module, written by the repository's
-    ``results/timings.py`` (its docstring has the rule; docs/cluster.md the figures)."""
+def _measured_timings() -> dict[str, Any]:
+    """Seconds per training iteration of one run, by task and by task and PM model, as
+    measured over the committed runs: ``timings.json`` beside this module, written by the
+    repository's ``results/timings.py`` (its docstring has the rule; docs/cluster.md the
+    figures)."""
     text = (
         resources.files("startcurriculum.experiments")
         .joinpath("timings.json")
         .read_text(encoding="utf-8")
     )
-    table: dict[str, float] = json.loads(text)["seconds_per_iteration"]
+    table: dict[str, Any] = json.loads(text)
     return table
 
 
+_TIMINGS = _measured_timings()
 #: wall-clock seconds per training iteration of one run, by task (2 workers on 2 cores),
 #: for the sweeps' time estimates
-SECONDS_PER_ITERATION = _measured_timings()
+SECONDS_PER_ITERATION: dict[str, float] = _TIMINGS["seconds_per_iteration"]
+#: the same by task and PM model, for the tasks whose models differ in cost
+SECONDS_PER_ITERATION_BY_MODEL: dict[str, dict[str, float]] = _TIMINGS.get("by_performance", {})
+
+
+def iteration_seconds(task: str, performance: str | None = None) -> float | None:
+    """The measured seconds per iteration of a run of ``task`` with the PM model
+    ``performance``: the model's own figure where the task has one, else the task's; None
+    for a task never measured."""
+    by_model = SECONDS_PER_ITERATION_BY_MODEL.get(task, {})
+    if performance is not None and performance in by_model:
+        return by_model[performance]
+    return SECONDS_PER_ITERATION.get(task)
 
 
 #: what every fig8 run shares: the key task (its registration brings the paper's l, proposals
@@ -74,16 +88,18 @@ class Preset:
         self, seeds: int | None = None, iterations: int | None = None, workers: int = 2
     ) -> float | None:
         """Rough wall-clock time of the whole sweep on ``workers`` parallel runs, from
-        :data:`SECONDS_PER_ITERATION`; None if a task has no measured figure. Runs are assumed
+        :func:`iteration_seconds`; None if a task has no measured figure. Runs are assumed
         to share the workers evenly, which the measurement (2 workers) already reflects."""
         seeds = self.default_seeds if seeds is None else seeds
         iterations = self.default_iterations if iterations is None else iterations
         total = 0.0
         for settings in self.methods.values():
             task = settings.get("task", self.common.get("task"))
-            if task not in SECONDS_PER_ITERATION:
+            performance = settings.get("performance", self.common.get("performance"))
+            rate = iteration_seconds(str(task), None if performance is None else str(performance))
+            if rate is None:
                 return None
-            total += seeds * iterations * SECONDS_PER_ITERATION[task]
+            total += seeds * iterations * rate
         return total / max(1, min(workers, seeds * len(self.methods)))
 
 

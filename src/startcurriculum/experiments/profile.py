@@ -169,15 +169,17 @@ def with_options(config: TrainConfig, options: str) -> TrainConfig:
     try:
         changes = json.loads(options)
     except json.JSONDecodeError as error:
-        raise UserError(f"--options is not JSON ({error.msg} at {error.pos}): {options!r}") from None
+        where = f"{error.msg} at {error.pos}"
+        raise UserError(f"--options is not JSON ({where}): {options!r}") from None
     if not isinstance(changes, dict):
         raise UserError(f"--options must be a JSON object, got {options!r}")
     data = config.to_dict()
     for key, value in changes.items():
         if key not in data:
             raise UserError(f"--options: no setting {key!r}; valid are: {', '.join(data)}")
-        if isinstance(value, dict) and isinstance(data[key], dict):
-            data[key] = {**data[key], **value}
+        block = data[key]
+        if isinstance(value, dict) and isinstance(block, dict):
+            data[key] = {**block, **value}
         else:
             data[key] = value
     return TrainConfig.from_dict(data)

@@ -305,14 +305,14 @@ def sweep_cost(jobs: Sequence[Job], workers: int | None = None) -> str | None:
     """The cost of training ``jobs`` from scratch, in core-hours (one run holds one core), in
     all and per task — a task and its layout, e.g. one generated maze — and, given the local
     ``workers``, the wall-clock time; from the measured seconds per iteration
-    (:data:`~startcurriculum.experiments.presets.SECONDS_PER_ITERATION`). None when there is
+    (:func:`~startcurriculum.experiments.presets.iteration_seconds`). None when there is
     nothing to train or a task has no measured figure. Runs resumed from a checkpoint cost
     less than this."""
-    from startcurriculum.experiments.presets import SECONDS_PER_ITERATION, format_duration
+    from startcurriculum.experiments.presets import format_duration, iteration_seconds
 
     per_task: dict[str, float] = {}
     for job in jobs:
-        rate = SECONDS_PER_ITERATION.get(job.config.task)
+        rate = iteration_seconds(job.config.task, job.config.performance)
         if rate is None:
             return None
         layout = job.config.task_options.get("layout")
