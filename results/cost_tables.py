@@ -9,8 +9,7 @@ from __future__ import annotations
 
 import math
 
-from startcurriculum.experiments.presets import PRESETS
-from startcurriculum.experiments.presets import SECONDS_PER_ITERATION as SECONDS
+from startcurriculum.experiments.presets import PRESETS, Preset, iteration_seconds
 
 #: a run's iteration under ``--fisher-subsample 5 --critic-iters 5`` (and ``--pmn-fit-iters 5``
 #: on the key insertion) against the paper's settings, as a run pays it (docs/benchmarks.md,
@@ -34,6 +33,16 @@ def _waves(runs: int) -> str:
     return f"{waves} wave{'s' if waves > 1 else ''}"
 
 
+def _rate(preset: Preset, method: dict) -> float:
+    """A method's seconds per iteration: its task's, or its PM model's on that task."""
+    task = str(method.get("task", preset.common.get("task")))
+    performance = method.get("performance", preset.common.get("performance"))
+    rate = iteration_seconds(task, None if performance is None else str(performance))
+    if rate is None:
+        raise SystemExit(f"no measured seconds per iteration for {task}")
+    return rate
+
+
 def main() -> None:
     print(
         "| preset | task | paper budget: runs × iterations | core-hours | on 64 cores | "
@@ -41,7 +50,7 @@ def main() -> None:
     )
     print("|---|---|---|---|---|---|---|")
     for preset in PRESETS.values():
-        per = [SECONDS[m.get("task", preset.common.get("task"))] for m in preset.methods.values()]
+        per = [_rate(preset, method) for method in preset.methods.values()]
         task = preset.common.get("task") or "various"
         seeds, its = preset.default_seeds, preset.default_iterations
         default = f"{seeds * len(per)} × {its} | {seeds * its * sum(per) / 3600:.1f}"
@@ -67,9 +76,10 @@ def main() -> None:
         if task not in OPT_IN_RATIO:
             continue
         runs, its = preset.paper_seeds * len(preset.methods), preset.paper_iterations
-        paper = runs * its * SECONDS[task] / 3600
+        per = [_rate(preset, method) for method in preset.methods.values()]
+        paper = preset.paper_seeds * its * sum(per) / 3600
         ratio = OPT_IN_RATIO[task]
-        span = math.ceil(runs / CORES) * its * SECONDS[task] / ratio / 60
+        span = math.ceil(runs / CORES) * its * max(per) / ratio / 60
         print(
             f"| {preset.name} | {task} | {runs} × {its} | {paper:.1f} | {paper / ratio:.1f} | "
             f"{_span(span)} ({_waves(runs)}) |"
