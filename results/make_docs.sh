@@ -91,3 +91,20 @@ for seed in 0 1; do
       --out "docs/results/pmm-unvisited/evaluation/sg-pmm-keep_seed_$seed" > /dev/null
   fi
 done
+# The start-curriculum benchmark's tuning, test, newer-methods and lakes sets (docs/benchmark.md).
+for sweep in benchmark-tuning benchmark-test benchmark-newer benchmark-frozen; do
+  if finished "$sweep"; then
+    $SC maze report "results/$sweep" --out "docs/results/$sweep" > /dev/null
+  fi
+done
+# Every committed per-start evaluation drawn again from its .npz (no checkpoint needed), so that
+# the pictures follow the report's drawing (cells in the task's units) on a fresh clone too.
+for npz in docs/results/*/evaluation/*/*.npz; do
+  [ -f "$npz" ] || continue
+  sweep=$(basename "$(dirname "$(dirname "$(dirname "$npz")")")")
+  name=$(basename "$(dirname "$npz")")
+  run="results/$sweep/${name/_seed_//seed_}"
+  if [ -d "$run" ]; then
+    $SC evaluate "$run" --redraw "$npz" > /dev/null
+  fi
+done

@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 TINY = "......\n.##...\n....#G\n"
@@ -61,6 +62,9 @@ def test_train_report_maps_end_to_end(tmp_path, tiny_layout):
     assert [r.split(",")[0] for r in rows] == ["5", "10"]
     assert (out / "checkpoint.pt").exists() and (out / "done.json").exists()
     assert (out / "maps" / "iter_000010.npz").exists()
+    with np.load(out / "maps" / "iter_000010.npz") as snapshot:  # where the cells lie
+        assert snapshot["cell_origin"].tolist() == [0.0, 0.0]
+        assert snapshot["cell_size"].tolist() == [1.0, 1.0]
 
     maps = cli("maps", str(out), "--iteration", "10")
     assert maps.returncode == 0, maps.stderr

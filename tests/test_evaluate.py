@@ -201,6 +201,20 @@ def test_the_command_writes_outcomes_and_a_picture(chain_run, tmp_path):
         "iter_000040_seed_0_rollouts_4.png",
     ]
     assert all(p.is_file() and p.stat().st_size > 0 for p in written)
+    # the saved outcomes read back whole, and redraw the picture without a rollout
+    from startcurriculum.experiments.evaluate import load_evaluation
+
+    saved = load_evaluation(written[0])
+    assert saved.iteration == 40 and saved.success.size == 44 and saved.per_start == 4
+    assert saved.cell_origin is not None and saved.cell_origin.tolist() == [0.0]  # a 1-D chain
+    written[1].unlink()
+    again = _cli("evaluate", str(chain_run), "--redraw", str(written[0]))
+    assert again.returncode == 0, again.stderr
+    assert Path(again.stdout.strip()) == written[1] and written[1].stat().st_size > 0
+    (tmp_path / "bad.npz").write_bytes(b"PK\x03\x04broken")
+    _one_line_error(
+        _cli("evaluate", str(chain_run), "--redraw", str(tmp_path / "bad.npz")), "damaged"
+    )
 
 
 def _one_line_error(result: subprocess.CompletedProcess, fragment: str) -> None:

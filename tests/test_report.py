@@ -753,3 +753,53 @@ def test_steps_axis_labels_do_not_overlap(span: tuple[float, float]) -> None:
     boxes.sort(key=lambda box: box.x0)
     for left, right in zip(boxes, boxes[1:], strict=False):
         assert left.x1 <= right.x0, "two tick labels overlap"
+
+
+def test_a_method_keeps_its_colour_whatever_else_a_figure_draws() -> None:
+    from startcurriculum.report.groups import METHOD_COLOURS, method_colours
+
+    alone = method_colours(["UST", "RC"])
+    crowded = method_colours(["SG PMM", "TPG PMM", "RC", "UST", "SPCRL PMM", "My method"])
+    assert alone["RC"] == crowded["RC"] == METHOD_COLOURS["RC"]
+    assert alone["UST"] == crowded["UST"] == METHOD_COLOURS["UST"]
+    assert len(set(METHOD_COLOURS.values())) == len(METHOD_COLOURS)  # no two share one
+    # a method the table does not name gets a spare colour, fixed by its name and unlike
+    # every other of its figure
+    mine = crowded["My method"]
+    assert mine not in METHOD_COLOURS.values()
+    assert method_colours(["My method"])["My method"] == mine
+    two = method_colours(["a", "b", "c", "d", "e", "f", "g", "h"])
+    assert len(set(two.values())) == 8
+
+
+def test_the_legend_sits_outside_the_curves() -> None:
+    # the report's figures put the legend right of the axes, never over the curves
+    from startcurriculum.report.groups import new_figure, outside_legend
+
+    figure = new_figure(6.0, 3.0)
+    axes = figure.add_subplot()
+    axes.plot([0, 1], [0, 1], label="UST")
+    outside_legend(figure, axes)
+    figure.canvas.draw()
+    (legend,) = figure.legends
+    assert axes.get_legend() is None
+    box, plot = legend.get_window_extent(), axes.get_window_extent()
+    assert box.x0 >= plot.x1  # wholly right of the plotting area
+
+
+def test_maps_are_drawn_in_the_tasks_units(tmp_path: Path) -> None:
+    from startcurriculum.report.maps import CellGeometry, snapshot_geometry
+
+    point = CellGeometry.of([-0.875, -0.875], 0.25)
+    assert point.extent((56, 56)) == (-1.0, 13.0, -1.0, 13.0)  # the box [-1, 13]²
+    assert point.place(np.array([43, 43])).tolist() == [9.875, 9.875]
+    assert not point.unit_cells and CellGeometry().unit_cells
+    arrays = {"performance": np.zeros((56, 56))}
+    own = {**arrays, "cell_origin": np.array([-0.875, -0.875]), "cell_size": np.array([0.25] * 2)}
+    assert snapshot_geometry(own, tmp_path) == point
+    # a snapshot written before the geometry was saved: the run's task tells it
+    (tmp_path / "config.json").write_text(json.dumps({"task": "maze-point"}))
+    assert snapshot_geometry(arrays, tmp_path) == point
+    # and a run whose task cannot be built here is drawn in cells
+    (tmp_path / "config.json").write_text(json.dumps({"task": "no-such-task"}))
+    assert snapshot_geometry(arrays, tmp_path) == CellGeometry()

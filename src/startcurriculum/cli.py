@@ -255,6 +255,14 @@ def _add_evaluate(sub: _Subcommands) -> None:
         default=None,
         help="directory for the .npz and .png (default: RUN/evaluation)",
     )
+    evaluate.add_argument(
+        "--redraw",
+        type=Path,
+        metavar="NPZ",
+        default=None,
+        help="draw a saved evaluation of RUN (an .npz of an earlier evaluate) again, next to "
+        "it, without rolling anything out (no checkpoint needed)",
+    )
 
 
 def _add_reproduce(sub: _Subcommands) -> None:
@@ -522,6 +530,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from startcurriculum.report.evaluation import plot_evaluation
     from startcurriculum.report.maps import run_title
 
+    if args.redraw is not None:
+        return _redraw_evaluation(args.run, args.redraw)
     evaluation = evaluate_run(args.run, rollouts=args.rollouts, seed=args.seed)
     out = args.run / EVALUATION if args.out is None else args.out
     stem = f"iter_{evaluation.iteration:06d}_seed_{args.seed}"
@@ -551,6 +561,27 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         )
     print(data)
     print(picture)
+    return 0
+
+
+def _redraw_evaluation(run: Path, saved: Path) -> int:
+    """``evaluate RUN --redraw NPZ``: the picture of a saved evaluation, drawn again beside
+    it (cells placed in the task's units: the file's own geometry, else the run's task's)."""
+    import numpy as np
+
+    from startcurriculum.experiments.evaluate import load_evaluation
+    from startcurriculum.report.evaluation import plot_evaluation
+    from startcurriculum.report.maps import run_geometry, run_title
+
+    evaluation = load_evaluation(saved)
+    if evaluation.cell_success is not None and evaluation.cell_origin is None:
+        geometry = run_geometry(run, evaluation.cell_success.shape)
+        evaluation.cell_origin = np.asarray(geometry.origin)
+        evaluation.cell_size = np.asarray(geometry.size)
+    try:
+        print(plot_evaluation(evaluation, saved.with_suffix(".png"), run_title(run)))
+    except OSError as exc:
+        raise UserError(f"cannot write beside {saved}: {exc.strerror or exc}") from None
     return 0
 
 

@@ -48,6 +48,9 @@ class StartEvaluation:
     #: the grid's free mask and goal cell, for drawing
     free: np.ndarray | None = None
     goal: np.ndarray | None = None
+    #: the centre of cell 0 and the cells' sizes in the task's units, for drawing
+    cell_origin: np.ndarray | None = None
+    cell_size: np.ndarray | None = None
     #: for a task that groups its starts (the key insertion: in the lock, above it), each
     #: group's mask over the episodes (:class:`~startcurriculum.envs.base.GroupsStarts`)
     groups: dict[str, np.ndarray] = field(default_factory=dict)
@@ -108,9 +111,48 @@ class StartEvaluation:
         }
         if self.cell_success is not None:
             arrays.update(cell_success=self.cell_success, free=self.free, goal=self.goal)
+            if self.cell_origin is not None and self.cell_size is not None:
+                arrays.update(cell_origin=self.cell_origin, cell_size=self.cell_size)
         arrays.update({f"group_{name}": members for name, members in self.groups.items()})
         atomic_write(path, lambda handle: np.savez_compressed(handle, **arrays))
         return path
+
+
+def load_evaluation(path: Path | str) -> StartEvaluation:
+    """An evaluation written by :meth:`StartEvaluation.save`, read back; a missing or
+    damaged file is one :class:`UserError`."""
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {name: np.asarray(data[name]) for name in data.files}
+    except OSError as exc:
+        raise UserError(f"cannot read evaluation {path}: {exc.strerror or exc}") from None
+    except Exception as exc:  # zipfile, zlib and numpy each raise their own kinds
+        raise UserError(f"evaluation {path} is damaged ({type(exc).__name__}: {exc})") from None
+    needed = ("iteration", "starts", "success", "lengths", "distance", "distance_unit")
+    missing = [name for name in needed if name not in arrays]
+    if missing:
+        raise UserError(f"{path} is not an evaluation: it lacks {', '.join(missing)}")
+    prefix = "group_"
+    return StartEvaluation(
+        iteration=int(arrays["iteration"]),
+        starts=arrays["starts"],
+        success=arrays["success"].astype(bool),
+        lengths=arrays["lengths"],
+        distance=arrays["distance"],
+        distance_unit=str(arrays["distance_unit"]),
+        per_start=int(arrays.get("per_start", 1)),
+        cell_success=arrays.get("cell_success"),
+        free=arrays.get("free"),
+        goal=arrays.get("goal"),
+        cell_origin=arrays.get("cell_origin"),
+        cell_size=arrays.get("cell_size"),
+        groups={
+            name[len(prefix) :]: members.astype(bool)
+            for name, members in arrays.items()
+            if name.startswith(prefix)
+        },
+    )
 
 
 def evaluate_run(
@@ -210,6 +252,8 @@ def evaluate_run(
         cell_success=cells.to_grid(rate),
         free=np.asarray(cells.free),
         goal=np.asarray(cells.goal),
+        cell_origin=np.asarray(cells.origin, dtype=float),
+        cell_size=np.broadcast_to(np.asarray(cells.cell_size, dtype=float), (cells.free.ndim,)),
         iteration=iteration,
         starts=starts,
         success=success,

@@ -229,6 +229,11 @@ class Trainer:
             arrays["score"] = grid_gradient_norm(values, grid.free, self._half_one_sided)
             arrays["free"] = grid.free
             arrays["goal"] = np.asarray(grid.goal)
+            # where the cells lie in the task's units, for the maps' axes
+            arrays["cell_origin"] = np.asarray(grid.origin, dtype=float)
+            arrays["cell_size"] = np.broadcast_to(
+                np.asarray(grid.cell_size, dtype=float), (grid.free.ndim,)
+            ).copy()
             holes = getattr(getattr(self.env, "layout", None), "holes", None)
             if isinstance(holes, np.ndarray) and holes.shape == grid.free.shape:
                 arrays["holes"] = holes  # the discrete maze's, drawn apart from walls

@@ -23,6 +23,7 @@ from startcurriculum.report.groups import (
     final_success,
     method_colours,
     new_figure,
+    outside_legend,
 )
 from startcurriculum.report.stats import (
     FEW_SEEDS_NOTE,
@@ -219,7 +220,7 @@ def write_aggregate(groups: list[AlignedGroup], out: Path) -> list[Path]:
 def _plot_profiles(methods: list[MethodScores], path: Path) -> Path:
     """Performance profiles of final success and AUC, with 95% stratified-bootstrap bands."""
     colours = method_colours([method.label for method in methods])
-    figure = new_figure(11.0, 4.5)
+    figure = new_figure(13.0, 4.5)
     for k, score in enumerate(SCORES):
         axes = figure.add_subplot(1, len(SCORES), k + 1)
         for method in methods:
@@ -253,7 +254,7 @@ def _plot_profiles(methods: list[MethodScores], path: Path) -> Path:
         axes.set_ylim(-0.02, 1.02)
         axes.grid(alpha=0.3)
         if k == 0:
-            axes.legend(loc="best", fontsize="small")
+            outside_legend(figure, axes)
     figure.suptitle("performance profiles (95% stratified-bootstrap bands)")
     figure.savefig(path, dpi=120)
     return path

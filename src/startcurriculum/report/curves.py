@@ -23,6 +23,7 @@ from startcurriculum.report.groups import (
     final_success,
     method_colours,
     new_figure,
+    outside_legend,
 )
 from startcurriculum.report.runs import Run, find_runs, group_runs
 from startcurriculum.report.stats import (
@@ -368,7 +369,7 @@ def _file_safe(name: str) -> str:
 
 def _plot_curves(groups: list[AlignedGroup], labels: list[str], path: Path, steps: bool) -> Path:
     colours = method_colours(labels)
-    figure = new_figure(7.0, 4.5)
+    figure = new_figure(9.5, 4.5)
     axes = figure.add_subplot()
     any_shown = False
     for group in groups:
@@ -409,7 +410,7 @@ def _plot_curves(groups: list[AlignedGroup], labels: list[str], path: Path, step
     axes.set_ylim(-0.02, 1.02)
     axes.set_title(f"{groups[0].task}: mean ± standard error over seeds")
     axes.grid(alpha=0.3)
-    axes.legend(loc="best", fontsize="small")
+    outside_legend(figure, axes)
     figure.savefig(path, dpi=120)
     return path
 

@@ -7,11 +7,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.ticker import MaxNLocator
 
 from startcurriculum.experiments.rundir import atomic_write
 from startcurriculum.report.groups import new_figure
-from startcurriculum.report.maps import GOAL_COLOUR, masked_image
+from startcurriculum.report.maps import GOAL_COLOUR, CellGeometry, label_map_axes, masked_image
 
 if TYPE_CHECKING:
     from startcurriculum.experiments.evaluate import StartEvaluation
@@ -27,18 +26,17 @@ def plot_evaluation(evaluation: StartEvaluation, out: Path | str, title: str) ->
     if has_map and grid is not None:
         axes = figure.add_subplot(1, 2, 1)
         wall = ~np.asarray(evaluation.free, dtype=bool)
-        image = masked_image(axes, grid, wall, "RdYlGn", 0.0, 1.0)
-        goal = np.asarray(evaluation.goal).reshape(-1)
+        geometry = CellGeometry()
+        if evaluation.cell_origin is not None and evaluation.cell_size is not None:
+            geometry = CellGeometry.of(evaluation.cell_origin, evaluation.cell_size)
+        image = masked_image(axes, grid, wall, "RdYlGn", 0.0, 1.0, geometry)
+        gx, gy = geometry.place(np.asarray(evaluation.goal).reshape(-1)[:2])
         axes.plot(
-            goal[0], goal[1], marker="*", markersize=12, color=GOAL_COLOUR,
+            gx, gy, marker="*", markersize=12, color=GOAL_COLOUR,
             markeredgecolor="white", linestyle="none",
         )  # fmt: skip
         axes.set_title("success rate from each cell")
-        axes.set_xlabel("x")
-        axes.set_ylabel("y")
-        # cells are whole numbers: no tick between two cells
-        axes.xaxis.set_major_locator(MaxNLocator(integer=True))
-        axes.yaxis.set_major_locator(MaxNLocator(integer=True))
+        label_map_axes(axes, geometry)
         figure.colorbar(image, ax=axes, shrink=0.8)
     axes = figure.add_subplot(1, 2, 2) if has_map else figure.add_subplot(1, 1, 1)
     bands = evaluation.by_distance()

@@ -13,6 +13,7 @@ import numpy as np
 from startcurriculum.report.runs import Run
 
 if TYPE_CHECKING:
+    from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
 #: The final success of a run averages this many of its last evaluations, smoothing the
@@ -93,6 +94,14 @@ def new_figure(width: float, height: float) -> Figure:
     return figure
 
 
+def outside_legend(figure: Figure, axes: Axes, fontsize: str | float = "small") -> None:
+    """The legend of ``axes``' labelled artists, right of the plots, where it covers no curve
+    (the figure's constrained layout makes room for it)."""
+    handles, labels = axes.get_legend_handles_labels()
+    if handles:
+        figure.legend(handles, labels, loc="outside right upper", fontsize=fontsize)
+
+
 #: Label suffixes that mark a variant of a method — asymmetric dynamics, TPG over all gains, a
 #: pinned goal cell, any ``(key=value, …)`` of ``report --group-by`` — drawn in the base
 #: method's colour with a dashed line and compared with it in ``variants.md``.
@@ -105,12 +114,62 @@ def base_method(label: str) -> str:
     return label
 
 
+#: One colour per method, the same in every figure of every report: the paper's methods and
+#: the library's, each a colour of its own (a method's PM models as shades of one hue where
+#: they meet in a figure: SG, SG PMM, SG VISITED, SG PMN).
+METHOD_COLOURS: dict[str, str] = {
+    "UST": "#4d4d4d",
+    "SG PMM": "#1f77b4",
+    "SG": "#0b3c6e",
+    "SG VISITED": "#6baed6",
+    "SG PMN": "#17becf",
+    "SG PMM +0.5 UST": "#9467bd",
+    "SG-graph PMM": "#5254a3",
+    "TPG PMM": "#ff7f0e",
+    "TPG": "#a63603",
+    "TPG PMN": "#fdae6b",
+    "SPCRL PMM": "#2ca02c",
+    "SPCRL": "#00441b",
+    "SPCRL PMN": "#98df8a",
+    "GS": "#bcbd22",
+    "GS PMM": "#8c8c00",
+    "RC": "#d62728",
+    "ASP": "#e377c2",
+    "ASP-RC": "#8c564b",
+    "SAGG-RIAC": "#7b4173",
+    "Learnability PMM": "#e7ba52",
+    "ALP-GMM": "#637939",
+    "PLR": "#843c39",
+    "VDS": "#ce6dbd",
+    "Demo reverse": "#969696",
+}
+#: colours for methods not in the table, none of them in it
+_SPARE_COLOURS = (
+    "#393b79", "#b5cf6b", "#e6550d", "#31a354", "#756bb1", "#636363", "#d6616b", "#3182bd",
+    "#fd8d3c", "#74c476", "#9e9ac8", "#bd9e39", "#ad494a", "#a55194", "#6b6ecf", "#8ca252",
+)  # fmt: skip
+
+
 def method_colours(labels: list[str]) -> dict[str, object]:
-    """A fixed colour per method label; a variant (:data:`VARIANT_SUFFIX`) shares its base
-    method's colour, so that Fig. 5b reads as pairs."""
-    import matplotlib
+    """A colour per method label, the same in every figure: :data:`METHOD_COLOURS` for the
+    methods it names, else one of the spare colours chosen by a hash of the name (so also
+    fixed), moved on to the next free one where two methods of the same figure would share
+    it. A variant (:data:`VARIANT_SUFFIX`) has its base method's colour, so that Fig. 5b reads
+    as pairs."""
+    import zlib
 
     bases = list(dict.fromkeys(base_method(label) for label in labels))
-    cmap = matplotlib.colormaps["tab10" if len(bases) <= 10 else "tab20"]
-    colour = {base: cmap(k % cmap.N) for k, base in enumerate(bases)}
+    colour: dict[str, str] = {
+        base: METHOD_COLOURS[base] for base in bases if base in METHOD_COLOURS
+    }
+    taken = set(colour.values())
+    for base in bases:
+        if base in colour:
+            continue
+        start = zlib.crc32(base.encode("utf-8")) % len(_SPARE_COLOURS)
+        ring = [
+            _SPARE_COLOURS[(start + k) % len(_SPARE_COLOURS)] for k in range(len(_SPARE_COLOURS))
+        ]
+        colour[base] = next((c for c in ring if c not in taken), ring[0])
+        taken.add(colour[base])
     return {label: colour[base_method(label)] for label in labels}

@@ -54,6 +54,7 @@ from startcurriculum.report.groups import (
     final_success,
     method_colours,
     new_figure,
+    outside_legend,
 )
 from startcurriculum.report.maps import load_snapshot, map_snapshots
 from startcurriculum.report.runs import Run, differing_settings, find_runs, split_by_settings
@@ -556,7 +557,7 @@ def _plot_profiles(groups: dict[tuple[str, str], dict[str, AlignedGroup]], path:
     labels = list(dict.fromkeys(label for methods in enter for label in methods))
     colours = method_colours(labels)
     taus = np.linspace(0.0, 1.0, 101)
-    fig = new_figure(9.0, 3.6)
+    fig = new_figure(11.5, 3.6)
     axes = fig.subplots(1, 2, sharey=True)
     for ax, index, name in ((axes[0], 0, "final success"), (axes[1], 1, "AUC")):
         for label in labels:
@@ -567,7 +568,7 @@ def _plot_profiles(groups: dict[tuple[str, str], dict[str, AlignedGroup]], path:
         ax.set_xlabel(f"τ ({name})")
         ax.set_xlim(0.0, 1.0)
     axes[0].set_ylabel("fraction of runs above τ")
-    axes[0].legend(fontsize=7, loc="lower left")
+    outside_legend(fig, axes[0], fontsize=7)
     fig.suptitle("Performance profiles over the mazes (each maze weighted equally)", fontsize=9)
     fig.savefig(path, dpi=120)
     return path
@@ -580,7 +581,7 @@ def _plot_gains(rows: list[dict[str, Any]], path: Path) -> Path:
     colours = method_colours([REFERENCE, *labels])
     markers = {"perfect": "o", "braided": "s", "rooms": "^", "open": "D", "file": "x"}
     keys = (*STAT_KEYS, "ust_auc")  # the last: how much room UST leaves on the maze
-    fig = new_figure(3.6 * len(keys), 3.6)
+    fig = new_figure(3.6 * len(keys) + 2.0, 3.6)
     axes = fig.subplots(1, len(keys), sharey=True)
     for ax, key in zip(np.atleast_1d(axes), keys, strict=True):
         for label in labels:
@@ -603,7 +604,7 @@ def _plot_gains(rows: list[dict[str, Any]], path: Path) -> Path:
         ax.axhline(0.0, color="grey", linewidth=0.8)
         ax.set_xlabel("UST's AUC" if key == "ust_auc" else key.replace("_", " "))
     np.atleast_1d(axes)[0].set_ylabel("AUC gain over UST")
-    np.atleast_1d(axes)[0].legend(fontsize=7, loc="best")
+    outside_legend(fig, np.atleast_1d(axes)[0], fontsize=7)
     fig.suptitle(
         "Gain over UST per maze (markers: ○ perfect, □ braided, △ rooms, ◇ open)", fontsize=9
     )
