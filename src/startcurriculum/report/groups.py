@@ -115,16 +115,15 @@ def base_method(label: str) -> str:
 
 
 #: One colour per method, the same in every figure of every report: the paper's methods and
-#: the library's, each a colour of its own (a method's PM models as shades of one hue where
-#: they meet in a figure: SG, SG PMM, SG VISITED, SG PMN).
+#: the library's, each a colour of its own (those that meet in a figure far apart).
 METHOD_COLOURS: dict[str, str] = {
     "UST": "#4d4d4d",
     "SG PMM": "#1f77b4",
-    "SG": "#0b3c6e",
-    "SG VISITED": "#6baed6",
-    "SG PMN": "#17becf",
+    "SG": "#17becf",
+    "SG VISITED": "#a6761d",
+    "SG PMN": "#393b79",
     "SG PMM +0.5 UST": "#9467bd",
-    "SG-graph PMM": "#5254a3",
+    "SG-graph PMM": "#1b9e77",
     "TPG PMM": "#ff7f0e",
     "TPG": "#a63603",
     "TPG PMN": "#fdae6b",
@@ -145,7 +144,7 @@ METHOD_COLOURS: dict[str, str] = {
 }
 #: colours for methods not in the table, none of them in it
 _SPARE_COLOURS = (
-    "#393b79", "#b5cf6b", "#e6550d", "#31a354", "#756bb1", "#636363", "#d6616b", "#3182bd",
+    "#5254a3", "#b5cf6b", "#e6550d", "#31a354", "#756bb1", "#636363", "#d6616b", "#3182bd",
     "#fd8d3c", "#74c476", "#9e9ac8", "#bd9e39", "#ad494a", "#a55194", "#6b6ecf", "#8ca252",
 )  # fmt: skip
 
