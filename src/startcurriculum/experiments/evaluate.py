@@ -21,7 +21,7 @@ import numpy as np
 from startcurriculum.envs.base import GroupsStarts, group_success
 from startcurriculum.errors import UserError, warn
 from startcurriculum.experiments.config import TrainConfig
-from startcurriculum.experiments.rundir import RunDirectory, atomic_write
+from startcurriculum.experiments.rundir import RunDirectory, atomic_write, read_arrays
 from startcurriculum.experiments.train import grid_evaluation_starts
 from startcurriculum.spaces import GridStartSpace, grid_distances
 from startcurriculum.streams import PER_START, seed_key, stream
@@ -122,13 +122,7 @@ def load_evaluation(path: Path | str) -> StartEvaluation:
     """An evaluation written by :meth:`StartEvaluation.save`, read back; a missing or
     damaged file is one :class:`UserError`."""
     path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {name: np.asarray(data[name]) for name in data.files}
-    except OSError as exc:
-        raise UserError(f"cannot read evaluation {path}: {exc.strerror or exc}") from None
-    except Exception as exc:  # zipfile, zlib and numpy each raise their own kinds
-        raise UserError(f"evaluation {path} is damaged ({type(exc).__name__}: {exc})") from None
+    arrays = read_arrays(path, "evaluation")
     needed = ("iteration", "starts", "success", "lengths", "distance", "distance_unit")
     missing = [name for name in needed if name not in arrays]
     if missing:

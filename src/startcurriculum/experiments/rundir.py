@@ -79,6 +79,20 @@ def atomic_write(path: Path, write: Callable[[Any], None], binary: bool = True) 
     _sync_directory(path.parent)
 
 
+def read_arrays(path: Path, what: str, hint: str = "") -> dict[str, np.ndarray]:
+    """Every array of the .npz at ``path`` (``what`` it is, for the messages); a file that
+    cannot be read or is damaged is one :class:`UserError` (``hint``, if given, says what to
+    do about the damage)."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return {name: np.asarray(data[name]) for name in data.files}
+    except OSError as exc:
+        raise UserError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
+    except Exception as exc:  # zipfile, zlib and numpy each raise their own kinds
+        damaged = f"{what} {path} is damaged ({type(exc).__name__}: {exc})"
+        raise UserError(f"{damaged}; {hint}" if hint else damaged) from None
+
+
 def _sync_directory(directory: Path) -> None:
     """Make a rename in ``directory`` durable (a no-op where directories cannot be opened)."""
     try:

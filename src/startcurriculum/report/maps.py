@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from startcurriculum.errors import UserError
+from startcurriculum.experiments.rundir import read_arrays
 from startcurriculum.performance import PERFORMANCE_MODELS
 from startcurriculum.report.groups import new_figure
 from startcurriculum.report.runs import CONFIG_FILE, method_label
@@ -97,16 +98,9 @@ def map_snapshots(run_dir: Path | str) -> dict[int, Path]:
 
 def load_snapshot(path: Path) -> dict[str, np.ndarray]:
     """The arrays of one snapshot, checked for matching (nx, ny) shapes."""
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {name: np.asarray(data[name]) for name in data.files}
-    except OSError as exc:
-        raise UserError(f"cannot read map snapshot {path}: {exc.strerror or exc}") from None
-    except Exception as exc:  # zipfile, zlib and numpy each raise their own kinds
-        raise UserError(
-            f"map snapshot {path} is damaged ({type(exc).__name__}: {exc}); "
-            "a resumed run redraws the one at its checkpoint"
-        ) from None
+    arrays = read_arrays(
+        path, "map snapshot", hint="a resumed run redraws the one at its checkpoint"
+    )
     if "candidates" in arrays:
         raise UserError(
             f"{path} holds proposal states, not a map: the run's start space has no cells "
