@@ -138,7 +138,8 @@ def test_existing_run_is_not_overwritten(tmp_path, tiny_layout):
             ["--tpg-temperature is an option of tpg, not of --curriculum sg"],
         ),
         (["train", "--proposals", "0", "--out", "x"], ["--proposals", "positive integer"]),
-        (["train", "--uniform-share", "1.5", "--out", "x"], ["uniform_share must lie in [0, 1]"]),
+        (["train", "--uniform-share", "1.5", "--out", "x"], ["must be a number in [0, 1] or"]),
+        (["train", "--uniform-share", "often", "--out", "x"], ["or 'adaptive', got 'often'"]),
         (
             ["train", "--curriculum", "rc", "--uniform-share", "0.5", "--out", "x"],
             ["uniform_share mixes uniform starts into a selector's", "rc is a baseline"],

@@ -124,8 +124,39 @@ def test_a_uniform_share_mixes_uniform_starts_into_every_distribution(rng):
     distribution = mixed.distribution()
     assert distribution.kind == "cells"
     np.testing.assert_allclose(distribution.probabilities, mixed.probabilities.ravel())
-    with pytest.raises(ValueError, match=r"uniform_share \(ε\) must lie in \[0, 1\]"):
+    with pytest.raises(ValueError, match=r"uniform_share \(ε\) must be a number in \[0, 1\]"):
         StartCurriculum(space, PerformanceMap(space), Uniform(), uniform_share=1.5)
+
+
+def test_an_adaptive_share_follows_the_estimated_success_from_uniform_starts(rng):
+    """ε = the mean of Ĵ over the free cells at each update, 0 before the first: the
+    selector's starts alone while nothing is solved, uniform ones as the solved part grows."""
+    free = np.ones((5, 1), bool)
+    free[1, 0] = False
+    space = GridStartSpace(free=free, goal=(4, 0))
+    adaptive = StartCurriculum(
+        space, PerformanceMap(space), SpatialGradient(), update_every=1, uniform_share="adaptive"
+    )
+    plain = StartCurriculum(space, PerformanceMap(space), SpatialGradient(), update_every=1)
+    assert adaptive.share() == 0.0
+    np.testing.assert_array_equal(adaptive.probabilities, plain.probabilities)  # initial cells
+    for curriculum in (adaptive, plain):  # cell 3 solved, cell 2 failed: Ĵ = (0, ·, 0, 1, 0)
+        curriculum.observe(episodes([3, 2], [True, False]))
+    share = adaptive.share()
+    assert share == pytest.approx(adaptive.values[free].mean()) and 0.0 < share < 1.0
+    assert share == adaptive.stats()["pm_mean"]
+    u = np.array([0.25, 0, 0.25, 0.25, 0.25])
+    np.testing.assert_allclose(
+        adaptive.probabilities[:, 0], (1 - share) * plain.probabilities[:, 0] + share * u
+    )
+    # resumed from its state, it draws what it would have
+    again = StartCurriculum(
+        space, PerformanceMap(space), SpatialGradient(), update_every=1, uniform_share="adaptive"
+    )
+    again.load_state_dict(adaptive.state_dict())
+    assert again.share() == share
+    with pytest.raises(ValueError, match="or 'adaptive', got 'often'"):
+        StartCurriculum(space, PerformanceMap(space), Uniform(), uniform_share="often")
 
 
 def test_a_uniform_share_before_the_first_update_without_cells(rng):

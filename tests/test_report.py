@@ -418,6 +418,7 @@ def test_method_label_marks_a_share_of_uniform_starts() -> None:
     config = {"curriculum": "sg", "performance": "pmm", "uniform_share": 0.5}
     assert method_label(config) == "SG PMM +0.5 UST"
     assert method_label({**config, "uniform_share": 0.0}) == "SG PMM"
+    assert method_label({**config, "uniform_share": "adaptive"}) == "SG PMM +adaptive UST"
     assert method_label({"curriculum": "sg", "performance": "pmm"}) == "SG PMM"  # older runs
 
 

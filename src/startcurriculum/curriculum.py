@@ -11,6 +11,21 @@ from startcurriculum.performance.base import MapPerformance, PerformanceModel, S
 from startcurriculum.selection.base import SelectionContext, Selector
 from startcurriculum.spaces import GridStartSpace, StartSpace
 
+#: ``uniform_share=ADAPTIVE``: ε follows the PM model's estimate of the success from uniform
+#: starts (:class:`StartCurriculum`)
+ADAPTIVE = "adaptive"
+
+
+def check_uniform_share(value: object) -> float | str:
+    """``value`` as a share ε: a number in [0, 1], or :data:`ADAPTIVE`; else ValueError."""
+    if value == ADAPTIVE:
+        return ADAPTIVE
+    if isinstance(value, bool) or not isinstance(value, int | float) or not 0.0 <= value <= 1.0:
+        raise ValueError(
+            f"uniform_share (ε) must be a number in [0, 1] or {ADAPTIVE!r}, got {value!r}"
+        )
+    return float(value)
+
 
 class StartCurriculum:
     """PM-based start state selection for on-policy RL (paper Algorithm 1).
@@ -36,6 +51,13 @@ class StartCurriculum:
 
         p(s) = (1 − ε) · p_selector(s) + ε · u(s)
 
+    ``uniform_share="adaptive"`` sets ε at each update to the PM model's own estimate of the
+    success from uniform starts, ε = Σ_s u(s) · Ĵ(s) (the ``pm_mean`` of :meth:`stats`: the
+    mean of Ĵ over the free cells, or of Ĵ clipped to [0, 1] over the proposals), and to 0
+    before the first update: all starts are the selector's while little is solved, where a
+    uniform start mostly fails and teaches nothing, and uniform starts take over as the
+    solved region grows, where they guard it against being forgotten.
+
     with u uniform over the free cells (map models), over the proposals (network models,
     themselves uniform draws over the feasible starts), or, before the first update on a space
     without cells, over the feasible starts. A share of uniform starts keeps every region in
@@ -53,7 +75,7 @@ class StartCurriculum:
         total_iterations: int = 1000,
         proposals: int = 100,
         rng: np.random.Generator | None = None,
-        uniform_share: float = 0.0,
+        uniform_share: float | str = 0.0,
     ):
         if update_every <= 0:
             raise ValueError(f"update_every (l) must be positive, got {update_every}")
@@ -61,15 +83,15 @@ class StartCurriculum:
             raise ValueError(f"total_iterations must be positive, got {total_iterations}")
         if proposals <= 0:
             raise ValueError(f"proposals must be positive, got {proposals}")
-        if not 0.0 <= uniform_share <= 1.0:
-            raise ValueError(f"uniform_share (ε) must lie in [0, 1], got {uniform_share}")
+        uniform_share = check_uniform_share(uniform_share)
         self.space = space
         self.performance = performance
         self.selector = selector
         self.update_every = int(update_every)
         self.total_iterations = int(total_iterations)
         self.proposals = int(proposals)
-        self.uniform_share = float(uniform_share)
+        #: ε, a number in [0, 1] or ADAPTIVE (:meth:`share`)
+        self.uniform_share: float | str = uniform_share
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.iteration = 0
         self.updates = 0
@@ -146,16 +168,34 @@ class StartCurriculum:
         self.probabilities = self._mixed(self.selector.probabilities(self.context()))
         self.updates += 1
 
+    def share(self) -> float:
+        """The share ε of uniform starts now: ``uniform_share``, or where it is
+        :data:`ADAPTIVE`, the mean of Ĵ under the uniform distribution (0 before any map)."""
+        if self.uniform_share != ADAPTIVE:
+            return float(self.uniform_share)
+        return self._mean_performance()
+
+    def _mean_performance(self) -> float:
+        """Ĵ averaged over the free cells (maps) or over the proposals, clipped to [0, 1]
+        and read 0 at or below 0.01 (network models); 0 with no map yet."""
+        if self.candidates is None:
+            if self.grid is None:
+                return 0.0
+            return float(self.values[self.grid.free].mean())
+        values = np.clip(self.values, 0.0, 1.0)
+        return float(np.where(values > 0.01, values, 0.0).mean())
+
     def _mixed(self, probabilities: np.ndarray) -> np.ndarray:
         """(1 − ε) · probabilities + ε · uniform over the free cells or the proposals."""
-        if self.uniform_share == 0.0:
+        share = self.share()
+        if share == 0.0:
             return probabilities
         if self.candidates is None:
             free = self._cells().free
             uniform = free / free.sum()
         else:
             uniform = np.full(probabilities.shape, 1.0 / probabilities.size)
-        return (1.0 - self.uniform_share) * probabilities + self.uniform_share * uniform
+        return (1.0 - share) * probabilities + share * uniform
 
     def _cells(self) -> GridStartSpace:
         """The grid a distribution over cells lies over."""
@@ -203,7 +243,7 @@ class StartCurriculum:
         processes to draw from (:class:`~startcurriculum.episodes.StartDistribution`)."""
         self.begin()
         if self.grid is None and self.candidates is None:
-            return StartDistribution("initial", uniform_share=self.uniform_share)
+            return StartDistribution("initial", uniform_share=self.share())
         if self.candidates is not None:
             return StartDistribution(
                 "states", self.probabilities.ravel().copy(), self.candidates.copy()
@@ -268,7 +308,7 @@ class StartCurriculum:
         return {
             "start_support": int(nonzero.size),
             "start_entropy": entropy,
-            "pm_mean": float(values.mean()),
+            "pm_mean": self._mean_performance(),
             "pm_coverage": float((values > 0).mean()),
         }
 

@@ -303,24 +303,31 @@ def coerce(name: str, annotation: object, value: object) -> object:
 def parse_text(name: str, annotation: object, text: str) -> object:
     """A command-line string as the annotated type (see :func:`coerce`)."""
     members, optional = _base_types(annotation)
+    for kind in members:  # the first member the text reads as (``float | str``: a number first)
+        try:
+            value = _parse_one(kind, text)
+        except ValueError:
+            continue
+        return coerce(name, annotation, value)
     kind = members[0]
     origin = typing.get_origin(kind) or kind
-    try:
-        if kind is bool:
-            lowered = text.lower()
-            if lowered not in ("true", "false", "1", "0", "yes", "no"):
-                raise ValueError
-            value: object = lowered in ("true", "1", "yes")
-        elif kind is int:
-            value = int(text)
-        elif kind is float:
-            value = float(text)
-        elif origin is tuple:
-            value = tuple(int(part) for part in text.split(","))
-        else:
-            value = text
-    except ValueError:
-        names: dict[object, str] = {bool: "true or false", int: "an integer", float: "a number"}
-        expected = names.get(kind, "comma-separated integers" if origin is tuple else str(kind))
-        raise UserError(f"{name} must be {expected}, got {text!r}") from None
-    return coerce(name, annotation, value)
+    names: dict[object, str] = {bool: "true or false", int: "an integer", float: "a number"}
+    expected = names.get(kind, "comma-separated integers" if origin is tuple else str(kind))
+    raise UserError(f"{name} must be {expected}, got {text!r}")
+
+
+def _parse_one(kind: object, text: str) -> object:
+    """``text`` as one type of an annotation; ValueError where it does not read as one."""
+    origin = typing.get_origin(kind) or kind
+    if kind is bool:
+        lowered = text.lower()
+        if lowered not in ("true", "false", "1", "0", "yes", "no"):
+            raise ValueError(text)
+        return lowered in ("true", "1", "yes")
+    if kind is int:
+        return int(text)
+    if kind is float:
+        return float(text)
+    if origin is tuple:
+        return tuple(int(part) for part in text.split(","))
+    return text

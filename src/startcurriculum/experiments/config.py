@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from startcurriculum.baselines.base import BASELINES
+from startcurriculum.curriculum import check_uniform_share
 from startcurriculum.envs.registry import (
     coerce,
     component_defaults,
@@ -91,8 +92,9 @@ class TrainConfig:
     #: l, iterations between curriculum updates (the task's default, else 5)
     update_every: int = _TaskDefault(5)
     #: ε, the share of uniform starts mixed into the selector's distribution at every update
-    #: (:class:`~startcurriculum.StartCurriculum`); 0, the default, is the paper's methods
-    uniform_share: float = 0.0
+    #: (:class:`~startcurriculum.StartCurriculum`); 0, the default, is the paper's methods;
+    #: "adaptive" sets it to the PM model's mean Ĵ over uniform starts at each update
+    uniform_share: float | str = 0.0
     #: the selector's settings (every field after :meth:`validate`); empty for a baseline
     selector_options: dict[str, object] = field(default_factory=dict)
     #: the PM model's settings (every field after :meth:`validate`)
@@ -173,8 +175,10 @@ class TrainConfig:
                 raise UserError(f"{name} must be a positive integer, got {value!r}")
         if self.seed < 0:
             raise UserError(f"seed must be a non-negative integer, got {self.seed!r}")
-        if not 0.0 <= self.uniform_share <= 1.0:
-            raise UserError(f"uniform_share must lie in [0, 1], got {self.uniform_share!r}")
+        try:
+            self.uniform_share = check_uniform_share(self.uniform_share)
+        except ValueError as exc:
+            raise UserError(str(exc)) from None
         if self.uniform_share and self.baseline:
             raise UserError(
                 f"uniform_share mixes uniform starts into a selector's distribution; "

@@ -58,7 +58,8 @@ _RUN_HELP = {
     "update_every": "l: iterations between PM updates, evaluations and metrics rows",
     "proposals": "network PM models: proposal starts per update",
     "uniform_share": "ε: share of uniform starts mixed into the selector's distribution, "
-    "p = (1 − ε)·p_selector + ε·uniform (0: the paper's methods)",
+    "p = (1 − ε)·p_selector + ε·uniform (0: the paper's methods), or 'adaptive': ε = the PM "
+    "model's mean Ĵ over uniform starts at each update",
     "eval_protocol": "grid: the space's fixed evaluation set × --eval-rollouts; paper: "
     "--eval-starts random starts, one rollout each",
     "eval_rollouts": "rollouts per evaluation start (grid protocol)",

@@ -479,6 +479,8 @@ BENCHMARK_METHODS: dict[str, dict[str, object]] = {
     "sg-pmm": {"curriculum": "sg", "performance": "pmm"},
     "sg-pmm-u0.25": {"curriculum": "sg", "performance": "pmm", "uniform_share": 0.25},
     "sg-pmm-u0.5": {"curriculum": "sg", "performance": "pmm", "uniform_share": 0.5},
+    # ε following the PMM's mean Ĵ (``benchmark-adaptive``)
+    "sg-pmm-uadaptive": {"curriculum": "sg", "performance": "pmm", "uniform_share": "adaptive"},
     # the methods since the paper (``benchmark-newer``), each at its authors' defaults
     "learnability-pmm": {"curriculum": "learnability", "performance": "pmm"},
     "sg-graph-pmm": {"curriculum": "sg-graph", "performance": "pmm"},
@@ -518,6 +520,9 @@ BENCHMARK_NEWER_METHODS = (
 #: a curriculum update every iteration instead of every l = 5, SG's one-sided differences at
 #: walls without the ½; beside UST and SG PMM, whose runs equal benchmark-tuning's
 BENCHMARK_CAUSES_METHODS = ("ust", "sg-pmm", "sg-pmm-keep", "sg-pmm-l1", "sg-pmm-full-one-sided")
+#: ``benchmark-adaptive``: the adaptive share ε = mean Ĵ against the fixed ε = 0.5 on the tuning
+#: set, beside UST and SG PMM (all three runs equal benchmark-tuning's: copy them in)
+BENCHMARK_ADAPTIVE_METHODS = ("ust", "sg-pmm", "sg-pmm-u0.5", "sg-pmm-uadaptive")
 
 
 def _benchmark_methods(
@@ -574,6 +579,14 @@ for _split, _mazes, _paper, _methods, _what in (
         "with unvisited cells keeping their value, with an update every iteration, and with "
         "full one-sided differences at walls, beside UST and SG PMM on the tuning set's 12 "
         "mazes",
+    ),
+    (
+        "adaptive",
+        BENCHMARK_TUNING_MAZES,
+        False,
+        BENCHMARK_ADAPTIVE_METHODS,
+        "SG PMM with an adaptive share of uniform starts (ε = the PMM's mean Ĵ at each update) "
+        "beside the fixed ε = 0.5, SG PMM and UST on the tuning set's 12 mazes",
     ),
 ):
     PRESETS[f"benchmark-{_split}"] = Preset(

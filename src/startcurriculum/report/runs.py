@@ -68,12 +68,15 @@ class Run:
 
 def method_label(config: dict) -> str:
     """The paper's name for a run's method, e.g. ``"UST"``, ``"SG"``, ``"SG PMM"``, ``"RC"``;
-    a share ε of uniform starts adds `` +ε UST`` (``"SG PMM +0.5 UST"``), and runs under the
-    asymmetric dynamics of Fig. 5b get `` (asym)``."""
+    a share ε of uniform starts adds `` +ε UST`` (``"SG PMM +0.5 UST"``; the adaptive share
+    ``"SG PMM +adaptive UST"``), and runs under the asymmetric dynamics of Fig. 5b get
+    `` (asym)``."""
     label = _base_label(config)
     share = _setting(config, "uniform_share")
     if isinstance(share, int | float) and share > 0:
         label += f" +{share:g} UST"
+    elif share == "adaptive":
+        label += " +adaptive UST"
     return label + " (asym)" if _setting(config, "asymmetric") is True else label
 
 
