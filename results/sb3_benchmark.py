@@ -12,7 +12,8 @@ within 1 of the goal, and has 100 steps. Each run trains Stable-Baselines3's PPO
 ``n_steps`` 128: a curriculum update per 1,024 steps) through :class:`CurriculumWrapper`
 with one of: ``ust`` (uniform starts through the same wrapper, no curriculum),
 ``sg-pmm`` (the paper's SG over a PMM on 1 × 1 cells) and ``sg-pmm-u0.5`` (the same with
-half its starts uniform, ``uniform_share=0.5``); or, asked for by ``--methods``, one of the
+half its starts uniform, ``uniform_share=0.5``; ``sg-pmm-uadaptive``: the share following the
+PMM's mean Ĵ, ``uniform_share="adaptive"``); or, asked for by ``--methods``, one of the
 methods since the paper at its defaults (:data:`NEWER`: learnability and SG on a graph over the
 same PMM, ALP-GMM, reverse along the shortest path from the farthest cell, PLR scored by the
 empirical value loss the callback sees, VDS), each updated every rollout. Every 10,000 steps
@@ -43,10 +44,12 @@ EVAL_STARTS = 200
 #: benchmark's; the others measure the cadence (docs/benchmark.md, "Rollouts and updates"):
 #: an update every 4 or 16 rollouts of 8 × 128 steps, and PPO's own default rollout of
 #: 8 × 2048 = 16,384 steps with an update after each, UST beside it at the same n_steps.
-METHOD_SETTINGS: dict[str, tuple[float | None, int, int]] = {
+METHOD_SETTINGS: dict[str, tuple[float | str | None, int, int]] = {
     "ust": (None, 1, 128),
     "sg-pmm": (0.0, 1, 128),
     "sg-pmm-u0.5": (0.5, 1, 128),
+    # ε following the PMM's mean Ĵ at each update (``uniform_share="adaptive"``)
+    "sg-pmm-uadaptive": ("adaptive", 1, 128),
     "sg-pmm-u0.5-every4": (0.5, 4, 128),
     "sg-pmm-u0.5-every16": (0.5, 16, 128),
     "ust-n2048": (None, 1, 2048),
