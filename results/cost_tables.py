@@ -34,10 +34,16 @@ def _waves(runs: int) -> str:
 
 
 def _rate(preset: Preset, method: dict) -> float:
-    """A method's seconds per iteration: its task's, or its PM model's on that task."""
+    """A method's seconds per iteration: its task's, or its PM model's on that task
+    (:func:`iteration_seconds`)."""
     task = str(method.get("task", preset.common.get("task")))
     performance = method.get("performance", preset.common.get("performance"))
-    rate = iteration_seconds(task, None if performance is None else str(performance))
+    curriculum = method.get("curriculum", preset.common.get("curriculum"))
+    rate = iteration_seconds(
+        task,
+        None if performance is None else str(performance),
+        None if curriculum is None else str(curriculum),
+    )
     if rate is None:
         raise SystemExit(f"no measured seconds per iteration for {task}")
     return rate

@@ -13,8 +13,9 @@ the median of its rows' is dropped. The sweeps ran 2 workers on a 2-core machine
     .venv/bin/python results/timings.py --check   # exit 1 if the file is out of date
 
 Where a task's runs use PM models of different cost (the discrete maze's ground-truth map
-pays 4,750 rollouts every l iterations), the file also gives each model's own mean
-(``by_performance``), which the estimates prefer.
+pays 4,750 rollouts every l iterations), the file also gives each model's own mean over the
+selectors' runs (``by_performance``; a baseline's runs count only in its task's figure), which
+the estimates prefer for selectors.
 
 Run it after committing finished runs, and commit the file with them.
 """
@@ -28,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from startcurriculum.baselines.base import BASELINES
+from startcurriculum.performance import PERFORMANCE_MODELS
 from startcurriculum.report import find_runs
 
 RESULTS = Path(__file__).resolve().parent
@@ -52,7 +55,9 @@ def measure() -> dict[str, object]:
             if seconds > 1.5 * np.median(np.diff(wall) / np.diff(iterations)):
                 continue
             per_task.setdefault(run.task, []).append(float(seconds))
-            model = str(run.config.get("performance", "pmm"))
+            if str(run.config.get("curriculum")) in BASELINES:
+                continue  # a baseline's cost is its own proposals', not its side map's
+            model = str(run.config.get("performance", PERFORMANCE_MODELS.default))
             per_model.setdefault(run.task, {}).setdefault(model, []).append(float(seconds))
     return {
         "generated_by": "results/timings.py",
@@ -62,8 +67,8 @@ def measure() -> dict[str, object]:
             task: round(float(np.mean(values)), 4) for task, values in sorted(per_task.items())
         },
         "runs": {task: len(values) for task, values in sorted(per_task.items())},
-        # the same by PM model where a task's models differ in cost (the ground-truth map's
-        # rollouts), from at least MIN_RUNS runs each
+        # the same by the PM model of the selectors' runs (baselines left out) where a task's
+        # models differ in cost (the ground-truth map's rollouts), MIN_RUNS runs or more each
         "by_performance": {
             task: {
                 model: round(float(np.mean(values)), 4)

@@ -126,11 +126,16 @@ def test_profile_options_merge_blocks_key_by_key_and_refuse_bad_settings():
     fast = with_options(config, '{"trpo": {"fisher_subsample": 5}, "eval_every": 10}')
     assert (fast.trpo.fisher_subsample, fast.trpo.critic_iters) == (5, config.trpo.critic_iters)
     assert fast.eval_every == 10 and fast.trpo.batch_size == config.trpo.batch_size
+    # another selector starts from its own defaults, not the profiled one's settings
+    other = with_options(config, '{"curriculum": "tpg"}')
+    assert other.curriculum == "tpg" and "half_one_sided" not in other.selector_options
     for bad, message in (
         ("{x", "--options is not JSON"),
         ("[1]", "must be a JSON object"),
         ('{"nope": 1}', "no setting 'nope'; valid are: task,"),
         ('{"trpo": {"nope": 1}}', "unknown trpo keys: nope"),
+        ('{"update_every": 0}', "update_every must be a positive integer, got 0"),
+        ('{"uniform_share": 7}', "must be a number in [0, 1]"),
     ):
         with pytest.raises(UserError, match=re.escape(message)):
             with_options(config, bad)

@@ -155,6 +155,14 @@ def test_an_adaptive_share_follows_the_estimated_success_from_uniform_starts(rng
     )
     again.load_state_dict(adaptive.state_dict())
     assert again.share() == share
+    batch = episodes([2, 0], [True, True])
+    for curriculum in (adaptive, again):
+        curriculum.observe(batch)  # the next update recomputes ε from the restored map
+    np.testing.assert_array_equal(again.probabilities, adaptive.probabilities)
+    assert again.share() == adaptive.share() > share
+    np.testing.assert_array_equal(
+        again.sample(50, np.random.default_rng(3)), adaptive.sample(50, np.random.default_rng(3))
+    )
     with pytest.raises(ValueError, match="or 'adaptive', got 'often'"):
         StartCurriculum(space, PerformanceMap(space), Uniform(), uniform_share="often")
 

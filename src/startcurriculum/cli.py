@@ -574,8 +574,9 @@ def _redraw_evaluation(run: Path, saved: Path) -> int:
     from startcurriculum.report.maps import run_geometry, run_title
 
     evaluation = load_evaluation(saved)
-    if evaluation.cell_success is not None and evaluation.cell_origin is None:
-        geometry = run_geometry(run, evaluation.cell_success.shape)
+    grid = evaluation.cell_success
+    if grid is not None and grid.ndim == 2 and evaluation.cell_origin is None:
+        geometry = run_geometry(run, grid.shape)
         evaluation.cell_origin = np.asarray(geometry.origin)
         evaluation.cell_size = np.asarray(geometry.size)
     try:

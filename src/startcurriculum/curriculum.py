@@ -51,19 +51,19 @@ class StartCurriculum:
 
         p(s) = (1 − ε) · p_selector(s) + ε · u(s)
 
-    ``uniform_share="adaptive"`` sets ε at each update to the PM model's own estimate of the
-    success from uniform starts, ε = Σ_s u(s) · Ĵ(s) (the ``pm_mean`` of :meth:`stats`: the
-    mean of Ĵ over the free cells, or of Ĵ clipped to [0, 1] over the proposals), and to 0
-    before the first update: all starts are the selector's while little is solved, where a
-    uniform start mostly fails and teaches nothing, and uniform starts take over as the
-    solved region grows, where they guard it against being forgotten.
-
     with u uniform over the free cells (map models), over the proposals (network models,
     themselves uniform draws over the feasible starts), or, before the first update on a space
     without cells, over the feasible starts. A share of uniform starts keeps every region in
     training — what the selector judges solved or hopeless included — so a curriculum cannot
     starve the regions it has left behind (prioritized level replay, ALP-GMM and reverse
     curriculum keep such a share of random or old tasks for the same reason).
+
+    ``uniform_share="adaptive"`` sets ε at each update to the PM model's own estimate of the
+    success from uniform starts, ε = Σ_s u(s) · Ĵ(s) (the ``pm_mean`` of :meth:`stats`: the
+    mean of Ĵ over the free cells, or over the proposals with Ĵ clipped to [0, 1] and read 0
+    at or below 0.01), and to 0 before the first update: all starts are the selector's while
+    little is solved, where a uniform start mostly fails and teaches nothing, and uniform
+    starts take over as the solved region grows, where they guard it against being forgotten.
     """
 
     def __init__(

@@ -95,8 +95,12 @@ class StartDistribution:
     def __post_init__(self) -> None:
         if self.kind not in ("cells", "states", "initial", "uniform"):
             raise ValueError(f"kind must be cells, states, initial or uniform, got {self.kind!r}")
-        if not 0.0 <= self.uniform_share <= 1.0:
-            raise ValueError(f"uniform_share must lie in [0, 1], got {self.uniform_share!r}")
+        share = self.uniform_share
+        if isinstance(share, bool) or not isinstance(share, int | float) or not 0 <= share <= 1:
+            raise ValueError(
+                f"uniform_share must be a number in [0, 1] (a curriculum's current share), "
+                f"got {share!r}"
+            )
         if self.kind not in ("initial", "uniform"):
             p = np.asarray(self.probabilities, dtype=float).reshape(-1)
             if p.size == 0 or np.any(p < 0) or not np.isclose(p.sum(), 1.0):

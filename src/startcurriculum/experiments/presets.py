@@ -36,13 +36,21 @@ SECONDS_PER_ITERATION: dict[str, float] = _TIMINGS["seconds_per_iteration"]
 SECONDS_PER_ITERATION_BY_MODEL: dict[str, dict[str, float]] = _TIMINGS.get("by_performance", {})
 
 
-def iteration_seconds(task: str, performance: str | None = None) -> float | None:
-    """The measured seconds per iteration of a run of ``task`` with the PM model
-    ``performance``: the model's own figure where the task has one, else the task's; None
-    for a task never measured."""
+def iteration_seconds(
+    task: str, performance: str | None = None, curriculum: str | None = None
+) -> float | None:
+    """The measured seconds per iteration of a run of ``task`` whose selector uses the PM
+    model ``performance`` (default: the registry's default model): the model's own figure
+    where the task has one, else the task's. A baseline (``curriculum`` RC, ASP, ...) pays
+    for its own proposals whatever side map it keeps, so it gets the task's figure. None for
+    a task never measured."""
+    from startcurriculum.baselines.base import BASELINES
+    from startcurriculum.performance import PERFORMANCE_MODELS
+
     by_model = SECONDS_PER_ITERATION_BY_MODEL.get(task, {})
-    if performance is not None and performance in by_model:
-        return by_model[performance]
+    model = PERFORMANCE_MODELS.default if performance is None else performance
+    if (curriculum is None or curriculum not in BASELINES) and model in by_model:
+        return by_model[model]
     return SECONDS_PER_ITERATION.get(task)
 
 
@@ -96,7 +104,12 @@ class Preset:
         for settings in self.methods.values():
             task = settings.get("task", self.common.get("task"))
             performance = settings.get("performance", self.common.get("performance"))
-            rate = iteration_seconds(str(task), None if performance is None else str(performance))
+            curriculum = settings.get("curriculum", self.common.get("curriculum"))
+            rate = iteration_seconds(
+                str(task),
+                None if performance is None else str(performance),
+                None if curriculum is None else str(curriculum),
+            )
             if rate is None:
                 return None
             total += seeds * iterations * rate

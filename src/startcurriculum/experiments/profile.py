@@ -182,7 +182,17 @@ def with_options(config: TrainConfig, options: str) -> TrainConfig:
             data[key] = {**block, **value}
         else:
             data[key] = value
-    return TrainConfig.from_dict(data)
+    # another component or task: the profiled one's settings of it do not apply
+    for changed, blocks in (
+        ("curriculum", ("selector_options", "baseline_options")),
+        ("performance", ("performance_options",)),
+        ("task", ("task_options",)),
+    ):
+        if changed in changes and changes[changed] != getattr(config, changed):
+            for name in blocks:
+                if name not in changes:
+                    data[name] = {}
+    return TrainConfig.from_dict(data).validate()
 
 
 def profile_training(

@@ -312,7 +312,7 @@ def sweep_cost(jobs: Sequence[Job], workers: int | None = None) -> str | None:
 
     per_task: dict[str, float] = {}
     for job in jobs:
-        rate = iteration_seconds(job.config.task, job.config.performance)
+        rate = iteration_seconds(job.config.task, job.config.performance, job.config.curriculum)
         if rate is None:
             return None
         layout = job.config.task_options.get("layout")

@@ -123,6 +123,8 @@ METHOD_COLOURS: dict[str, str] = {
     "SG VISITED": "#a6761d",
     "SG PMN": "#393b79",
     "SG PMM +0.5 UST": "#9467bd",
+    "SG PMM +0.25 UST": "#c5b0d5",
+    "SG PMM +adaptive UST": "#e7298a",
     "SG-graph PMM": "#1b9e77",
     "TPG PMM": "#ff7f0e",
     "TPG": "#a63603",

@@ -79,8 +79,8 @@ def run_geometry(run_dir: Path, shape: tuple[int, ...]) -> CellGeometry:
             close()
     except Exception:  # an old or foreign run: its config may not build here; draw cells
         return CellGeometry()
-    if cells is None or cells.free.shape != tuple(shape):
-        return CellGeometry()
+    if cells is None or cells.free.shape != tuple(shape) or len(shape) != 2:
+        return CellGeometry()  # the maps draw 2-D grids only
     return CellGeometry.of(cells.origin, cells.cell_size)
 
 
