@@ -247,7 +247,7 @@ def evaluate_run(
         free=np.asarray(cells.free),
         goal=np.asarray(cells.goal),
         cell_origin=np.asarray(cells.origin, dtype=float),
-        cell_size=np.broadcast_to(np.asarray(cells.cell_size, dtype=float), (cells.free.ndim,)),
+        cell_size=cells.sizes.copy(),
         iteration=iteration,
         starts=starts,
         success=success,

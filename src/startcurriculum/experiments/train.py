@@ -231,9 +231,7 @@ class Trainer:
             arrays["goal"] = np.asarray(grid.goal)
             # where the cells lie in the task's units, for the maps' axes
             arrays["cell_origin"] = np.asarray(grid.origin, dtype=float)
-            arrays["cell_size"] = np.broadcast_to(
-                np.asarray(grid.cell_size, dtype=float), (grid.free.ndim,)
-            ).copy()
+            arrays["cell_size"] = grid.sizes.copy()
             holes = getattr(getattr(self.env, "layout", None), "holes", None)
             if isinstance(holes, np.ndarray) and holes.shape == grid.free.shape:
                 arrays["holes"] = holes  # the discrete maze's, drawn apart from walls
