@@ -129,6 +129,16 @@ def test_profile_options_merge_blocks_key_by_key_and_refuse_bad_settings():
     # another selector starts from its own defaults, not the profiled one's settings
     other = with_options(config, '{"curriculum": "tpg"}')
     assert other.curriculum == "tpg" and "half_one_sided" not in other.selector_options
+    # ... also where its block is given: the new component's settings, none of the old one's
+    given = with_options(config, '{"curriculum": "tpg", "selector_options": {"temperature": 1}}')
+    assert given.selector_options["temperature"] == 1
+    truth = with_options(config, '{"performance": "truth", "performance_options": {}}')
+    assert truth.performance == "truth" and "unvisited" not in truth.performance_options
+    # another task: that task's own run settings, not the profiled task's
+    maze = with_options(profile_config("key-insertion")[2], '{"task": "maze-discrete"}')
+    plain = profile_config("maze-discrete")[2]
+    assert (maze.update_every, maze.proposals) == (plain.update_every, plain.proposals)
+    assert maze.trpo.batch_size == plain.trpo.batch_size
     for bad, message in (
         ("{x", "--options is not JSON"),
         ("[1]", "must be a JSON object"),

@@ -261,7 +261,10 @@ def test_a_sweep_states_its_cost_before_it_starts(tmp_path):
     jobs = plan(get_preset("benchmark-test"), 5, 1000, tmp_path / "plan")  # 13 mazes × 3
     # each run's share from its task's and PM model's figure, the same on every maze
     maze = [job for job in jobs if job.config.task_options == jobs[0].config.task_options]
-    hours = sum(1000 * iteration_seconds(j.config.task, j.config.performance) for j in maze)
+    hours = sum(
+        1000 * iteration_seconds(j.config.task, j.config.performance, j.config.curriculum)
+        for j in maze
+    )
     hours /= 15 * 3600
     line = sweep_cost(jobs, workers=2)
     assert line is not None

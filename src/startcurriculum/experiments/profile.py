@@ -173,25 +173,28 @@ def with_options(config: TrainConfig, options: str) -> TrainConfig:
         raise UserError(f"--options is not JSON ({where}): {options!r}") from None
     if not isinstance(changes, dict):
         raise UserError(f"--options must be a JSON object, got {options!r}")
+    from startcurriculum.experiments.config import TASK_DEFAULTED
+
     data = config.to_dict()
+    unknown = [key for key in changes if key not in data]
+    if unknown:
+        raise UserError(f"--options: no setting {unknown[0]!r}; valid are: {', '.join(data)}")
+    # another component or task: the profiled one's settings of it do not apply, nor (for
+    # a task) the settings the profiled task chose for its runs
+    for changed, dropped in (
+        ("curriculum", ("selector_options", "baseline_options")),
+        ("performance", ("performance_options",)),
+        ("task", ("task_options", *TASK_DEFAULTED, "trpo")),
+    ):
+        if changed in changes and changes[changed] != getattr(config, changed):
+            for name in dropped:
+                data.pop(name, None)
     for key, value in changes.items():
-        if key not in data:
-            raise UserError(f"--options: no setting {key!r}; valid are: {', '.join(data)}")
-        block = data[key]
+        block = data.get(key)
         if isinstance(value, dict) and isinstance(block, dict):
             data[key] = {**block, **value}
         else:
             data[key] = value
-    # another component or task: the profiled one's settings of it do not apply
-    for changed, blocks in (
-        ("curriculum", ("selector_options", "baseline_options")),
-        ("performance", ("performance_options",)),
-        ("task", ("task_options",)),
-    ):
-        if changed in changes and changes[changed] != getattr(config, changed):
-            for name in blocks:
-                if name not in changes:
-                    data[name] = {}
     return TrainConfig.from_dict(data).validate()
 
 
