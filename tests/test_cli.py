@@ -144,6 +144,11 @@ def test_existing_run_is_not_overwritten(tmp_path, tiny_layout):
             ["train", "--curriculum", "rc", "--uniform-share", "0.5", "--out", "x"],
             ["uniform_share mixes uniform starts into a selector's", "rc is a baseline"],
         ),
+        (["train", "--initial-starts", "goal", "--out", "x"], ["--initial-starts", "uniform"]),
+        (
+            ["train", "--curriculum", "rc", "--initial-starts", "uniform", "--out", "x"],
+            ["initial_starts sets a selector's starts", "rc is a baseline"],
+        ),
         (["train", "--sg-delta", "abc", "--out", "x"], ["--sg-delta", "must be a number"]),
         (["train", "--layout", "missing.txt", "--out", "x"], ["missing.txt does not exist"]),
         (["train", "--resume", "--out", "x"], ["--resume: x holds no run to continue"]),

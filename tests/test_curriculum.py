@@ -167,6 +167,47 @@ def test_an_adaptive_share_follows_the_estimated_success_from_uniform_starts(rng
         StartCurriculum(space, PerformanceMap(space), Uniform(), uniform_share="often")
 
 
+def test_uniform_initial_starts_cover_the_free_cells_until_the_first_update(rng):
+    """initial_starts="uniform": the first l iterations draw over the free cells (never a
+    wall), not the goal cell; from the first update on the selector's map decides, exactly as
+    with the space's initial starts given the same data."""
+    free = np.ones((5, 1), bool)
+    free[1, 0] = False
+    space = GridStartSpace(free=free, goal=(4, 0))
+    uniform = StartCurriculum(
+        space, PerformanceMap(space), SpatialGradient(), update_every=2, initial_starts="uniform"
+    )
+    plain = StartCurriculum(space, PerformanceMap(space), SpatialGradient(), update_every=2)
+    np.testing.assert_allclose(uniform.probabilities[:, 0], [0.25, 0, 0.25, 0.25, 0.25])
+    starts = uniform.sample(4000, rng)[:, 0]
+    assert not np.any(starts == 1)
+    assert set(np.unique(starts)) == {0, 2, 3, 4}
+    assert uniform.distribution().kind == "cells"
+    batch = episodes([3, 2], [True, False])
+    for curriculum in (uniform, plain):
+        curriculum.observe(batch)
+    np.testing.assert_allclose(uniform.probabilities[:, 0], [0.25, 0, 0.25, 0.25, 0.25])
+    for curriculum in (uniform, plain):
+        curriculum.observe(batch)  # the first update
+    np.testing.assert_array_equal(uniform.probabilities, plain.probabilities)
+    with pytest.raises(ValueError, match="initial_starts must be one of space, uniform"):
+        StartCurriculum(space, PerformanceMap(space), Uniform(), initial_starts="goal")
+
+
+def test_uniform_initial_starts_without_cells_are_drawn_over_the_feasible_starts(rng):
+    pytest.importorskip("torch")
+    from startcurriculum.performance.network import StartValueNetwork
+    from startcurriculum.spaces import FiniteStartSet
+
+    space = FiniteStartSet(np.arange(100, dtype=float).reshape(-1, 1), initial=[0])
+    curriculum = StartCurriculum(
+        space, StartValueNetwork(space), SpatialGradient(), initial_starts="uniform"
+    )
+    distribution = curriculum.distribution()
+    assert (distribution.kind, distribution.uniform_share) == ("initial", 1.0)
+    assert abs(np.mean(curriculum.sample(5000, rng)[:, 0] != 0) - 0.99) < 0.01
+
+
 def test_a_uniform_share_before_the_first_update_without_cells(rng):
     """On a space without cells the first starts are the initial ones, except a share ε
     drawn uniformly over the feasible starts — in this process and in a sub-environment."""

@@ -369,14 +369,15 @@ def test_the_causes_preset_changes_one_thing_of_sg_pmm_and_evaluates_at_the_same
         slug: TrainConfig.from_dict(
             {**causes.common, **causes.methods[f"{maze}.{slug}"]}
         ).validate()
-        for slug in ("sg-pmm-keep", "sg-pmm-l1", "sg-pmm-full-one-sided")
+        for slug in ("sg-pmm-keep", "sg-pmm-l1", "sg-pmm-full-one-sided", "sg-pmm-init-uniform")
     }
+    assert variants["sg-pmm-init-uniform"].initial_starts == "uniform" != sg.initial_starts
     assert variants["sg-pmm-keep"].performance_options["unvisited"] == "keep"
     assert not variants["sg-pmm-full-one-sided"].selector_options["half_one_sided"]
     l1 = variants["sg-pmm-l1"]
     # evaluations every 5 iterations either way
     assert l1.update_every * l1.eval_every == sg.update_every * sg.eval_every == 5
-    assert len(causes.methods) == 12 * 5 and causes.default_seeds == 3
+    assert len(causes.methods) == 12 * 6 and causes.default_seeds == 3
 
 
 def test_the_point_pmn_preset_is_fig6a_with_the_critic_as_pm_network():

@@ -14,6 +14,18 @@ from startcurriculum.spaces import GridStartSpace, StartSpace
 #: ``uniform_share=ADAPTIVE``: ε follows the PM model's estimate of the success from uniform
 #: starts (:class:`StartCurriculum`)
 ADAPTIVE = "adaptive"
+#: ``initial_starts``: before the first update, the space's initial starts (the task's: the
+#: goal cell of a maze; the paper's) or uniform starts over the feasible starts
+INITIAL_STARTS = ("space", "uniform")
+
+
+def check_initial_starts(value: object) -> str:
+    """``value`` as an ``initial_starts`` choice (:data:`INITIAL_STARTS`); else ValueError."""
+    if value not in INITIAL_STARTS:
+        raise ValueError(
+            f"initial_starts must be one of {', '.join(INITIAL_STARTS)}, got {value!r}"
+        )
+    return str(value)
 
 
 def check_uniform_share(value: object) -> float | str:
@@ -39,6 +51,9 @@ class StartCurriculum:
     them: the goal cell of a maze, the cells around a goal, states near the goal of a finite
     set), except for models that fit before training (the ground-truth map), whose first
     map sets the distribution from the start (docs/paper-settings.md §9).
+    ``initial_starts="uniform"`` (beyond the paper) draws them uniformly over the feasible
+    starts instead (the free cells of a grid), so that the first map is fit on data from the
+    whole space rather than from around the goal alone.
 
     Map models (``performance.tabular``) are selected over the cells of the grid. Network
     models are selected over ``proposals`` states drawn uniformly over the feasible starts at
@@ -76,6 +91,7 @@ class StartCurriculum:
         proposals: int = 100,
         rng: np.random.Generator | None = None,
         uniform_share: float | str = 0.0,
+        initial_starts: str = "space",
     ):
         if update_every <= 0:
             raise ValueError(f"update_every (l) must be positive, got {update_every}")
@@ -84,6 +100,7 @@ class StartCurriculum:
         if proposals <= 0:
             raise ValueError(f"proposals must be positive, got {proposals}")
         uniform_share = check_uniform_share(uniform_share)
+        initial_starts = check_initial_starts(initial_starts)
         self.space = space
         self.performance = performance
         self.selector = selector
@@ -92,6 +109,8 @@ class StartCurriculum:
         self.proposals = int(proposals)
         #: ε, a number in [0, 1] or ADAPTIVE (:meth:`share`)
         self.uniform_share: float | str = uniform_share
+        #: "space" (the space's initial starts before the first update) or "uniform"
+        self.initial_starts = initial_starts
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.iteration = 0
         self.updates = 0
@@ -102,10 +121,9 @@ class StartCurriculum:
         shape = (0,) if self.grid is None else self.grid.shape
         self.values = np.zeros(shape)
         self.previous = np.zeros(shape)
-        #: before the first update on a grid: uniform over the initial cells (and the share)
-        self.probabilities = (
-            np.zeros(0) if self.grid is None else self._mixed(self.grid.initial_probabilities())
-        )
+        #: before the first update on a grid: uniform over the initial cells (and the share),
+        #: or over the free cells
+        self.probabilities = np.zeros(0) if self.grid is None else self._initial_probabilities()
         self._begun = False
         #: network models: a frozen copy of the model at the last update (TPG's J_{i-l})
         self._previous_model: PerformanceModel | None = None
@@ -197,6 +215,13 @@ class StartCurriculum:
             uniform = np.full(probabilities.shape, 1.0 / probabilities.size)
         return (1.0 - share) * probabilities + share * uniform
 
+    def _initial_probabilities(self) -> np.ndarray:
+        """The distribution over the grid before the first update."""
+        grid = self._cells()
+        if self.initial_starts == "uniform":
+            return grid.free / grid.free.sum()
+        return self._mixed(grid.initial_probabilities())
+
     def _cells(self) -> GridStartSpace:
         """The grid a distribution over cells lies over."""
         if self.grid is None:
@@ -243,7 +268,8 @@ class StartCurriculum:
         processes to draw from (:class:`~startcurriculum.episodes.StartDistribution`)."""
         self.begin()
         if self.grid is None and self.candidates is None:
-            return StartDistribution("initial", uniform_share=self.share())
+            share = 1.0 if self.initial_starts == "uniform" else self.share()
+            return StartDistribution("initial", uniform_share=share)
         if self.candidates is not None:
             return StartDistribution(
                 "states", self.probabilities.ravel().copy(), self.candidates.copy()

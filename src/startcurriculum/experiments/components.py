@@ -122,5 +122,6 @@ def make_generator(
         proposals=config.proposals,
         rng=rng,
         uniform_share=config.uniform_share,
+        initial_starts=config.initial_starts,
     )
     return curriculum, performance, None

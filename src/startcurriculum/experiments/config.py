@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from startcurriculum.baselines.base import BASELINES
-from startcurriculum.curriculum import check_uniform_share
+from startcurriculum.curriculum import check_initial_starts, check_uniform_share
 from startcurriculum.envs.registry import (
     coerce,
     component_defaults,
@@ -95,6 +95,9 @@ class TrainConfig:
     #: (:class:`~startcurriculum.StartCurriculum`); 0, the default, is the paper's methods;
     #: "adaptive" sets it to the PM model's mean Ĵ over uniform starts at each update
     uniform_share: float | str = 0.0
+    #: the starts before the first curriculum update: "space", the task's initial starts (the
+    #: paper's), or "uniform" over the feasible starts (:class:`~startcurriculum.StartCurriculum`)
+    initial_starts: str = "space"
     #: the selector's settings (every field after :meth:`validate`); empty for a baseline
     selector_options: dict[str, object] = field(default_factory=dict)
     #: the PM model's settings (every field after :meth:`validate`)
@@ -179,6 +182,16 @@ class TrainConfig:
             self.uniform_share = check_uniform_share(self.uniform_share)
         except ValueError as exc:
             raise UserError(str(exc)) from None
+        try:
+            self.initial_starts = check_initial_starts(self.initial_starts)
+        except ValueError as exc:
+            raise UserError(str(exc)) from None
+        if self.initial_starts != "space" and self.baseline:
+            raise UserError(
+                f"initial_starts sets a selector's starts before its first update; "
+                f"{self.curriculum} is a baseline that proposes its starts itself (leave it "
+                f"at 'space')"
+            )
         if self.uniform_share and self.baseline:
             raise UserError(
                 f"uniform_share mixes uniform starts into a selector's distribution; "

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from startcurriculum.baselines.base import BASELINES
+from startcurriculum.curriculum import INITIAL_STARTS
 from startcurriculum.envs.registry import TASKS, parse_text
 from startcurriculum.errors import UserError
 from startcurriculum.experiments.config import EVAL_PROTOCOLS, TASK_DEFAULTED, TrainConfig
@@ -60,6 +61,8 @@ _RUN_HELP = {
     "uniform_share": "ε: share of uniform starts mixed into the selector's distribution, "
     "p = (1 − ε)·p_selector + ε·uniform (0: the paper's methods), or 'adaptive': ε = the PM "
     "model's mean Ĵ over uniform starts at each update",
+    "initial_starts": "starts before the first curriculum update: space (the task's initial "
+    "starts, e.g. a maze's goal cell; the paper's) or uniform over the feasible starts",
     "eval_protocol": "grid: the space's fixed evaluation set × --eval-rollouts; paper: "
     "--eval-starts random starts, one rollout each",
     "eval_rollouts": "rollouts per evaluation start (grid protocol)",
@@ -73,6 +76,7 @@ _CHOICES = {
     "curriculum": (*SELECTORS, *BASELINES),
     "performance": tuple(PERFORMANCE_MODELS),
     "eval_protocol": EVAL_PROTOCOLS,
+    "initial_starts": INITIAL_STARTS,
 }
 _TRPO_HELP = {
     "batch_size": "environment steps per TRPO iteration (whole episodes)",

@@ -514,6 +514,8 @@ BENCHMARK_METHODS: dict[str, dict[str, object]] = {
         "performance": "pmm",
         "selector_options": {"half_one_sided": False},
     },
+    # the first l iterations' starts uniform over the free cells instead of the goal cell
+    "sg-pmm-init-uniform": {"curriculum": "sg", "performance": "pmm", "initial_starts": "uniform"},
 }
 
 
@@ -531,8 +533,11 @@ BENCHMARK_NEWER_METHODS = (
 #: ``benchmark-causes``: why SG loses to UST on easy mazes, one candidate cause at a time
 #: (docs/benchmark.md): the PMM's unvisited cells keeping their value instead of reading 0,
 #: a curriculum update every iteration instead of every l = 5, SG's one-sided differences at
-#: walls without the ½; beside UST and SG PMM, whose runs equal benchmark-tuning's
-BENCHMARK_CAUSES_METHODS = ("ust", "sg-pmm", "sg-pmm-keep", "sg-pmm-l1", "sg-pmm-full-one-sided")
+#: walls without the ½, the first starts uniform instead of at the goal; beside UST and SG
+#: PMM, whose runs equal benchmark-tuning's
+BENCHMARK_CAUSES_METHODS = (
+    "ust", "sg-pmm", "sg-pmm-keep", "sg-pmm-l1", "sg-pmm-full-one-sided", "sg-pmm-init-uniform",
+)  # fmt: skip
 #: ``benchmark-adaptive``: the adaptive share ε = mean Ĵ against the fixed ε = 0.5 on the tuning
 #: set, beside UST and SG PMM (all three runs equal benchmark-tuning's: copy them in)
 BENCHMARK_ADAPTIVE_METHODS = ("ust", "sg-pmm", "sg-pmm-u0.5", "sg-pmm-uadaptive")
@@ -589,9 +594,9 @@ for _split, _mazes, _paper, _methods, _what in (
         False,
         BENCHMARK_CAUSES_METHODS,
         "why SG loses to uniform starts on easy mazes, one candidate cause at a time: SG PMM "
-        "with unvisited cells keeping their value, with an update every iteration, and with "
-        "full one-sided differences at walls, beside UST and SG PMM on the tuning set's 12 "
-        "mazes",
+        "with unvisited cells keeping their value, with an update every iteration, with "
+        "full one-sided differences at walls, and with uniform starts before its first "
+        "update, beside UST and SG PMM on the tuning set's 12 mazes",
     ),
     (
         "adaptive",
