@@ -21,6 +21,13 @@ def corridor(n=5, continuous=False) -> GridStartSpace:
     return GridStartSpace(free=np.ones((n, 1), bool), goal=(n - 1, 0), continuous=continuous)
 
 
+def walled_corridor() -> GridStartSpace:
+    """5 cells in a row, the goal at the end, a wall in cell 1: uniform is 1/4 on 0, 2, 3, 4."""
+    free = np.ones((5, 1), bool)
+    free[1, 0] = False
+    return GridStartSpace(free=free, goal=(4, 0))
+
+
 def episodes(cells: list[int], success: list[bool]) -> TrajectoryBatch:
     states = np.array([[c, 0] for c in cells], float)
     return TrajectoryBatch(
@@ -105,9 +112,7 @@ def test_bad_settings():
 def test_a_uniform_share_mixes_uniform_starts_into_every_distribution(rng):
     """p = (1 − ε)·p_selector + ε·uniform over the free cells, before and after an update;
     ε = 0 leaves the paper's distribution exactly as it was."""
-    free = np.ones((5, 1), bool)
-    free[1, 0] = False  # a wall: the uniform part lies over the 4 free cells
-    space = GridStartSpace(free=free, goal=(4, 0))
+    space = walled_corridor()  # a wall: the uniform part lies over the 4 free cells
     mixed = StartCurriculum(
         space, PerformanceMap(space), SpatialGradient(), update_every=1, uniform_share=0.4
     )
@@ -131,9 +136,8 @@ def test_a_uniform_share_mixes_uniform_starts_into_every_distribution(rng):
 def test_an_adaptive_share_follows_the_estimated_success_from_uniform_starts(rng):
     """ε = the mean of Ĵ over the free cells at each update, 0 before the first: the
     selector's starts alone while nothing is solved, uniform ones as the solved part grows."""
-    free = np.ones((5, 1), bool)
-    free[1, 0] = False
-    space = GridStartSpace(free=free, goal=(4, 0))
+    space = walled_corridor()
+    free = space.free
     adaptive = StartCurriculum(
         space, PerformanceMap(space), SpatialGradient(), update_every=1, uniform_share="adaptive"
     )
@@ -171,9 +175,7 @@ def test_uniform_initial_starts_cover_the_free_cells_until_the_first_update(rng)
     """initial_starts="uniform": the first l iterations draw over the free cells (never a
     wall), not the goal cell; from the first update on the selector's map decides, exactly as
     with the space's initial starts given the same data."""
-    free = np.ones((5, 1), bool)
-    free[1, 0] = False
-    space = GridStartSpace(free=free, goal=(4, 0))
+    space = walled_corridor()
     uniform = StartCurriculum(
         space, PerformanceMap(space), SpatialGradient(), update_every=2, initial_starts="uniform"
     )
