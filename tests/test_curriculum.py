@@ -21,6 +21,13 @@ def corridor(n=5, continuous=False) -> GridStartSpace:
     return GridStartSpace(free=np.ones((n, 1), bool), goal=(n - 1, 0), continuous=continuous)
 
 
+def walled_corridor() -> GridStartSpace:
+    """5 cells in a row, the goal at the end, a wall in cell 1: uniform is 1/4 on 0, 2, 3, 4."""
+    free = np.ones((5, 1), bool)
+    free[1, 0] = False
+    return GridStartSpace(free=free, goal=(4, 0))
+
+
 def episodes(cells: list[int], success: list[bool]) -> TrajectoryBatch:
     states = np.array([[c, 0] for c in cells], float)
     return TrajectoryBatch(
@@ -105,9 +112,7 @@ def test_bad_settings():
 def test_a_uniform_share_mixes_uniform_starts_into_every_distribution(rng):
     """p = (1 − ε)·p_selector + ε·uniform over the free cells, before and after an update;
     ε = 0 leaves the paper's distribution exactly as it was."""
-    free = np.ones((5, 1), bool)
-    free[1, 0] = False  # a wall: the uniform part lies over the 4 free cells
-    space = GridStartSpace(free=free, goal=(4, 0))
+    space = walled_corridor()  # a wall: the uniform part lies over the 4 free cells
     mixed = StartCurriculum(
         space, PerformanceMap(space), SpatialGradient(), update_every=1, uniform_share=0.4
     )
@@ -131,9 +136,8 @@ def test_a_uniform_share_mixes_uniform_starts_into_every_distribution(rng):
 def test_an_adaptive_share_follows_the_estimated_success_from_uniform_starts(rng):
     """ε = the mean of Ĵ over the free cells at each update, 0 before the first: the
     selector's starts alone while nothing is solved, uniform ones as the solved part grows."""
-    free = np.ones((5, 1), bool)
-    free[1, 0] = False
-    space = GridStartSpace(free=free, goal=(4, 0))
+    space = walled_corridor()
+    free = space.free
     adaptive = StartCurriculum(
         space, PerformanceMap(space), SpatialGradient(), update_every=1, uniform_share="adaptive"
     )
@@ -165,6 +169,45 @@ def test_an_adaptive_share_follows_the_estimated_success_from_uniform_starts(rng
     )
     with pytest.raises(ValueError, match="or 'adaptive', got 'often'"):
         StartCurriculum(space, PerformanceMap(space), Uniform(), uniform_share="often")
+
+
+def test_uniform_initial_starts_cover_the_free_cells_until_the_first_update(rng):
+    """initial_starts="uniform": the first l iterations draw over the free cells (never a
+    wall), not the goal cell; from the first update on the selector's map decides, exactly as
+    with the space's initial starts given the same data."""
+    space = walled_corridor()
+    uniform = StartCurriculum(
+        space, PerformanceMap(space), SpatialGradient(), update_every=2, initial_starts="uniform"
+    )
+    plain = StartCurriculum(space, PerformanceMap(space), SpatialGradient(), update_every=2)
+    np.testing.assert_allclose(uniform.probabilities[:, 0], [0.25, 0, 0.25, 0.25, 0.25])
+    starts = uniform.sample(4000, rng)[:, 0]
+    assert not np.any(starts == 1)
+    assert set(np.unique(starts)) == {0, 2, 3, 4}
+    assert uniform.distribution().kind == "cells"
+    batch = episodes([3, 2], [True, False])
+    for curriculum in (uniform, plain):
+        curriculum.observe(batch)
+    np.testing.assert_allclose(uniform.probabilities[:, 0], [0.25, 0, 0.25, 0.25, 0.25])
+    for curriculum in (uniform, plain):
+        curriculum.observe(batch)  # the first update
+    np.testing.assert_array_equal(uniform.probabilities, plain.probabilities)
+    with pytest.raises(ValueError, match="initial_starts must be one of space, uniform"):
+        StartCurriculum(space, PerformanceMap(space), Uniform(), initial_starts="goal")
+
+
+def test_uniform_initial_starts_without_cells_are_drawn_over_the_feasible_starts(rng):
+    pytest.importorskip("torch")
+    from startcurriculum.performance.network import StartValueNetwork
+    from startcurriculum.spaces import FiniteStartSet
+
+    space = FiniteStartSet(np.arange(100, dtype=float).reshape(-1, 1), initial=[0])
+    curriculum = StartCurriculum(
+        space, StartValueNetwork(space), SpatialGradient(), initial_starts="uniform"
+    )
+    distribution = curriculum.distribution()
+    assert (distribution.kind, distribution.uniform_share) == ("initial", 1.0)
+    assert abs(np.mean(curriculum.sample(5000, rng)[:, 0] != 0) - 0.99) < 0.01
 
 
 def test_a_uniform_share_before_the_first_update_without_cells(rng):
