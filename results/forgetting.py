@@ -24,7 +24,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from curve_drops import largest_drop  # noqa: E402  (the script beside this one)
 
 from startcurriculum.report.mazes import maze_key  # noqa: E402
-from startcurriculum.report.runs import find_runs  # noqa: E402
+from startcurriculum.report.runs import (  # noqa: E402
+    differing_settings,
+    find_runs,
+    split_by_settings,
+)
 
 #: a fall larger than this is more than UST's evaluation noise on these mazes
 FALL = 0.05
@@ -43,19 +47,26 @@ def falls(iterations: np.ndarray, success: np.ndarray) -> tuple[float, float, fl
 
 
 def table(roots: list[Path]) -> str:
-    groups: dict[tuple[str, str], list[tuple[float, float, float]]] = {}
+    by_label: dict[str, list] = {}
     for root in roots:
         for run in find_runs(root):
-            if not (run.path / "done.json").exists() or run.task != "maze-discrete":
-                continue
-            layout, rule = maze_key(run)
-            kind = layout.split(":")[1] if layout.startswith("gen:") else "paper"
-            if rule != "enter":
-                kind += " (stay)"
-            metrics = run.metrics
-            groups.setdefault((kind, run.label), []).append(
-                falls(metrics["iteration"], metrics["success_rate"])
-            )
+            if (run.path / "done.json").exists() and run.task == "maze-discrete":
+                by_label.setdefault(run.label, []).append(run)
+    groups: dict[tuple[str, str], list[tuple[float, float, float]]] = {}
+    for label, members in by_label.items():
+        # a method's variants (another setting than the maze's) are rows of their own,
+        # named as the maze report names them
+        keys = differing_settings(members, ignore=("task_options.layout",))
+        for name, runs in split_by_settings(label, members, keys).items():
+            for run in runs:
+                layout, rule = maze_key(run)
+                kind = layout.split(":")[1] if layout.startswith("gen:") else "paper"
+                if rule != "enter":
+                    kind += " (stay)"
+                metrics = run.metrics
+                groups.setdefault((kind, name), []).append(
+                    falls(metrics["iteration"], metrics["success_rate"])
+                )
     lines = [
         "| maze kind | method | runs | largest fall: median | max | share > 0.05 "
         "| gap to the peak, 2nd half | trough of the falls > 0.05: median iteration |",
