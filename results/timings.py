@@ -14,8 +14,9 @@ the median of its rows' is dropped. The sweeps ran 2 workers on a 2-core machine
 
 Where a task's runs use PM models of different cost (the discrete maze's ground-truth map
 pays 4,750 rollouts every l iterations), the file also gives each model's own mean over the
-selectors' runs (``by_performance``; a baseline's runs count only in its task's figure), which
-the estimates prefer for selectors.
+selectors' runs (``by_performance``), which the estimates prefer for selectors, and each
+baseline's own mean (``by_baseline``: RC's proposals cost little, ASP's self-play much more),
+which they prefer for baselines.
 
 Run it after committing finished runs, and commit the file with them.
 """
@@ -42,6 +43,7 @@ TARGET = RESULTS.parent / "src" / "startcurriculum" / "experiments" / "timings.j
 def measure() -> dict[str, object]:
     per_task: dict[str, list[float]] = {}
     per_model: dict[str, dict[str, list[float]]] = {}
+    per_baseline: dict[str, dict[str, list[float]]] = {}
     sweeps = sorted(path.parent for path in RESULTS.glob("*/sweep.json"))
     for sweep in sweeps:
         for run in find_runs(sweep):
@@ -55,8 +57,12 @@ def measure() -> dict[str, object]:
             if seconds > 1.5 * np.median(np.diff(wall) / np.diff(iterations)):
                 continue
             per_task.setdefault(run.task, []).append(float(seconds))
-            if str(run.config.get("curriculum")) in BASELINES:
-                continue  # a baseline's cost is its own proposals', not its side map's
+            curriculum = str(run.config.get("curriculum"))
+            if curriculum in BASELINES:  # its cost is its own proposals', not its side map's
+                per_baseline.setdefault(run.task, {}).setdefault(curriculum, []).append(
+                    float(seconds)
+                )
+                continue
             model = str(run.config.get("performance", PERFORMANCE_MODELS.default))
             per_model.setdefault(run.task, {}).setdefault(model, []).append(float(seconds))
     return {
@@ -77,6 +83,16 @@ def measure() -> dict[str, object]:
             }
             for task, models in sorted(per_model.items())
             if sum(len(values) >= MIN_RUNS for values in models.values()) > 1
+        },
+        # each baseline's own, MIN_RUNS runs or more
+        "by_baseline": {
+            task: {
+                name: round(float(np.mean(values)), 4)
+                for name, values in sorted(baselines.items())
+                if len(values) >= MIN_RUNS
+            }
+            for task, baselines in sorted(per_baseline.items())
+            if any(len(values) >= MIN_RUNS for values in baselines.values())
         },
         "sweeps": [sweep.name for sweep in sweeps],
     }

@@ -229,6 +229,12 @@ def test_time_estimates_come_from_the_measured_table_of_every_presets_task():
     assert truth > SECONDS_PER_ITERATION_BY_MODEL["maze-discrete"]["pmm"]
     assert iteration_seconds("maze-discrete", "nope") == SECONDS_PER_ITERATION["maze-discrete"]
     assert iteration_seconds("nope") is None
+    # a baseline has its own figure where measured (whatever its side map), else the task's
+    from startcurriculum.experiments.presets import SECONDS_PER_ITERATION_BY_BASELINE
+
+    rc = SECONDS_PER_ITERATION_BY_BASELINE["maze-continuous"]["rc"]
+    assert iteration_seconds("maze-continuous", "pmm", "rc") == rc
+    assert iteration_seconds("maze-ant", "pmm", "rc") == SECONDS_PER_ITERATION["maze-ant"]
 
 
 def test_only_trains_the_named_methods_and_leaves_the_others(tmp_path):

@@ -34,6 +34,8 @@ _TIMINGS = _measured_timings()
 SECONDS_PER_ITERATION: dict[str, float] = _TIMINGS["seconds_per_iteration"]
 #: the same by task and PM model, for the tasks whose models differ in cost
 SECONDS_PER_ITERATION_BY_MODEL: dict[str, dict[str, float]] = _TIMINGS.get("by_performance", {})
+#: the same for each baseline's own runs (its proposals' cost), where measured
+SECONDS_PER_ITERATION_BY_BASELINE: dict[str, dict[str, float]] = _TIMINGS.get("by_baseline", {})
 
 
 def iteration_seconds(
@@ -42,14 +44,17 @@ def iteration_seconds(
     """The measured seconds per iteration of a run of ``task`` whose selector uses the PM
     model ``performance`` (default: the registry's default model): the model's own figure
     where the task has one, else the task's. A baseline (``curriculum`` RC, ASP, ...) pays
-    for its own proposals whatever side map it keeps, so it gets the task's figure. None for
-    a task never measured."""
+    for its own proposals whatever side map it keeps, so it gets its own figure where the
+    task has one, else the task's. None for a task never measured."""
     from startcurriculum.baselines.base import BASELINES
     from startcurriculum.performance import PERFORMANCE_MODELS
 
+    if curriculum is not None and curriculum in BASELINES:
+        own = SECONDS_PER_ITERATION_BY_BASELINE.get(task, {}).get(curriculum)
+        return own if own is not None else SECONDS_PER_ITERATION.get(task)
     by_model = SECONDS_PER_ITERATION_BY_MODEL.get(task, {})
     model = PERFORMANCE_MODELS.default if performance is None else performance
-    if (curriculum is None or curriculum not in BASELINES) and model in by_model:
+    if model in by_model:
         return by_model[model]
     return SECONDS_PER_ITERATION.get(task)
 
