@@ -272,8 +272,9 @@ def test_reproduce_help_lists_every_preset_with_its_budget():
         assert seconds is not None
         budget = f"{preset.default_seeds} seeds × {preset.default_iterations} iterations"
         assert budget in text and f"about {format_duration(seconds)} with 2 workers" in text
-    # fig5a: 8 methods × 5 seeds × 2000 iterations × 0.23 s on 2 workers ≈ 2.6 h
-    assert "about 2.6 h with 2 workers" in text
+    # fig5a: 8 methods × 5 seeds × 2000 iterations × 0.18–0.37 s (each method's measured
+    # figure; ASP-RC's self-play the dearest) on 2 workers ≈ 2.7 h
+    assert "about 2.7 h with 2 workers" in text
     # a preset of many variants names how many, not each one
     assert "methods: 58 method × setting variants (perfect-1-corner.ust," in text
 
