@@ -75,26 +75,24 @@ def measure() -> dict[str, object]:
         "runs": {task: len(values) for task, values in sorted(per_task.items())},
         # the same by the PM model of the selectors' runs (baselines left out) where a task's
         # models differ in cost (the ground-truth map's rollouts), MIN_RUNS runs or more each
-        "by_performance": {
-            task: {
-                model: round(float(np.mean(values)), 4)
-                for model, values in sorted(models.items())
-                if len(values) >= MIN_RUNS
-            }
-            for task, models in sorted(per_model.items())
-            if sum(len(values) >= MIN_RUNS for values in models.values()) > 1
-        },
+        "by_performance": _by_part(per_model, at_least=2),
         # each baseline's own, MIN_RUNS runs or more
-        "by_baseline": {
-            task: {
-                name: round(float(np.mean(values)), 4)
-                for name, values in sorted(baselines.items())
-                if len(values) >= MIN_RUNS
-            }
-            for task, baselines in sorted(per_baseline.items())
-            if any(len(values) >= MIN_RUNS for values in baselines.values())
-        },
+        "by_baseline": _by_part(per_baseline, at_least=1),
         "sweeps": [sweep.name for sweep in sweeps],
+    }
+
+
+def _by_part(seconds: dict[str, dict[str, list[float]]], at_least: int) -> dict:
+    """Per task, the mean of each part (a PM model, a baseline) measured in MIN_RUNS runs or
+    more; a task only where ``at_least`` of its parts are."""
+    return {
+        task: {
+            name: round(float(np.mean(values)), 4)
+            for name, values in sorted(parts.items())
+            if len(values) >= MIN_RUNS
+        }
+        for task, parts in sorted(seconds.items())
+        if sum(len(values) >= MIN_RUNS for values in parts.values()) >= at_least
     }
 
 
