@@ -25,6 +25,7 @@ from curve_drops import largest_drop  # noqa: E402  (the script beside this one)
 
 from startcurriculum.report.mazes import maze_key  # noqa: E402
 from startcurriculum.report.runs import (  # noqa: E402
+    Run,
     differing_settings,
     find_runs,
     split_by_settings,
@@ -46,8 +47,16 @@ def falls(iterations: np.ndarray, success: np.ndarray) -> tuple[float, float, fl
     )
 
 
+def maze_kind(run: Run) -> str:
+    """The run's maze kind from its ``gen:`` layout (``paper`` for the paper's maze), marked
+    where its success rule is not ``enter``."""
+    layout, rule = maze_key(run)
+    kind = layout.split(":")[1] if layout.startswith("gen:") else "paper"
+    return kind if rule == "enter" else kind + " (stay)"
+
+
 def table(roots: list[Path]) -> str:
-    by_label: dict[str, list] = {}
+    by_label: dict[str, list[Run]] = {}
     for root in roots:
         for run in find_runs(root):
             if (run.path / "done.json").exists() and run.task == "maze-discrete":
@@ -59,13 +68,8 @@ def table(roots: list[Path]) -> str:
         keys = differing_settings(members, ignore=("task_options.layout",))
         for name, runs in split_by_settings(label, members, keys).items():
             for run in runs:
-                layout, rule = maze_key(run)
-                kind = layout.split(":")[1] if layout.startswith("gen:") else "paper"
-                if rule != "enter":
-                    kind += " (stay)"
-                metrics = run.metrics
-                groups.setdefault((kind, name), []).append(
-                    falls(metrics["iteration"], metrics["success_rate"])
+                groups.setdefault((maze_kind(run), name), []).append(
+                    falls(run.metrics["iteration"], run.metrics["success_rate"])
                 )
     lines = [
         "| maze kind | method | runs | largest fall: median | max | share > 0.05 "

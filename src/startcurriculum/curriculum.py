@@ -209,18 +209,21 @@ class StartCurriculum:
         if share == 0.0:
             return probabilities
         if self.candidates is None:
-            free = self._cells().free
-            uniform = free / free.sum()
+            uniform = self._uniform_over_cells()
         else:
             uniform = np.full(probabilities.shape, 1.0 / probabilities.size)
         return (1.0 - share) * probabilities + share * uniform
 
+    def _uniform_over_cells(self) -> np.ndarray:
+        """The uniform distribution over the grid's free cells."""
+        free = self._cells().free
+        return free / free.sum()
+
     def _initial_probabilities(self) -> np.ndarray:
         """The distribution over the grid before the first update."""
-        grid = self._cells()
         if self.initial_starts == "uniform":
-            return grid.free / grid.free.sum()
-        return self._mixed(grid.initial_probabilities())
+            return self._uniform_over_cells()
+        return self._mixed(self._cells().initial_probabilities())
 
     def _cells(self) -> GridStartSpace:
         """The grid a distribution over cells lies over."""

@@ -180,9 +180,6 @@ class TrainConfig:
             raise UserError(f"seed must be a non-negative integer, got {self.seed!r}")
         try:
             self.uniform_share = check_uniform_share(self.uniform_share)
-        except ValueError as exc:
-            raise UserError(str(exc)) from None
-        try:
             self.initial_starts = check_initial_starts(self.initial_starts)
         except ValueError as exc:
             raise UserError(str(exc)) from None
