@@ -20,7 +20,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-from startcurriculum.report.stats import format_interval  # noqa: E402
+from startcurriculum.report.stats import FEW_SEEDS_NOTE, format_interval  # noqa: E402
 
 
 def _cell(row: dict[str, str], name: str, digits: int) -> str:
@@ -74,6 +74,8 @@ def leaderboard(report: Path, margin: float) -> str:
             ),
         )
         lines.append("| " + " | ".join(cells) + " |")
+    if any("†" in line for line in lines[2:]):
+        lines += ["", FEW_SEEDS_NOTE]
     return "\n".join(lines) + "\n"
 
 

@@ -733,6 +733,16 @@ def test_brackets_of_fewer_than_five_seeds_are_never_called_a_confidence_interva
     assert "†" not in (tmp_path / "five" / "aggregate.md").read_text()
 
 
+def test_a_column_or_a_figure_of_few_runs_is_not_called_95_percent() -> None:
+    from startcurriculum.report.aggregate import profiles_title
+    from startcurriculum.report.stats import interval_heading
+
+    assert interval_heading([]) == "interval"  # an empty column is no CI
+    assert interval_heading([5, 8]) == "95% CI" and interval_heading([5, 2]) == "interval"
+    assert "95% stratified-bootstrap bands)" in profiles_title([5, 6, 1])  # one run: no band
+    assert "not a 95% band" in profiles_title([5, 2])
+
+
 @pytest.mark.parametrize("span", [(1.5e4, 4.8e4), (2e3, 9e5), (1.7e4, 1.6e8), (3e5, 3.2e5)])
 def test_steps_axis_labels_do_not_overlap(span: tuple[float, float]) -> None:
     from startcurriculum.report.curves import _steps_ticks

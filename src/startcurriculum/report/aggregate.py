@@ -217,8 +217,21 @@ def write_aggregate(groups: list[AlignedGroup], out: Path) -> list[Path]:
     ]
 
 
+def profiles_title(runs: list[int]) -> str:
+    """The profiles figure's title for methods of ``runs`` runs each: 95% bands only where
+    every banded method (more than one run) has enough runs for a confidence interval."""
+    if all(is_confidence_interval(n) for n in runs if n > 1):
+        return "performance profiles (95% stratified-bootstrap bands)"
+    return (
+        "performance profiles (stratified-bootstrap bands; † fewer than 5 runs: "
+        "the runs' spread, not a 95% band)"
+    )
+
+
 def _plot_profiles(methods: list[MethodScores], path: Path) -> Path:
-    """Performance profiles of final success and AUC, with 95% stratified-bootstrap bands."""
+    """Performance profiles of final success and AUC, with stratified-bootstrap bands: 95%
+    bands where every method has 5 runs or more, else the title says the bands of the methods
+    marked † (fewer runs) are their runs' spread."""
     colours = method_colours([method.label for method in methods])
     figure = new_figure(13.0, 4.5)
     for k, score in enumerate(SCORES):
@@ -240,12 +253,13 @@ def _plot_profiles(methods: list[MethodScores], path: Path) -> Path:
                     label=f"{method.label} (n=1: its score, no band)",
                 )  # fmt: skip
                 continue
+            few = "" if is_confidence_interval(runs) else " †"
             axes.plot(
                 PROFILE_TAUS,
                 profile,
                 color=colour,
                 linestyle=style,
-                label=f"{method.label} (n={runs})",
+                label=f"{method.label} (n={runs}{few})",
             )
             axes.fill_between(PROFILE_TAUS, low, high, color=colour, alpha=0.2, linewidth=0)
         axes.set_xlabel(f"{_SCORE_NAMES[score]} τ")
@@ -255,6 +269,6 @@ def _plot_profiles(methods: list[MethodScores], path: Path) -> Path:
         axes.grid(alpha=0.3)
         if k == 0:
             outside_legend(figure, axes)
-    figure.suptitle("performance profiles (95% stratified-bootstrap bands)")
+    figure.suptitle(profiles_title([sum(m.size for m in method.final) for method in methods]))
     figure.savefig(path, dpi=120)
     return path

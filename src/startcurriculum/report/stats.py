@@ -59,8 +59,10 @@ def format_interval(
 
 def interval_heading(runs: Sequence[int]) -> str:
     """A column's bracket label: ``95% CI`` when every row's is one, else ``interval`` (the
-    footnote :data:`FEW_SEEDS_NOTE` says what a † bracket is)."""
-    return "95% CI" if all(is_confidence_interval(n) for n in runs) else "interval"
+    footnote :data:`FEW_SEEDS_NOTE` says what a † bracket is); ``interval`` too for a column
+    with no bracket at all."""
+    runs = list(runs)
+    return "95% CI" if runs and all(is_confidence_interval(n) for n in runs) else "interval"
 
 
 def mean_and_sem(values: np.ndarray, axis: int = 0) -> tuple[np.ndarray, np.ndarray]:
