@@ -4,22 +4,24 @@
         [--seeds 4] [--steps 150000] [--workers 2] [--out results/sb3-benchmark]
     .venv/bin/python results/sb3_benchmark.py report [--out results/sb3-benchmark]
 
-Three small 2-D point tasks a user might bring (none of them used to choose any default):
+Small 2-D point tasks a user might bring (none of them used to choose any default):
 ``u-corridor`` (a U-shaped corridor, the goal at the end of one arm: the far arm is ~50 steps
 away), ``wall-room`` (the README's room with a wall to go round) and ``open-room`` (an open
-room, easy: uniform starts solve it quickly). The point moves up to 0.5 per step, succeeds
-within 1 of the goal, and has 100 steps. Each run trains Stable-Baselines3's PPO (8 envs,
-``n_steps`` 128: a curriculum update per 1,024 steps) through :class:`CurriculumWrapper`
-with one of: ``ust`` (uniform starts through the same wrapper, no curriculum),
-``sg-pmm`` (the paper's SG over a PMM on 1 × 1 cells) and ``sg-pmm-u0.5`` (the same with
-half its starts uniform, ``uniform_share=0.5``; ``sg-pmm-uadaptive``: the share following the
-PMM's mean Ĵ, ``uniform_share="adaptive"``); or, asked for by ``--methods``, one of the
-methods since the paper at its defaults (:data:`NEWER`: learnability and SG on a graph over the
-same PMM, ALP-GMM, reverse along the shortest path from the farthest cell, PLR scored by the
-empirical value loss the callback sees, VDS), each updated every rollout. Every 10,000 steps
-the policy is evaluated (deterministic actions) from 200 fixed uniform starts; each run writes
-``OUT/TASK/METHOD/seed_K.csv`` (steps, success) and, once finished, ``seed_K.done``. A run
-without its ``.done`` starts over, so ``run`` resumes a stopped study.
+room, easy: uniform starts solve it quickly); and ``s-corridor``, added on 2026-12-24 as a
+harder task of the same kind (two walls make a corridor that turns twice, the goal at the end
+of its top arm: the far end of the bottom arm is ~50 steps away, half the horizon). The point
+moves up to 0.5 per step, succeeds within 1 of the goal, and has 100 steps. Each run trains
+Stable-Baselines3's PPO (8 envs, ``n_steps`` 128: a curriculum update per 1,024 steps) through
+:class:`CurriculumWrapper` with one of: ``ust`` (uniform starts through the same wrapper, no
+curriculum), ``sg-pmm`` (the paper's SG over a PMM on 1 × 1 cells) and ``sg-pmm-u0.5`` (the
+same with half its starts uniform, ``uniform_share=0.5``; ``sg-pmm-uadaptive``: the share
+following the PMM's mean Ĵ, ``uniform_share="adaptive"``); or, asked for by ``--methods``, one
+of the methods since the paper at its defaults (:data:`NEWER`: learnability and SG on a graph
+over the same PMM, ALP-GMM, reverse along the shortest path from the farthest cell, PLR scored
+by the empirical value loss the callback sees, VDS), each updated every rollout. Every 10,000
+steps the policy is evaluated (deterministic actions) from 200 fixed uniform starts; each run
+writes ``OUT/TASK/METHOD/seed_K.csv`` (steps, success) and, once finished, ``seed_K.done``. A
+run without its ``.done`` starts over, so ``run`` resumes a stopped study.
 
 ``report`` writes ``OUT/summary.md``: per task and method the mean success at each
 evaluation budget with a percentile-bootstrap bracket over seeds (a 95 % CI with 5 seeds or
@@ -78,6 +80,13 @@ def _wall_room(states: np.ndarray) -> np.ndarray:
     return ~((x > 4) & (x < 6) & (y < 7))
 
 
+def _s_corridor(states: np.ndarray) -> np.ndarray:
+    """[0, 10]² without two walls, 3 < y < 4 for x < 7 and 6 < y < 7 for x > 3: a corridor
+    that turns twice (right along the bottom, left through the middle, right along the top)."""
+    x, y = states[:, 0], states[:, 1]
+    return ~(((y > 3) & (y < 4) & (x < 7)) | ((y > 6) & (y < 7) & (x > 3)))
+
+
 def _open_room(states: np.ndarray) -> np.ndarray:
     return np.ones(states.shape[0], dtype=bool)
 
@@ -87,6 +96,7 @@ TASKS = {
     "u-corridor": (_u_corridor, (9.0, 9.0)),
     "wall-room": (_wall_room, (9.0, 1.0)),
     "open-room": (_open_room, (9.0, 9.0)),
+    "s-corridor": (_s_corridor, (9.0, 9.0)),
 }
 
 
@@ -314,10 +324,11 @@ def _report(args: argparse.Namespace) -> None:
     print(args.out / "summary.md")
 
 
-def _areas(found: dict[str, tuple[np.ndarray, np.ndarray]], up_to: int = 100_000) -> list[str]:
+def _areas(found: dict[str, tuple[np.ndarray, np.ndarray]]) -> list[str]:
     """Per method: the mean over seeds (and the seeds' range) of the normalised area under the
-    success curve up to ``up_to`` steps (trapezoids over the evaluations) and of the success
-    at the last evaluation up to it."""
+    success curve (trapezoids over the evaluations) up to the task's shortest run, and of the
+    success at the last evaluation up to it."""
+    up_to = min(int(steps[-1]) for steps, _ in found.values())
     lines = [
         f"| method (to {up_to:,} steps) | seeds | AUC, mean (range) | final, mean (range) |",
         "|---|---|---|---|",
@@ -358,7 +369,7 @@ def _against_ust(
             low, high = difference_ci(curves[:, i], ust[:, i])
             parts.append(
                 f"{int(steps[i])}: {curves[:, i].mean() - ust[:, i].mean():+.3f} "
-                f"[{low:+.2f}, {high:+.2f}]{mark}"
+                f"[{low:+.3f}, {high:+.3f}]{mark}"
             )
         mean = np.mean([curves[:, i].mean() - ust[:, i].mean() for i in chosen])
         lines.append(
