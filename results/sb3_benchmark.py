@@ -5,11 +5,12 @@
     .venv/bin/python results/sb3_benchmark.py report [--out results/sb3-benchmark]
 
 Small 2-D point tasks a user might bring (none of them used to choose any default):
-``u-corridor`` (a U-shaped corridor, the goal at the end of one arm: the far arm is ~50 steps
+``u-corridor`` (a U-shaped corridor, the goal at the end of one arm: the far arm is ~39 steps
 away), ``wall-room`` (the README's room with a wall to go round) and ``open-room`` (an open
 room, easy: uniform starts solve it quickly); and ``s-corridor``, added on 2026-12-24 as a
 harder task of the same kind (two walls make a corridor that turns twice, the goal at the end
-of its top arm: the far end of the bottom arm is ~50 steps away, half the horizon). The point
+of its top arm: the far end of the bottom arm is ~33 steps away, a third of the horizon, but
+the way there turns twice). The point
 moves up to 0.5 per step, succeeds within 1 of the goal, and has 100 steps. Each run trains
 Stable-Baselines3's PPO (8 envs, ``n_steps`` 128: a curriculum update per 1,024 steps) through
 :class:`CurriculumWrapper` with one of: ``ust`` (uniform starts through the same wrapper, no
@@ -326,14 +327,17 @@ def _report(args: argparse.Namespace) -> None:
 
 def _areas(found: dict[str, tuple[np.ndarray, np.ndarray]]) -> list[str]:
     """Per method: the mean over seeds (and the seeds' range) of the normalised area under the
-    success curve (trapezoids over the evaluations) up to the task's shortest run, and of the
-    success at the last evaluation up to it."""
-    up_to = min(int(steps[-1]) for steps, _ in found.values())
+    success curve (trapezoids over the evaluations) up to the length of UST's runs, and of the
+    success at the last evaluation up to it; a method whose runs are shorter is listed apart."""
+    up_to = int(found["ust"][0][-1])
     lines = [
         f"| method (to {up_to:,} steps) | seeds | AUC, mean (range) | final, mean (range) |",
         "|---|---|---|---|",
     ]
+    shorter = [method for method, (steps, _) in found.items() if steps[-1] < up_to]
     for method, (steps, curves) in found.items():
+        if method in shorter:
+            continue
         keep = steps <= up_to
         span = steps[keep][-1] - steps[keep][0]
         areas = np.trapezoid(curves[:, keep], steps[keep], axis=1) / span
@@ -342,6 +346,8 @@ def _areas(found: dict[str, tuple[np.ndarray, np.ndarray]]) -> list[str]:
             f"| {method} | {curves.shape[0]} | {areas.mean():.3f} ({areas.min():.3f}–"
             f"{areas.max():.3f}) | {finals.mean():.3f} ({finals.min():.3f}–{finals.max():.3f}) |"
         )
+    if shorter:
+        lines += ["", f"Runs shorter than UST's, no AUC to {up_to:,}: " + ", ".join(shorter)]
     return lines
 
 

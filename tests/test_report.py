@@ -734,13 +734,36 @@ def test_brackets_of_fewer_than_five_seeds_are_never_called_a_confidence_interva
 
 
 def test_a_column_or_a_figure_of_few_runs_is_not_called_95_percent() -> None:
-    from startcurriculum.report.aggregate import profiles_title
+    from startcurriculum.report.aggregate import profile_label, profiles_title
     from startcurriculum.report.stats import interval_heading
 
     assert interval_heading([]) == "interval"  # an empty column is no CI
-    assert interval_heading([5, 8]) == "95% CI" and interval_heading([5, 2]) == "interval"
+    assert interval_heading([5, 8]) == "95% CI" and interval_heading([5, 4]) == "interval"
     assert "95% stratified-bootstrap bands)" in profiles_title([5, 6, 1])  # one run: no band
-    assert "not a 95% band" in profiles_title([5, 2])
+    assert "† fewer than 5" in profiles_title([5, 4]) and "†" not in profiles_title([5, 5])
+    assert profile_label("RC", 4) == "RC (n=4 †)" and profile_label("RC", 5) == "RC (n=5)"
+
+
+def test_a_profiles_figure_of_few_runs_says_so(tmp_path, monkeypatch) -> None:
+    # the figure write_report draws: its title and legend, as passed to matplotlib
+    from matplotlib.figure import Figure
+
+    titles: list[str] = []
+
+    def record(self, text, **kw):  # noqa: ANN001, ANN202
+        if text.startswith("performance profiles"):
+            titles.append(text)
+
+    monkeypatch.setattr(Figure, "suptitle", record)
+    for seed in range(2):
+        write_run(tmp_path / f"few{seed}", "m/sg/pmm", seed, rows_of([0.1, 0.2 + 0.1 * seed]))
+    for seed in range(5):
+        write_run(tmp_path / f"many{seed}", "m/ust/pmm", seed, rows_of([0.1, 0.3 + 0.1 * seed]))
+    write_report(tmp_path)
+    assert titles and "† fewer than 5" in titles[-1]
+    titles.clear()
+    write_report([tmp_path / f"many{seed}" for seed in range(5)], tmp_path / "five")
+    assert titles and titles[-1] == "performance profiles (95% stratified-bootstrap bands)"
 
 
 @pytest.mark.parametrize("span", [(1.5e4, 4.8e4), (2e3, 9e5), (1.7e4, 1.6e8), (3e5, 3.2e5)])

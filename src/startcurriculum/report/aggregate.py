@@ -217,21 +217,26 @@ def write_aggregate(groups: list[AlignedGroup], out: Path) -> list[Path]:
     ]
 
 
+def profile_label(label: str, runs: int) -> str:
+    """A banded method's legend entry: its run count, marked † below a confidence interval's."""
+    return f"{label} (n={runs}{'' if is_confidence_interval(runs) else ' †'})"
+
+
 def profiles_title(runs: list[int]) -> str:
     """The profiles figure's title for methods of ``runs`` runs each: 95% bands only where
     every banded method (more than one run) has enough runs for a confidence interval."""
     if all(is_confidence_interval(n) for n in runs if n > 1):
         return "performance profiles (95% stratified-bootstrap bands)"
     return (
-        "performance profiles (stratified-bootstrap bands; † fewer than 5 runs: "
-        "the runs' spread, not a 95% band)"
+        "performance profiles (stratified-bootstrap bands: 95% unmarked; † fewer than 5 "
+        "runs: the runs' spread)"
     )
 
 
 def _plot_profiles(methods: list[MethodScores], path: Path) -> Path:
     """Performance profiles of final success and AUC, with stratified-bootstrap bands: 95%
-    bands where every method has 5 runs or more, else the title says the bands of the methods
-    marked † (fewer runs) are their runs' spread."""
+    bands for the methods of 5 runs or more; the legend marks † those of 2–4 runs, whose band
+    is their runs' spread, and a method of one run has its score marked instead of a band."""
     colours = method_colours([method.label for method in methods])
     figure = new_figure(13.0, 4.5)
     for k, score in enumerate(SCORES):
@@ -253,13 +258,12 @@ def _plot_profiles(methods: list[MethodScores], path: Path) -> Path:
                     label=f"{method.label} (n=1: its score, no band)",
                 )  # fmt: skip
                 continue
-            few = "" if is_confidence_interval(runs) else " †"
             axes.plot(
                 PROFILE_TAUS,
                 profile,
                 color=colour,
                 linestyle=style,
-                label=f"{method.label} (n={runs}{few})",
+                label=profile_label(method.label, runs),
             )
             axes.fill_between(PROFILE_TAUS, low, high, color=colour, alpha=0.2, linewidth=0)
         axes.set_xlabel(f"{_SCORE_NAMES[score]} τ")
