@@ -10,19 +10,19 @@ away), ``wall-room`` (the README's room with a wall to go round) and ``open-room
 room, easy: uniform starts solve it quickly); and ``s-corridor``, added on 2026-12-24 as a
 harder task of the same kind (two walls make a corridor that turns twice, the goal at the end
 of its top arm: the far end of the bottom arm is ~33 steps away, a third of the horizon, but
-the way there turns twice). The point
-moves up to 0.5 per step, succeeds within 1 of the goal, and has 100 steps. Each run trains
-Stable-Baselines3's PPO (8 envs, ``n_steps`` 128: a curriculum update per 1,024 steps) through
-:class:`CurriculumWrapper` with one of: ``ust`` (uniform starts through the same wrapper, no
-curriculum), ``sg-pmm`` (the paper's SG over a PMM on 1 × 1 cells) and ``sg-pmm-u0.5`` (the
-same with half its starts uniform, ``uniform_share=0.5``; ``sg-pmm-uadaptive``: the share
-following the PMM's mean Ĵ, ``uniform_share="adaptive"``); or, asked for by ``--methods``, one
-of the methods since the paper at its defaults (:data:`NEWER`: learnability and SG on a graph
-over the same PMM, ALP-GMM, reverse along the shortest path from the farthest cell, PLR scored
-by the empirical value loss the callback sees, VDS), each updated every rollout. Every 10,000
-steps the policy is evaluated (deterministic actions) from 200 fixed uniform starts; each run
-writes ``OUT/TASK/METHOD/seed_K.csv`` (steps, success) and, once finished, ``seed_K.done``. A
-run without its ``.done`` starts over, so ``run`` resumes a stopped study.
+the way there turns twice). The point moves up to 0.5 per step, succeeds within 1 of the goal,
+and has 100 steps. Each run trains Stable-Baselines3's PPO (8 envs, ``n_steps`` 128: a
+curriculum update per 1,024 steps) through :class:`CurriculumWrapper` with one of: ``ust``
+(uniform starts through the same wrapper, no curriculum), ``sg-pmm`` (the paper's SG over a PMM
+on 1 × 1 cells) and ``sg-pmm-u0.5`` (the same with half its starts uniform,
+``uniform_share=0.5``; ``sg-pmm-uadaptive``: the share following the PMM's mean Ĵ,
+``uniform_share="adaptive"``); or, asked for by ``--methods``, one of the methods since the
+paper at its defaults (:data:`NEWER`: learnability and SG on a graph over the same PMM,
+ALP-GMM, reverse along the shortest path from the farthest cell, PLR scored by the empirical
+value loss the callback sees, VDS), each updated every rollout. Every 10,000 steps the policy
+is evaluated (deterministic actions) from 200 fixed uniform starts; each run writes
+``OUT/TASK/METHOD/seed_K.csv`` (steps, success) and, once finished, ``seed_K.done``. A run
+without its ``.done`` starts over, so ``run`` resumes a stopped study.
 
 ``report`` writes ``OUT/summary.md``: per task and method the mean success at each
 evaluation budget with a percentile-bootstrap bracket over seeds (a 95 % CI with 5 seeds or
@@ -329,6 +329,8 @@ def _areas(found: dict[str, tuple[np.ndarray, np.ndarray]]) -> list[str]:
     """Per method: the mean over seeds (and the seeds' range) of the normalised area under the
     success curve (trapezoids over the evaluations) up to the length of UST's runs, and of the
     success at the last evaluation up to it; a method whose runs are shorter is listed apart."""
+    from startcurriculum.report.stats import area_under_curve  # src/ is on the path
+
     up_to = int(found["ust"][0][-1])
     lines = [
         f"| method (to {up_to:,} steps) | seeds | AUC, mean (range) | final, mean (range) |",
@@ -339,8 +341,7 @@ def _areas(found: dict[str, tuple[np.ndarray, np.ndarray]]) -> list[str]:
         if method in shorter:
             continue
         keep = steps <= up_to
-        span = steps[keep][-1] - steps[keep][0]
-        areas = np.trapezoid(curves[:, keep], steps[keep], axis=1) / span
+        areas = np.array([area_under_curve(steps[keep], curve[keep]) for curve in curves])
         finals = curves[:, keep][:, -1]
         lines.append(
             f"| {method} | {curves.shape[0]} | {areas.mean():.3f} ({areas.min():.3f}–"

@@ -62,6 +62,11 @@ class MethodScores:
     final: list[np.ndarray]
     auc: list[np.ndarray]
 
+    @property
+    def runs(self) -> int:
+        """The method's runs over all its tasks."""
+        return sum(stratum.size for stratum in self.final)
+
     def by_task(self, score: str) -> dict[str, np.ndarray]:
         return dict(zip(self.tasks, getattr(self, score), strict=True))
 
@@ -100,7 +105,7 @@ def aggregate_rows(groups: list[AlignedGroup]) -> list[dict[str, Any]]:
         row: dict[str, Any] = {
             "method": method.label,
             "tasks": len(method.tasks),
-            "runs": sum(stratum.size for stratum in method.final),
+            "runs": method.runs,
         }
         for score in SCORES:
             point, low, high = iqm_ci(getattr(method, score))
@@ -245,7 +250,7 @@ def _plot_profiles(methods: list[MethodScores], path: Path) -> Path:
             profile, low, high = performance_profile(getattr(method, score), PROFILE_TAUS)
             colour = colours[method.label]
             style = "-" if base_method(method.label) == method.label else "--"
-            runs = sum(stratum.size for stratum in method.final)
+            runs = method.runs
             if runs == 1:
                 # One run's profile is a step down at its score and has no band: mark the score
                 # itself so that the step reads as one run, not as a curve.
@@ -273,6 +278,6 @@ def _plot_profiles(methods: list[MethodScores], path: Path) -> Path:
         axes.grid(alpha=0.3)
         if k == 0:
             outside_legend(figure, axes)
-    figure.suptitle(profiles_title([sum(m.size for m in method.final) for method in methods]))
+    figure.suptitle(profiles_title([method.runs for method in methods]))
     figure.savefig(path, dpi=120)
     return path
