@@ -11,9 +11,11 @@ distribution split into its parts — the selector's p_sel and the uniform u, wh
 distribution is p = (1 − ε) · p_sel + ε · u — gives the mean episode length of each part and
 the share of the batch's steps that comes from the uniform part; and the frontier — the free
 cells the final policy succeeds from with a probability strictly inside (0.1, 0.9) — with the
-share of the selector's starts and of the batch's steps that start there. ε = 0 (the paper's
-SG) and UST are the two ends. Needs each run's ``checkpoint.pt`` (written by training, not committed
-but for unfinished campaign runs). Prints one markdown table.
+share of the selector's starts and of the batch's steps that start there; and how the PM
+model's Ĵ (the map the selector last read) reads the cells the policy solves (success ≥ 0.9),
+with its mean absolute difference from the measured success over the free cells. ε = 0 (the
+paper's SG) and UST are the two ends. Needs each run's ``checkpoint.pt`` (written by
+training, not committed but for unfinished campaign runs). Prints one markdown table.
 """
 
 from __future__ import annotations
@@ -79,11 +81,16 @@ def measure(path: Path, rollouts: int) -> str:
     frontier = (success > FRONTIER[0]) & (success < FRONTIER[1])
     mixed = (1.0 - share) * selector + share * uniform
     frontier_steps = float(mixed[frontier] @ length[frontier]) / float(mixed @ length)
+    values = np.asarray(state["curriculum"]["values"], dtype=float).ravel()
+    solved = free[success[free] >= FRONTIER[1]]
+    read_solved = float(values[solved].mean()) if solved.size else float("nan")
+    error = float(np.abs(values[free] - success[free]).mean())
     return (
         f"| {method_label(config.to_dict())} | {config.seed} | {state['iteration']} "
         f"| {share:.2f} | {selector @ success:.2f} | {sel_length:.0f} "
         f"| {uniform @ success:.2f} | {uni_length:.0f} | {step_share:.2f} "
-        f"| {frontier[free].mean():.2f} | {selector[frontier].sum():.2f} | {frontier_steps:.2f} |"
+        f"| {frontier[free].mean():.2f} | {selector[frontier].sum():.2f} | {frontier_steps:.2f} "
+        f"| {solved.size / free.size:.2f} | {read_solved:.2f} | {error:.2f} |"
     )
 
 
@@ -101,9 +108,9 @@ def main(argv: list[str]) -> int:
         "| method | seed | iteration | ε (episodes) | selector's starts: success | "
         "their mean length | uniform starts: success | their mean length "
         "| uniform share of the batch's steps | frontier cells | selector's starts there "
-        "| batch's steps from there |"
+        "| batch's steps from there | solved cells (≥ 0.9) | Ĵ there | mean abs. Ĵ − success |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for run in args.runs:
         print(measure(run, args.rollouts), flush=True)
     return 0
