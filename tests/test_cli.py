@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 import subprocess
@@ -10,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from startcurriculum.experiments.rundir import RunDirectory
 
 TINY = "......\n.##...\n....#G\n"
 
@@ -289,3 +292,20 @@ def test_help_says_what_each_task_means_and_what_a_no_switch_turns_off():
     assert (
         "(default: 5, or the task's own)" in text and "(default: 3200, or the task's own)" in text
     )
+
+
+def test_no_learn_std_holds_a_gaussian_policys_noise_through_training(tmp_path):
+    out = tmp_path / "fixed-std"
+    result = cli(
+        "train", "--task", "maze-continuous", "--curriculum", "ust", "--no-learn-std",
+        "--iterations", "3", "--batch-size", "300", "--eval-rollouts", "1",
+        "--out", str(out), "--no-progress",
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert json.loads((out / "config.json").read_text())["trpo"]["learn_std"] is False
+    state = RunDirectory(out).load_checkpoint(purpose="read")
+    assert state is not None
+    assert state.state["policy"]["log_std"].tolist() == [0.0, 0.0]  # σ = 1 after 3 updates
+    with (out / "metrics.csv").open() as handle:
+        entropy = {round(float(row["entropy"]), 6) for row in csv.DictReader(handle)}
+    assert len(entropy) == 1  # the same in every metrics row

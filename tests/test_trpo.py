@@ -571,3 +571,37 @@ def test_an_lbfgs_step_that_leaves_a_parameter_non_finite_is_undone():
     assert ok
     for p, q in zip(guarded.parameters(), plain.parameters(), strict=True):
         assert torch.equal(p, q)
+
+
+def test_a_frozen_log_std_holds_the_action_noise_and_the_step_keeps_its_trust_region(
+    rng: np.random.Generator,
+) -> None:
+    env = DiscreteMaze(parse_layout(CORRIDOR), horizon=10)
+    assert make_policy(env, learn_std=False).discrete  # no log-std to freeze: categorical
+    torch.manual_seed(0)
+    policy = GaussianPolicy(3, 2, hidden=(16,))
+    policy.log_std.requires_grad_(False)
+    trpo = TRPO(policy, ValueFunction(3, hidden=(16,)), TRPOConfig(max_kl=1e-3, hidden=(16,)))
+    net_before = flat_params(policy.net)
+    ro = fake_gaussian_batch(rng)
+    obs = torch.from_numpy(ro.obs)
+    with torch.no_grad():
+        before = Normal(policy.net(obs), policy.log_std.exp())
+    stats = trpo.update(ro)
+    assert stats["accepted"] == 1.0
+    assert torch.equal(policy.log_std.detach(), torch.zeros(2))  # σ = 1, untouched
+    assert not torch.equal(flat_params(policy.net), net_before)  # the mean did move
+    with torch.no_grad():
+        after = Normal(policy.net(obs), policy.log_std.exp())
+    assert kl_divergence(before, after).sum(-1).mean().item() <= 1e-3 * (1 + 1e-4)
+    # with the log-std frozen the analytic Fisher is still the KL's Hessian in what is trained
+    params = [p for p in policy.parameters() if p.requires_grad]
+    v = torch.randn(sum(p.numel() for p in params), generator=torch.Generator().manual_seed(3))
+    analytic = policy.fisher_product(obs)(v)
+    exact = kl_hessian_product(policy, obs, None, params)(v)
+    torch.testing.assert_close(analytic, exact, rtol=1e-4, atol=1e-5 * float(exact.abs().max()))
+
+
+def test_learn_std_must_be_a_bool() -> None:
+    with pytest.raises(ValueError, match="learn_std must be true or false"):
+        TRPOConfig(learn_std="no")  # type: ignore[arg-type]

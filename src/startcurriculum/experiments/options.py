@@ -104,6 +104,16 @@ def train_options() -> list[Option]:
         if key != "task"
     ]
     options += [Option(_flag(key), "trpo", key, text) for key, text in _TRPO_HELP.items()]
+    options.append(
+        Option(
+            "--no-learn-std",
+            "trpo",
+            "learn_std",
+            "hold the Gaussian policy's action noise at σ = 1 (its log-std untrained; the paper "
+            "trains it)",
+            constant=False,
+        )
+    )
     options += _component_options()
     seen: dict[str, Option] = {}
     for spec in TASKS.values():

@@ -106,7 +106,7 @@ class Trainer:
         _seed_task(self.eval_env, seed_key(config.seed, TASK, 1))
         self.space = self.env.start_space
         hidden = config.trpo.hidden
-        self.policy = make_policy(self.env, hidden=hidden)
+        self.policy = make_policy(self.env, hidden=hidden, learn_std=config.trpo.learn_std)
         self.value_fn = ValueFunction(observation_dim(self.env), hidden=hidden)
         self.trpo = TRPO(self.policy, self.value_fn, config.trpo)
         self.curriculum: StartGenerator

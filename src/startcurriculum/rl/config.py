@@ -47,6 +47,9 @@ class TRPOConfig:
     #: Fisher-vector products on every k-th sample of the batch only (an opt-in speed setting,
     #: as OpenAI baselines' TRPO uses every 5th; 1, the paper's, uses every sample)
     fisher_subsample: int = 1
+    #: train the Gaussian policy's state-independent log-std (the paper's); False holds its
+    #: action noise at the initial σ = 1 (a diagnostic: does the noise's drift matter?)
+    learn_std: bool = True
 
     def __post_init__(self) -> None:
         self.hidden = tuple(self.hidden)
@@ -59,6 +62,8 @@ class TRPOConfig:
             value = getattr(self, name)
             if not _is_int(value) or value <= 0:
                 raise ValueError(f"TRPOConfig.{name} must be a positive integer, got {value!r}")
+        if not isinstance(self.learn_std, (bool, np.bool_)):
+            raise ValueError(f"TRPOConfig.learn_std must be true or false, got {self.learn_std!r}")
         if not _is_int(self.line_search_steps) or self.line_search_steps < 0:
             raise ValueError(
                 "TRPOConfig.line_search_steps must be a non-negative integer (halvings), "

@@ -524,10 +524,18 @@ class ValueFunction(nn.Module):
         return _forward_no_grad(self.net, obs)[:, 0]
 
 
-def make_policy(env: VectorTask, hidden: Sequence[int] = (64, 64, 64)) -> Policy:
-    """Categorical policy for a task with a Discrete action space, Gaussian for a Box."""
+def make_policy(
+    env: VectorTask, hidden: Sequence[int] = (64, 64, 64), learn_std: bool = True
+) -> Policy:
+    """Categorical policy for a task with a Discrete action space, Gaussian for a Box.
+
+    ``learn_std=False`` freezes a Gaussian policy's log-std (``requires_grad=False``), so that
+    TRPO, which updates only trainable parameters, leaves its action noise at σ = 1; it has no
+    effect on a categorical policy."""
     obs_dim = observation_dim(env)
     space = env.action_space
     if isinstance(space, gym.spaces.Discrete):
         return CategoricalPolicy(obs_dim, int(space.n), hidden)
-    return GaussianPolicy(obs_dim, int(np.prod(action_shape(env))), hidden)
+    policy = GaussianPolicy(obs_dim, int(np.prod(action_shape(env))), hidden)
+    policy.log_std.requires_grad_(bool(learn_std))
+    return policy
