@@ -10,7 +10,8 @@ iteration 500: ``benchmark-point``'s own UST and SG PMM runs (seeds 0–2) repla
 first 500 iterations row for row, so the longer sweep gives them 5 seeds. The curricula with a
 uniform share come from ``results/benchmark-point`` (the default, ε = 0.5) and
 ``results/benchmark-point-share`` (other shares, trained with ``train --from``), every finished
-run found there. Brackets over fewer than 5 runs on either side are the bootstrap's spread,
+run found there; UST with its action noise held fixed comes from ``results/point-noise``.
+Brackets over fewer than 5 runs on either side are the bootstrap's spread,
 not a confidence interval, and are marked †.
 """
 
@@ -38,6 +39,7 @@ METHODS = [
     ("RC (the paper's baseline)", ROOT / "fig6a-1500" / "rc"),
     ("SG PMM +0.5 UST (the default)", ROOT / "benchmark-point" / "sg-pmm-u0.5"),
     ("SG PMM +0.25 UST", ROOT / "benchmark-point-share" / "sg-pmm-u0.25"),
+    ("UST, σ held at 1 (`--no-learn-std`)", ROOT / "point-noise" / "ust-fixed-std"),
 ]
 
 
