@@ -14,8 +14,10 @@ cells the final policy succeeds from with a probability strictly inside (0.1, 0.
 share of the selector's starts and of the batch's steps that start there; and how the PM
 model's Ĵ (the map the selector last read) reads the cells the policy solves (success ≥ 0.9),
 with its mean absolute difference from the measured success over the free cells. ε = 0 (the
-paper's SG) and UST are the two ends. Needs each run's ``checkpoint.pt`` (written by
-training, not committed but for unfinished campaign runs). Prints one markdown table.
+paper's SG) and UST are the two ends. The frontier is a threshold on ``--rollouts`` episodes a
+cell, so with few of them a cell of true success 0.95 lands on it now and then. Needs each
+run's ``checkpoint.pt`` (written by training, not committed but for unfinished campaign runs).
+Prints one markdown table.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from startcurriculum.curriculum import ADAPTIVE
 from startcurriculum.experiments.components import make_env
 from startcurriculum.experiments.config import TrainConfig
 from startcurriculum.experiments.rundir import RunDirectory
@@ -51,18 +54,29 @@ def measure(path: Path, rollouts: int) -> str:
     policy = make_policy(env, hidden=config.trpo.hidden)
     policy.load_state_dict(state["policy"])
 
+    curriculum = state["curriculum"]
+    if config.baseline or curriculum.get("candidates") is not None:
+        raise SystemExit(
+            f"{path}: a baseline or a network PM model's distribution over proposals; this "
+            "measures a selector's distribution over the grid's cells (a map PM model)"
+        )
     free = np.flatnonzero(grid.free.ravel())
     uniform = np.zeros(grid.n_cells)
     uniform[free] = 1.0 / free.size
-    share = 1.0 if config.curriculum == "ust" else float(config.uniform_share)
+    values = np.asarray(curriculum["values"], dtype=float).ravel()
     if config.curriculum == "ust":
-        selector = uniform
+        share = 1.0
+    elif config.uniform_share == ADAPTIVE:  # the ε of the last update: the map's mean Ĵ
+        share = float(values[free].mean())
     else:
-        mixed = np.asarray(state["curriculum"]["probabilities"], dtype=float).ravel()
-        mixed = mixed / mixed.sum()
-        selector = (mixed - share * uniform) / (1.0 - share) if share < 1.0 else uniform
-        selector = np.clip(selector, 0.0, None)
+        share = float(config.uniform_share)
+    mixed = np.asarray(curriculum["probabilities"], dtype=float).ravel()
+    mixed = mixed / mixed.sum()
+    if share < 1.0:
+        selector = np.clip((mixed - share * uniform) / (1.0 - share), 0.0, None)
         selector /= selector.sum()
+    else:
+        selector = uniform
 
     rng = np.random.default_rng(0)
     cells = np.repeat(free, rollouts)
@@ -79,9 +93,7 @@ def measure(path: Path, rollouts: int) -> str:
     uni_steps = share * uni_length
     step_share = uni_steps / (uni_steps + (1.0 - share) * sel_length)
     frontier = (success > FRONTIER[0]) & (success < FRONTIER[1])
-    mixed = (1.0 - share) * selector + share * uniform
     frontier_steps = float(mixed[frontier] @ length[frontier]) / float(mixed @ length)
-    values = np.asarray(state["curriculum"]["values"], dtype=float).ravel()
     solved = free[success[free] >= FRONTIER[1]]
     read_solved = float(values[solved].mean()) if solved.size else float("nan")
     error = float(np.abs(values[free] - success[free]).mean())

@@ -12,7 +12,7 @@ uniform share come from ``results/benchmark-point`` (the default, ε = 0.5) and
 ``results/benchmark-point-share`` (other shares, trained with ``train --from``), every finished
 run found there; UST with its action noise held fixed comes from ``results/point-noise``.
 Brackets over fewer than 5 runs on either side are the bootstrap's spread,
-not a confidence interval, and are marked †.
+not a confidence interval, and are marked † (so is a P from so few runs).
 """
 
 from __future__ import annotations
@@ -87,6 +87,9 @@ def main() -> int:
     for label, parent in METHODS:
         seeds, final, auc, entropy = scores(parent)
         if not seeds:
+            if reference is None:
+                print(f"error: no UST run under {parent} reached {ITERATIONS}", file=sys.stderr)
+                return 1
             print(f"skipped {label}: no run under {parent} reached {ITERATIONS}", file=sys.stderr)
             continue
         row = (
@@ -100,9 +103,10 @@ def main() -> int:
             print(row + "| – | – | – " + spread)
             continue
         p, _, _ = probability_of_improvement([auc], [reference[1]])
+        few = "" if is_confidence_interval(min(auc.size, reference[1].size)) else " †"
         print(
             row
-            + f"| {bracket(final, reference[0])} | {bracket(auc, reference[1])} | {p:.2f} "
+            + f"| {bracket(final, reference[0])} | {bracket(auc, reference[1])} | {p:.2f}{few} "
             + spread
         )
     return 0

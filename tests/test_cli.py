@@ -307,5 +307,15 @@ def test_no_learn_std_holds_a_gaussian_policys_noise_through_training(tmp_path):
     assert state is not None
     assert state.state["policy"]["log_std"].tolist() == [0.0, 0.0]  # σ = 1 after 3 updates
     with (out / "metrics.csv").open() as handle:
-        entropy = {round(float(row["entropy"]), 6) for row in csv.DictReader(handle)}
-    assert len(entropy) == 1  # the same in every metrics row
+        rows = list(csv.DictReader(handle))
+    assert any(float(row["kl"]) > 0 for row in rows)  # the mean did take steps
+    assert len({round(float(row["entropy"]), 6) for row in rows}) == 1  # σ did not
+    resumed = cli(
+        "train", "--task", "maze-continuous", "--curriculum", "ust", "--no-learn-std",
+        "--iterations", "4", "--batch-size", "300", "--eval-rollouts", "1",
+        "--out", str(out), "--resume", "--no-progress",
+    )  # fmt: skip
+    assert resumed.returncode == 0, resumed.stderr
+    state = RunDirectory(out).load_checkpoint(purpose="read")
+    assert state is not None and state.state["iteration"] == 4
+    assert state.state["policy"]["log_std"].tolist() == [0.0, 0.0]  # still, after resuming

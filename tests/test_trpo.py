@@ -9,7 +9,7 @@ import pytest
 import torch
 from torch.distributions import Categorical, Normal, kl_divergence
 
-from startcurriculum.envs import DiscreteMaze, parse_layout
+from startcurriculum.envs import ContinuousMaze, DiscreteMaze, parse_layout
 from startcurriculum.rl import (
     TRPO,
     CategoricalPolicy,
@@ -578,6 +578,11 @@ def test_a_frozen_log_std_holds_the_action_noise_and_the_step_keeps_its_trust_re
 ) -> None:
     env = DiscreteMaze(parse_layout(CORRIDOR), horizon=10)
     assert make_policy(env, learn_std=False).discrete  # no log-std to freeze: categorical
+    continuous = ContinuousMaze()
+    for learn in (True, False):
+        built = make_policy(continuous, learn_std=learn)
+        assert isinstance(built, GaussianPolicy)
+        assert built.log_std.requires_grad is learn
     torch.manual_seed(0)
     policy = GaussianPolicy(3, 2, hidden=(16,))
     policy.log_std.requires_grad_(False)

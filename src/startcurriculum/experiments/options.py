@@ -109,8 +109,8 @@ def train_options() -> list[Option]:
             "--no-learn-std",
             "trpo",
             "learn_std",
-            "hold the Gaussian policy's action noise at σ = 1 (its log-std untrained; the paper "
-            "trains it)",
+            "hold the learner's Gaussian action noise at σ = 1 (its log-std untrained; the "
+            "paper trains it; ASP's Alice keeps training hers)",
             constant=False,
         )
     )

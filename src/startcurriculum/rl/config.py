@@ -47,8 +47,9 @@ class TRPOConfig:
     #: Fisher-vector products on every k-th sample of the batch only (an opt-in speed setting,
     #: as OpenAI baselines' TRPO uses every 5th; 1, the paper's, uses every sample)
     fisher_subsample: int = 1
-    #: train the Gaussian policy's state-independent log-std (the paper's); False holds its
-    #: action noise at the initial σ = 1 (a diagnostic: does the noise's drift matter?)
+    #: train the learner's Gaussian state-independent log-std (the paper's); False holds its
+    #: action noise at the initial σ = 1 (a diagnostic: does the noise's drift matter?). Only
+    #: the policy built by make_policy: ASP's Alice, a policy of the curriculum, trains hers.
     learn_std: bool = True
 
     def __post_init__(self) -> None:
