@@ -180,16 +180,22 @@ def fake_gaussian_batch(rng: np.random.Generator) -> Rollout:
     )
 
 
-def test_gaussian_step_respects_trust_region(rng: np.random.Generator) -> None:
+@pytest.mark.parametrize("learn_std", [True, False])
+def test_gaussian_step_respects_trust_region(rng: np.random.Generator, learn_std: bool) -> None:
     torch.manual_seed(0)
     policy = GaussianPolicy(3, 2, hidden=(16,))
+    policy.log_std.requires_grad_(learn_std)  # frozen: TRPO steps the mean alone
     trpo = TRPO(policy, ValueFunction(3, hidden=(16,)), TRPOConfig(max_kl=1e-3, hidden=(16,)))
+    net_before = flat_params(policy.net)
     ro = fake_gaussian_batch(rng)
     obs = torch.from_numpy(ro.obs)
     with torch.no_grad():
         before = Normal(policy.net(obs), policy.log_std.exp())
     stats = trpo.update(ro)
     assert stats["accepted"] == 1.0
+    assert not torch.equal(flat_params(policy.net), net_before)  # the mean did move
+    if not learn_std:
+        assert torch.equal(policy.log_std.detach(), torch.zeros(2))  # σ = 1, untouched
     with torch.no_grad():
         after = Normal(policy.net(obs), policy.log_std.exp())
         measured = kl_divergence(before, after).sum(-1).mean().item()
@@ -573,9 +579,7 @@ def test_an_lbfgs_step_that_leaves_a_parameter_non_finite_is_undone():
         assert torch.equal(p, q)
 
 
-def test_a_frozen_log_std_holds_the_action_noise_and_the_step_keeps_its_trust_region(
-    rng: np.random.Generator,
-) -> None:
+def test_make_policy_freezes_only_a_gaussian_log_std_and_the_fisher_stays_exact() -> None:
     env = DiscreteMaze(parse_layout(CORRIDOR), horizon=10)
     assert make_policy(env, learn_std=False).discrete  # no log-std to freeze: categorical
     continuous = ContinuousMaze()
@@ -583,23 +587,10 @@ def test_a_frozen_log_std_holds_the_action_noise_and_the_step_keeps_its_trust_re
         built = make_policy(continuous, learn_std=learn)
         assert isinstance(built, GaussianPolicy)
         assert built.log_std.requires_grad is learn
-    torch.manual_seed(0)
-    policy = GaussianPolicy(3, 2, hidden=(16,))
-    policy.log_std.requires_grad_(False)
-    trpo = TRPO(policy, ValueFunction(3, hidden=(16,)), TRPOConfig(max_kl=1e-3, hidden=(16,)))
-    net_before = flat_params(policy.net)
-    ro = fake_gaussian_batch(rng)
-    obs = torch.from_numpy(ro.obs)
-    with torch.no_grad():
-        before = Normal(policy.net(obs), policy.log_std.exp())
-    stats = trpo.update(ro)
-    assert stats["accepted"] == 1.0
-    assert torch.equal(policy.log_std.detach(), torch.zeros(2))  # σ = 1, untouched
-    assert not torch.equal(flat_params(policy.net), net_before)  # the mean did move
-    with torch.no_grad():
-        after = Normal(policy.net(obs), policy.log_std.exp())
-    assert kl_divergence(before, after).sum(-1).mean().item() <= 1e-3 * (1 + 1e-4)
     # with the log-std frozen the analytic Fisher is still the KL's Hessian in what is trained
+    policy, obs = _random_policy_and_obs(discrete=False, seed=5)
+    assert isinstance(policy, GaussianPolicy)
+    policy.log_std.requires_grad_(False)
     params = [p for p in policy.parameters() if p.requires_grad]
     v = torch.randn(sum(p.numel() for p in params), generator=torch.Generator().manual_seed(3))
     analytic = policy.fisher_product(obs)(v)
