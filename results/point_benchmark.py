@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from startcurriculum.report.groups import final_success
 from startcurriculum.report.stats import (
     area_under_curve,
     bootstrap_difference_ci,
@@ -65,7 +66,7 @@ def scores(parent: Path) -> tuple[list[int], np.ndarray, np.ndarray, np.ndarray]
             continue
         iterations, success, last_entropy = found
         seeds.append(int(run.name.split("_")[1]))
-        final.append(success[-3:].mean())
+        final.append(float(final_success(success[None, :])[0]))
         auc.append(area_under_curve(iterations, success))
         entropy.append(last_entropy)
     return seeds, np.array(final), np.array(auc), np.array(entropy)
