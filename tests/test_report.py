@@ -622,6 +622,13 @@ def test_a_factor_studys_groups_are_named_by_what_each_changed(tmp_path: Path) -
         group_runs(find_runs(tmp_path), group_by=[*keys, "nope"])
     skipped = group_runs(find_runs(tmp_path), group_by=[*keys, "nope"], skip_missing=True)
     assert [name for _, name in skipped] == [name for _, name in groups]
+    # a setting the method's name already states is not said twice
+    keep = write_run(tmp_path / "keep" / "seed_0", "maze/sg/pmm", 0, rows_of([0.1]))
+    _update_config(keep, task="maze-discrete", performance_options={"unvisited": "keep"})
+    named_keep = group_runs(
+        find_runs(tmp_path / "keep"), group_by=["performance_options.unvisited"]
+    )
+    assert [name for _, name in named_keep] == ["SG PMM (unvisited keep)"]
 
 
 def test_label_template_names_the_groups(tmp_path: Path) -> None:

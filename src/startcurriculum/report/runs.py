@@ -479,8 +479,9 @@ def _group_name(
     """``method (key=value, …)`` for the keys whose value is not the default a run of the
     config's task and method gets; where that default is unknown (a task or component not
     registered), for the keys whose value differs between the method's groups (``siblings``,
-    its own values included). The name depends on the run alone, not on which other groups
-    a report holds."""
+    its own values included). A key the method's own name already states (``"SG PMM
+    (unvisited keep)"`` for ``unvisited=keep``) is not repeated. The name depends on the run
+    alone, not on which other groups a report holds."""
     defaults = _default_config(config)
     shown = []
     for k, (key, value) in enumerate(zip(keys, values, strict=True)):
@@ -488,8 +489,9 @@ def _group_name(
             apart = value != format_value(config_value(defaults, key))
         else:
             apart = len({sibling[k] for sibling in siblings}) > 1
-        if apart:
-            shown.append(f"{key.rsplit('.', 1)[-1]}={value}")
+        leaf = key.rsplit(".", 1)[-1]
+        if apart and f"{leaf} {value}" not in method and f"{leaf}={value}" not in method:
+            shown.append(f"{leaf}={value}")
     return method + (f" ({', '.join(shown)})" if shown else "")
 
 
