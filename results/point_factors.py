@@ -1,0 +1,120 @@
+"""The point G-maze's factor study (docs/results.md, "Why RC beats SG here"): per setting,
+SG PMM's and RC's final success and AUC to iteration 500, when each seed's evaluation first
+reaches 0.75, SG PMM's map coverage at iteration 100, and the gap SG PMM − RC in AUC under
+the same setting (RC's baseline runs where the factor does not touch RC).
+
+    .venv/bin/python results/point_factors.py [--threshold 0.75]
+
+Reads ``results/point-factors/<method>/seed_*/metrics.csv`` (committed; runs that have not
+reached iteration 500 are left out and counted). A gap's bracket is the percentile
+bootstrap of the difference of means; over fewer than 5 runs on either side it is the
+bootstrap's spread, not a confidence interval, and is marked †. Under the success radius
+1.0 both methods are scored at that radius, an easier test, so only their gap compares with
+the other rows, not their success.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from pathlib import Path
+
+import numpy as np
+from point_benchmark import ITERATIONS, bracket, curve
+
+from startcurriculum.report.groups import final_success
+from startcurriculum.report.stats import area_under_curve
+
+STUDY = Path(__file__).resolve().parent / "point-factors"
+#: (factor, SG PMM's directory, RC's directory: its own variant, or RC's baseline)
+FACTORS = [
+    ("the paper's settings (baseline)", "sg-pmm", "rc"),
+    ("PMM cell size 0.5 (SG's probe step with it)", "sg-pmm-cell0.5", "rc"),
+    ("unvisited cells keep their value", "sg-pmm-keep", "rc"),
+    ("SG's one-sided differences without the ½", "sg-pmm-full-one-sided", "rc"),
+    ("success radius 1.0 (scored at 1.0)", "sg-pmm-tol1.0", "rc-tol1.0"),
+    ("horizon bootstrapped at T", "sg-pmm-bootstrap", "rc-bootstrap"),
+    ("batch 10,000", "sg-pmm-batch10k", "rc-batch10k"),
+]
+
+
+class Runs:
+    """The finished runs of one directory: seeds, final success, AUC, first crossing of the
+    threshold (None where never), and the map's coverage at iteration 100 (None without a
+    map)."""
+
+    def __init__(self, name: str, threshold: float) -> None:
+        self.name = name
+        self.seeds: list[int] = []
+        self.unfinished = 0
+        final, auc = [], []
+        self.first: list[int | None] = []
+        self.coverage: list[float | None] = []
+        for run in sorted((STUDY / name).glob("seed_*"), key=lambda p: int(p.name[5:])):
+            found = curve(run) if (run / "metrics.csv").exists() else None
+            if found is None:
+                self.unfinished += 1
+                continue
+            iterations, success, _ = found
+            self.seeds.append(int(run.name[5:]))
+            final.append(float(final_success(success[None, :])[0]))
+            auc.append(area_under_curve(iterations, success))
+            reached = np.flatnonzero(success >= threshold)
+            self.first.append(int(iterations[reached[0]]) if reached.size else None)
+            self.coverage.append(coverage_at(run, 100))
+        self.final, self.auc = np.array(final), np.array(auc)
+
+    def cells(self) -> str:
+        if not self.seeds:
+            return f"| {self.name} | 0 (+{self.unfinished} unfinished) | – | – | – "
+        more = f" (+{self.unfinished} unfinished)" if self.unfinished else ""
+        first = ", ".join("never" if value is None else str(value) for value in self.first)
+        return (
+            f"| {self.name} | {len(self.seeds)}{more} | {self.final.mean():.3f} "
+            f"({self.final.min():.3f}–{self.final.max():.3f}) "
+            f"| {self.auc.mean():.3f} ({self.auc.min():.3f}–{self.auc.max():.3f}) | {first} "
+        )
+
+
+def coverage_at(run: Path, iteration: int) -> float | None:
+    """The ``pm_coverage`` column (share of free cells with J > 0) at ``iteration``."""
+    with (run / "metrics.csv").open() as handle:
+        for row in csv.DictReader(handle):
+            if int(row["iteration"]) == iteration:
+                value = row.get("pm_coverage", "")
+                return float(value) if value not in ("", None) else None
+    return None
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--threshold", type=float, default=0.75)
+    args = parser.parse_args(argv)
+    if not 0.0 < args.threshold <= 1.0:
+        parser.error(f"--threshold must lie in (0, 1], got {args.threshold}")
+    if not (STUDY / "sg-pmm").is_dir():
+        print(f"error: no factor study under {STUDY}", file=sys.stderr)
+        return 1
+    print(
+        f"| factor | SG PMM runs | seeds | final (range) | AUC to {ITERATIONS} (range) "
+        f"| first ≥ {args.threshold:g} per seed | map coverage at 100 "
+        f"| RC runs | seeds | final (range) | AUC (range) | first ≥ {args.threshold:g} "
+        "| AUC SG PMM − RC |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for factor, sg_name, rc_name in FACTORS:
+        sg, rc = Runs(sg_name, args.threshold), Runs(rc_name, args.threshold)
+        covered = [value for value in sg.coverage if value is not None]
+        coverage = ", ".join(f"{value:.2f}" for value in covered) or "–"
+        gap = bracket(sg.auc, rc.auc) if sg.seeds and rc.seeds else "–"
+        if rc_name == "rc" and sg_name != "sg-pmm":  # a factor RC does not have
+            rc_cells = "rc (the baseline's) | | | | "
+        else:
+            rc_cells = rc.cells().removeprefix("| ")
+        print(f"| {factor} " + sg.cells() + f"| {coverage} | " + rc_cells + f"| {gap} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
