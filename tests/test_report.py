@@ -456,6 +456,22 @@ def test_asymmetric_variant_shares_its_methods_colour() -> None:
     assert colours["UST"] != colours["SG PMM"]
 
 
+def test_a_methods_variants_share_its_colour_but_not_a_line_style() -> None:
+    from startcurriculum.report.groups import line_styles, method_colours
+
+    labels = ["RC", "RC (batch_size=10000)", "SG PMM", "SG PMM (cell_size=0.5)"]
+    labels += [f"SG PMM (k={k})" for k in range(8)]
+    colours, styles = method_colours(labels), line_styles(labels)
+    assert styles["RC"] == styles["SG PMM"] == "-"
+    sg_variants = [styles[label] for label in labels[3:]]
+    # seven patterns, then the cycle starts over; none is solid or the one-run dotted line
+    assert len({str(style) for style in sg_variants[:7]}) == 7
+    assert sg_variants[7] == sg_variants[0]
+    assert all(style not in ("-", ":") for style in sg_variants)
+    assert styles["RC (batch_size=10000)"] == sg_variants[0]  # counted per method
+    assert {colours[label] for label in labels[2:]} == {colours["SG PMM"]}
+
+
 def test_bootstrap_difference_ci() -> None:
     from startcurriculum.report.stats import bootstrap_difference_ci
 

@@ -21,6 +21,7 @@ from startcurriculum.report.groups import (
     AlignedGroup,
     base_method,
     final_success,
+    line_styles,
     method_colours,
     new_figure,
     outside_legend,
@@ -243,13 +244,14 @@ def _plot_profiles(methods: list[MethodScores], path: Path) -> Path:
     bands for the methods of 5 runs or more; the legend marks † those of 2–4 runs, whose band
     is their runs' spread, and a method of one run has its score marked instead of a band."""
     colours = method_colours([method.label for method in methods])
+    styles = line_styles([method.label for method in methods])
     figure = new_figure(13.0, 4.5)
     for k, score in enumerate(SCORES):
         axes = figure.add_subplot(1, len(SCORES), k + 1)
         for method in methods:
             profile, low, high = performance_profile(getattr(method, score), PROFILE_TAUS)
             colour = colours[method.label]
-            style = "-" if base_method(method.label) == method.label else "--"
+            style = styles[method.label]
             runs = method.runs
             if runs == 1:
                 # One run's profile is a step down at its score and has no band: mark the score

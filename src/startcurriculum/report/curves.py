@@ -21,6 +21,7 @@ from startcurriculum.report.groups import (
     align_group,
     base_method,
     final_success,
+    line_styles,
     method_colours,
     new_figure,
     outside_legend,
@@ -369,6 +370,7 @@ def _file_safe(name: str) -> str:
 
 def _plot_curves(groups: list[AlignedGroup], labels: list[str], path: Path, steps: bool) -> Path:
     colours = method_colours(labels)
+    styles = line_styles([group.label for group in groups])
     figure = new_figure(9.5, 4.5)
     axes = figure.add_subplot()
     any_shown = False
@@ -383,7 +385,7 @@ def _plot_curves(groups: list[AlignedGroup], labels: list[str], path: Path, step
             shown = np.ones_like(x, dtype=bool)
         any_shown |= bool(shown.any())
         colour = colours[group.label]
-        style = "-" if base_method(group.label) == group.label else "--"
+        style = styles[group.label]
         axes.plot(
             x[shown],
             mean[shown],

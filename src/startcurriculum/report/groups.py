@@ -151,6 +151,32 @@ _SPARE_COLOURS = (
 )  # fmt: skip
 
 
+#: dash patterns for a method's variants, in the order they are drawn (a factor study draws
+#: several variants of one method in its colour; each gets a pattern of its own). Not ":",
+#: which a performance profile keeps for a method of one run.
+VARIANT_DASHES: tuple[object, ...] = (
+    "--", "-.", (0, (6, 2, 1, 2, 1, 2)), (0, (8, 3)), (0, (3, 1, 1, 1)), (0, (2, 2)),
+    (0, (4, 1, 4, 1, 1, 1)),
+)  # fmt: skip
+
+
+def line_styles(labels: list[str]) -> dict[str, object]:
+    """A solid line for each method, and for each of its variants the next of
+    :data:`VARIANT_DASHES` (counted per method, cycling), so that variants sharing a colour
+    stay apart."""
+    seen: dict[str, int] = {}
+    styles: dict[str, object] = {}
+    for label in labels:
+        base = base_method(label)
+        if base == label:
+            styles[label] = "-"
+            continue
+        k = seen.get(base, 0)
+        seen[base] = k + 1
+        styles[label] = VARIANT_DASHES[k % len(VARIANT_DASHES)]
+    return styles
+
+
 def method_colours(labels: list[str]) -> dict[str, object]:
     """A colour per method label, the same in every figure: :data:`METHOD_COLOURS` for the
     methods it names, else one of the spare colours chosen by a hash of the name (so also
