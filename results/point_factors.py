@@ -27,12 +27,15 @@ from startcurriculum.report.groups import final_success
 from startcurriculum.report.stats import area_under_curve
 
 STUDY = Path(__file__).resolve().parent / "point-factors"
-#: (factor, SG PMM's directory, RC's directory: its own variant, or RC's baseline)
+#: RC's runs under the paper's settings: the gap's other side where a factor has no RC variant
+RC_BASELINE = "rc"
+#: (factor, SG PMM's directory, RC's variant's directory, or None where the factor does not
+#: touch RC)
 FACTORS = [
-    ("the paper's settings (baseline)", "sg-pmm", "rc"),
-    ("PMM cell size 0.5 (SG's probe step with it)", "sg-pmm-cell0.5", "rc"),
-    ("unvisited cells keep their value", "sg-pmm-keep", "rc"),
-    ("SG's one-sided differences without the ½", "sg-pmm-full-one-sided", "rc"),
+    ("the paper's settings (baseline)", "sg-pmm", RC_BASELINE),
+    ("PMM cell size 0.5 (SG's probe step with it)", "sg-pmm-cell0.5", None),
+    ("unvisited cells keep their value", "sg-pmm-keep", None),
+    ("SG's one-sided differences without the ½", "sg-pmm-full-one-sided", None),
     ("success radius 1.0 (scored at 1.0)", "sg-pmm-tol1.0", "rc-tol1.0"),
     ("horizon bootstrapped at T", "sg-pmm-bootstrap", "rc-bootstrap"),
     ("batch 10,000", "sg-pmm-batch10k", "rc-batch10k"),
@@ -103,13 +106,15 @@ def main(argv: list[str] | None = None) -> int:
         "| AUC SG PMM − RC |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    baseline = Runs(RC_BASELINE, args.threshold)
     for factor, sg_name, rc_name in FACTORS:
-        sg, rc = Runs(sg_name, args.threshold), Runs(rc_name, args.threshold)
+        sg = Runs(sg_name, args.threshold)
+        rc = baseline if rc_name in (None, RC_BASELINE) else Runs(rc_name, args.threshold)
         covered = [value for value in sg.coverage if value is not None]
         coverage = ", ".join(f"{value:.2f}" for value in covered) or "–"
         gap = bracket(sg.auc, rc.auc) if sg.seeds and rc.seeds else "–"
-        if rc_name == "rc" and sg_name != "sg-pmm":  # a factor RC does not have
-            rc_cells = "rc (the baseline's) | | | | "
+        if rc_name is None:
+            rc_cells = f"{RC_BASELINE} (the baseline's) | | | | "
         else:
             rc_cells = rc.cells().removeprefix("| ")
         print(f"| {factor} " + sg.cells() + f"| {coverage} | " + rc_cells + f"| {gap} |")
