@@ -1,9 +1,20 @@
 #!/usr/bin/env bash
 # Redraw every figure and table of docs/results.md from the committed metrics.csv files.
+#   results/make_docs.sh            everything, re-evaluating policies where checkpoints exist
+#   results/make_docs.sh --tables   the reports from the committed metrics alone (no policy is
+#                                   run); `git status docs/results` then shows any table that
+#                                   no longer reproduces
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SC=${SC:-.venv/bin/startcurriculum}
+case "${1:-}" in
+  "") TABLES_ONLY= ;;
+  --tables) TABLES_ONLY=1 ;;
+  *) echo "make_docs.sh: unknown argument '$1' (valid: none, or --tables)" >&2; exit 2 ;;
+esac
 finished() { compgen -G "results/$1/*/seed_*/done.json" > /dev/null; }
+# True where a step may run the policies of local checkpoints (not with --tables).
+policies() { [ -z "$TABLES_ONLY" ]; }
 for sweep in fig2a fig2b long goal-cell fig3 fig5a tpg-gains fig6a fig6a-1500 fig6b-reduced \
     fig8-reduced; do
   if finished "$sweep"; then
@@ -21,7 +32,7 @@ if finished generality; then
   $SC maze report results/generality --out docs/results/generality > /dev/null
 fi
 # Fig. 1b/1c: the SG PMM run of fig2b, seed 0, after 1000 iterations (its snapshot is committed).
-$SC maps results/fig2b/sg-pmm/seed_0 --iteration 1000 --out docs/results/fig1_maps.png
+policies && $SC maps results/fig2b/sg-pmm/seed_0 --iteration 1000 --out docs/results/fig1_maps.png
 # Fig. 6a, what 5 critic L-BFGS iterations cost against the paper's 25 (SG PMM, same seeds).
 if compgen -G "results/critic-iters/*/seed_*/done.json" > /dev/null; then
   $SC report results/fig6a/sg-pmm results/critic-iters/sg-pmm-critic5 \
@@ -32,20 +43,20 @@ fi
 # needs the runs' checkpoints, which git does not keep: without them the committed ones stay.
 for run in rc/seed_0 rc/seed_1 spcrl-pmm/seed_1 sagg-riac/seed_0 sagg-riac/seed_1 asp/seed_0 asp/seed_1 \
     asp-rc/seed_0 asp-rc/seed_1; do
-  if [ -f "results/fig6a/$run/checkpoint.pt" ]; then
+  if policies && [ -f "results/fig6a/$run/checkpoint.pt" ]; then
     $SC evaluate "results/fig6a/$run" --rollouts 2 \
       --out "docs/results/fig6a/evaluation/${run/\/seed_/_seed_}" > /dev/null
   fi
 done
 # Fig. 6b reduced, cell by cell: each final policy once from every free cell (same caveat).
 for run in ust/seed_0 ust/seed_1 sg-pmm/seed_0 sg-pmm/seed_1; do
-  if [ -f "results/fig6b-reduced/$run/checkpoint.pt" ]; then
+  if policies && [ -f "results/fig6b-reduced/$run/checkpoint.pt" ]; then
     $SC evaluate "results/fig6b-reduced/$run" --rollouts 1 \
       --out "docs/results/fig6b-reduced/evaluation/${run/\/seed_/_seed_}" > /dev/null
   fi
 done
 # Fig. 6a, ASP: where Alice stops and what Bob does there (needs the runs' checkpoints too).
-if [ -f results/fig6a/asp/seed_0/checkpoint.pt ] && [ -f results/fig6a/asp/seed_1/checkpoint.pt ]; then
+if policies && [ -f results/fig6a/asp/seed_0/checkpoint.pt ] && [ -f results/fig6a/asp/seed_1/checkpoint.pt ]; then
   {
     echo "# ASP in fig6a: where Alice stops at iteration 500"
     echo
@@ -65,12 +76,12 @@ fi
 # frontier stood every 100 iterations (the maps and checkpoints stay on the training machine).
 for run in sg-pmm/seed_0 sg-pmm/seed_1 rc/seed_0 rc/seed_1 tpg-pmm-0.2/seed_0 tpg-pmm-0.2/seed_1 \
   tpg-pmm-1.0/seed_0 tpg-pmm-1.0/seed_1; do
-  if [ -f "results/fig6a-1500/$run/checkpoint.pt" ] && [ -f "results/fig6a-1500/$run/done.json" ]; then
+  if policies && [ -f "results/fig6a-1500/$run/checkpoint.pt" ] && [ -f "results/fig6a-1500/$run/done.json" ]; then
     $SC evaluate "results/fig6a-1500/$run" --rollouts 2 \
       --out "docs/results/fig6a-1500/evaluation/${run/\/seed_/_seed_}" > /dev/null
   fi
 done
-if compgen -G "results/fig6a-1500/sg-pmm/seed_*/maps/iter_*.npz" > /dev/null; then
+if policies && compgen -G "results/fig6a-1500/sg-pmm/seed_*/maps/iter_*.npz" > /dev/null; then
   {
     echo "# Fig. 6a at 1,500 iterations: which side of the bottom-right corner"
     echo
@@ -86,21 +97,41 @@ if compgen -G "results/pmm-unvisited/*/seed_*/done.json" > /dev/null; then
     --out docs/results/pmm-unvisited --finished-only > /dev/null
 fi
 for seed in 0 1; do
-  if [ -f "results/pmm-unvisited/sg-pmm-keep/seed_$seed/checkpoint.pt" ]; then
+  if policies && [ -f "results/pmm-unvisited/sg-pmm-keep/seed_$seed/checkpoint.pt" ]; then
     $SC evaluate "results/pmm-unvisited/sg-pmm-keep/seed_$seed" --rollouts 2 \
       --out "docs/results/pmm-unvisited/evaluation/sg-pmm-keep_seed_$seed" > /dev/null
   fi
 done
 # The start-curriculum benchmark's tuning, test, newer-methods and lakes sets (docs/benchmark.md).
-for sweep in benchmark-tuning benchmark-test benchmark-newer benchmark-frozen; do
+for sweep in benchmark-tuning benchmark-test benchmark-newer benchmark-frozen benchmark-adaptive \
+    benchmark-causes; do
   if finished "$sweep"; then
     $SC maze report "results/$sweep" --out "docs/results/$sweep" > /dev/null
   fi
 done
+# How far each run fell below its running peak (docs/benchmark.md), from the metrics alone.
+for sweep in benchmark-tuning benchmark-test benchmark-causes; do
+  if finished "$sweep"; then
+    .venv/bin/python results/forgetting.py "results/$sweep" > "docs/results/$sweep/forgetting.md"
+  fi
+done
+# The point maze: the benchmark's two points, the factor study and footnote 3 (SG PMN).
+if finished benchmark-point; then
+  $SC report results/benchmark-point --out docs/results/benchmark-point --finished-only > /dev/null
+fi
+if finished point-factors; then
+  $SC report results/point-factors --out docs/results/point-factors --finished-only \
+    --group-by task_options.cell_size,performance_options.unvisited,selector_options.half_one_sided,task_options.goal_tolerance,task_options.horizon_terminal,trpo.batch_size \
+    > /dev/null
+fi
+if finished point-pmn; then
+  $SC report results/point-factors/sg-pmm results/point-factors/rc results/point-pmn \
+    --out docs/results/point-pmn --finished-only > /dev/null
+fi
 # Every committed per-start evaluation drawn again from its .npz (no checkpoint needed), so that
 # the pictures follow the report's drawing (cells in the task's units) on a fresh clone too.
 for npz in docs/results/*/evaluation/*/*.npz; do
-  [ -f "$npz" ] || continue
+  policies && [ -f "$npz" ] || continue
   sweep=$(basename "$(dirname "$(dirname "$(dirname "$npz")")")")
   name=$(basename "$(dirname "$npz")")
   run="results/$sweep/${name/_seed_//seed_}"
