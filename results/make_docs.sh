@@ -72,8 +72,8 @@ fi
   echo
   .venv/bin/python results/curve_drops.py results/fig6a/*/seed_*
 } > docs/results/fig6a/curve_drops.md
-# Fig. 6a at 1,500 iterations: SG PMM's policies from every free cell, and where its PMM
-# frontier stood every 100 iterations (the maps and checkpoints stay on the training machine).
+# Fig. 6a at 1,500 iterations: the policies from every free cell (the checkpoints stay on the
+# training machine), and where SG PMM's frontier stood every 100 iterations.
 for run in sg-pmm/seed_0 sg-pmm/seed_1 rc/seed_0 rc/seed_1 tpg-pmm-0.2/seed_0 tpg-pmm-0.2/seed_1 \
   tpg-pmm-1.0/seed_0 tpg-pmm-1.0/seed_1; do
   if policies && [ -f "results/fig6a-1500/$run/checkpoint.pt" ] && [ -f "results/fig6a-1500/$run/done.json" ]; then
@@ -81,15 +81,24 @@ for run in sg-pmm/seed_0 sg-pmm/seed_1 rc/seed_0 rc/seed_1 tpg-pmm-0.2/seed_0 tp
       --out "docs/results/fig6a-1500/evaluation/${run/\/seed_/_seed_}" > /dev/null
   fi
 done
-if policies && compgen -G "results/fig6a-1500/sg-pmm/seed_*/maps/iter_*.npz" > /dev/null; then
+# Each committed evaluation split at the corner (from the .npz files alone)...
+{
+  echo "# Fig. 6a at 1,500 iterations: success on each side of the bottom-right corner"
+  echo
+  echo 'Written by `python results/frontier_maps.py docs/results/fig6a-1500/evaluation/*/*.npz` from the committed cell-by-cell evaluations. The corner lies 94–96 cells along the free path from the goal; 400 free cells lie within 94, 128 beyond. Where the PMM frontier stood: `frontier_maps.md`.'
+  echo
+  .venv/bin/python results/frontier_maps.py docs/results/fig6a-1500/evaluation/*/*.npz
+} > docs/results/fig6a-1500/frontier.md
+# ...and SG PMM's map every 100 iterations, where the maps are (they stay on the training machine).
+if compgen -G "results/fig6a-1500/sg-pmm/seed_*/maps/iter_*.npz" > /dev/null; then
   {
-    echo "# Fig. 6a at 1,500 iterations: which side of the bottom-right corner"
+    echo "# Fig. 6a at 1,500 iterations: where SG PMM's frontier stood, each side of the bottom-right corner"
     echo
-    echo 'Written by `python results/frontier_maps.py docs/results/fig6a-1500/evaluation/*/*.npz results/fig6a-1500/sg-pmm/seed_0 results/fig6a-1500/sg-pmm/seed_1` (the maps stay on the training machine; `results/make_docs.sh` reruns it where they exist). The corner lies 94–96 cells along the free path from the goal; 400 free cells lie within 94, 128 beyond.'
+    echo 'Written by `python results/frontier_maps.py results/fig6a-1500/sg-pmm/seed_0 results/fig6a-1500/sg-pmm/seed_1` (the maps stay on the training machine; `results/make_docs.sh` reruns it where they exist). The corner lies 94–96 cells along the free path from the goal; 400 free cells lie within 94, 128 beyond.'
     echo
-    .venv/bin/python results/frontier_maps.py docs/results/fig6a-1500/evaluation/*/*.npz \
-      results/fig6a-1500/sg-pmm/seed_0 results/fig6a-1500/sg-pmm/seed_1
-  } > docs/results/fig6a-1500/frontier.md
+    .venv/bin/python results/frontier_maps.py results/fig6a-1500/sg-pmm/seed_0 \
+      results/fig6a-1500/sg-pmm/seed_1
+  } > docs/results/fig6a-1500/frontier_maps.md
 fi
 # Our PMM option: unvisited cells keep their value (SG PMM on fig6a's settings, 2 seeds × 500).
 if compgen -G "results/pmm-unvisited/*/seed_*/done.json" > /dev/null; then
