@@ -1,7 +1,9 @@
 """The point G-maze's factor study (docs/results.md, "Why RC beats SG here"): per setting,
 SG PMM's and RC's final success and AUC to iteration 500, when each seed's evaluation first
-reaches 0.75, SG PMM's map coverage at iteration 100, and the gap SG PMM − RC in AUC under
-the same setting (RC's baseline runs where the factor does not touch RC).
+reaches 0.75, SG PMM's map coverage at iteration 100 and how fast its map grew from
+iteration 50 to 150 (cells with J > 0 gained per curriculum update, and the area they
+cover), and the gap SG PMM − RC in AUC under the same setting (RC's baseline runs where the
+factor does not touch RC).
 
     .venv/bin/python results/point_factors.py [--threshold 0.75]
 
@@ -17,12 +19,15 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import sys
+from functools import cache
 from pathlib import Path
 
 import numpy as np
 from point_benchmark import ITERATIONS, bracket, curve
 
+from startcurriculum.envs.registry import make_task
 from startcurriculum.report.groups import final_success
 from startcurriculum.report.stats import area_under_curve
 
@@ -40,6 +45,8 @@ FACTORS = [
     ("horizon bootstrapped at T", "sg-pmm-bootstrap", "rc-bootstrap"),
     ("batch 10,000", "sg-pmm-batch10k", "rc-batch10k"),
 ]
+#: the stretch of training over which the map's growth is measured
+GROWTH_FROM, GROWTH_TO = 50, 150
 
 
 class Runs:
@@ -54,6 +61,7 @@ class Runs:
         final, auc = [], []
         self.first: list[int | None] = []
         self.coverage: list[float | None] = []
+        self.growth: list[tuple[float, float] | None] = []
         for run in sorted((STUDY / name).glob("seed_*"), key=lambda p: int(p.name[5:])):
             found = curve(run) if (run / "metrics.csv").exists() else None
             if found is None:
@@ -66,6 +74,7 @@ class Runs:
             reached = np.flatnonzero(success >= threshold)
             self.first.append(int(iterations[reached[0]]) if reached.size else None)
             self.coverage.append(coverage_at(run, 100))
+            self.growth.append(growth(run))
         self.final, self.auc = np.array(final), np.array(auc)
 
     def cells(self) -> str:
@@ -90,6 +99,26 @@ def coverage_at(run: Path, iteration: int) -> float | None:
     return None
 
 
+@cache
+def free_cells(cell_size: float) -> int:
+    """The point G-maze's free cells at this cell size (528 at 0.25, 132 at 0.5)."""
+    space = make_task("maze-point", {"cell_size": cell_size}).start_space
+    return int(space.free.sum())
+
+
+def growth(run: Path) -> tuple[float, float] | None:
+    """Cells with J > 0 the map gained per curriculum update from GROWTH_FROM to GROWTH_TO,
+    and the area (square units) they cover; None without a map."""
+    before, after = coverage_at(run, GROWTH_FROM), coverage_at(run, GROWTH_TO)
+    if before is None or after is None:
+        return None
+    config = json.loads((run / "config.json").read_text())
+    cell_size = float(config["task_options"].get("cell_size", 0.25))
+    updates = (GROWTH_TO - GROWTH_FROM) / int(config["update_every"])
+    cells = (after - before) * free_cells(cell_size) / updates
+    return cells, cells * cell_size**2
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--threshold", type=float, default=0.75)
@@ -102,22 +131,25 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"| factor | SG PMM runs | seeds | final (range) | AUC to {ITERATIONS} (range) "
         f"| first ≥ {args.threshold:g} per seed | map coverage at 100 "
+        f"| map growth per update, {GROWTH_FROM}–{GROWTH_TO}: cells (units²) "
         f"| RC runs | seeds | final (range) | AUC (range) | first ≥ {args.threshold:g} "
         "| AUC SG PMM − RC |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     baseline = Runs(RC_BASELINE, args.threshold)
     for factor, sg_name, rc_name in FACTORS:
         sg = Runs(sg_name, args.threshold)
         rc = baseline if rc_name in (None, RC_BASELINE) else Runs(rc_name, args.threshold)
         covered = [value for value in sg.coverage if value is not None]
         coverage = ", ".join(f"{value:.2f}" for value in covered) or "–"
+        grown = [value for value in sg.growth if value is not None]
+        speed = ", ".join(f"{cells:.1f} ({area:.2f})" for cells, area in grown) or "–"
         gap = bracket(sg.auc, rc.auc) if sg.seeds and rc.seeds else "–"
         if rc_name is None:
             rc_cells = f"{RC_BASELINE} (the baseline's) | | | | "
         else:
             rc_cells = rc.cells().removeprefix("| ")
-        print(f"| {factor} " + sg.cells() + f"| {coverage} | " + rc_cells + f"| {gap} |")
+        print(f"| {factor} " + sg.cells() + f"| {coverage} | {speed} | " + rc_cells + f"| {gap} |")
     return 0
 
 
