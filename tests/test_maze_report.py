@@ -393,6 +393,28 @@ def test_the_point_pmn_preset_is_fig6a_with_the_critic_as_pm_network():
     assert (pmn.default_seeds, pmn.default_iterations) == (2, 500)
 
 
+def test_the_point_cells_preset_is_the_benchmarks_default_on_the_factor_studys_cells():
+    """point-cells' one run is benchmark-point's default but for point-factors' cell size 0.5
+    and its 4 evaluation rollouts a cell."""
+    from dataclasses import replace
+
+    from startcurriculum.experiments.config import TrainConfig
+    from startcurriculum.experiments.sweep import merge_settings
+
+    def config(preset: str, method: str) -> TrainConfig:
+        chosen = PRESETS[preset]
+        return TrainConfig.from_dict(
+            merge_settings(chosen.common, chosen.methods[method])
+        ).validate()
+
+    cells = config("point-cells", "sg-pmm-u0.5-cell0.5")
+    default = config("benchmark-point", "sg-pmm-u0.5")
+    factor = config("point-factors", "sg-pmm-cell0.5")
+    assert cells.task_options["cell_size"] == 0.5 and cells.eval_rollouts == 4
+    assert cells == replace(default, task_options=factor.task_options, eval_rollouts=4)
+    assert cells == replace(factor, uniform_share=0.5)
+
+
 def test_runs_that_differ_only_in_map_snapshots_are_one_row(tmp_path: Path):
     """map_every changes no trained number: runs that differ only there pool as one method."""
     root = tmp_path / "snapshots"

@@ -747,6 +747,30 @@ PRESETS["point-pmn"] = Preset(
 )
 
 
+#: The benchmark's default (SG PMM with 50 % uniform starts) on the point G-maze with the map
+#: cell that the factor study names (0.5 instead of the paper's 0.25, with 4 evaluation
+#: rollouts a cell as point-factors' sg-pmm-cell0.5), beside benchmark-point's default at 0.25
+#: and UST: does a coarser map also lift the default, which falls below UST there?
+PRESETS["point-cells"] = Preset(
+    name="point-cells",
+    description="The benchmark's default (SG PMM + 50 % uniform starts) on the point G-maze "
+    "with map cells of 0.5 instead of 0.25 (ours), beside benchmark-point. docs/benchmark.md.",
+    methods={
+        "sg-pmm-u0.5-cell0.5": {
+            **PRESETS["benchmark-point"].methods["sg-pmm-u0.5"],
+            "task_options": {"cell_size": 0.5},
+            "eval_rollouts": 4,
+        },
+    },
+    common=dict(PRESETS["fig6a"].common),
+    paper_seeds=0,
+    paper_iterations=0,
+    default_seeds=4,
+    default_iterations=500,
+    group_by=("task_options.cell_size",),
+)
+
+
 def get_preset(name: str) -> Preset:
     try:
         return PRESETS[name]
