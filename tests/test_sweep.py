@@ -275,12 +275,15 @@ def test_a_sweep_states_its_cost_before_it_starts(tmp_path):
     line = sweep_cost(jobs, workers=2)
     assert line is not None
     found = re.match(
-        r"cost: ([0-9.]+) core-hours for 195 runs on 13 tasks \(([0-9.]+) core-hours each\)", line
+        r"cost: ([0-9.]+) core-hours for 195 runs on 13 tasks \(([0-9.]+) core-hours per task\)",
+        line,
     )
     assert found is not None and "with 2 workers" in line, line
     # printed to 1 and 2 decimals; a sum of equal shares may round to either side of a half
     assert abs(float(found.group(1)) - 195 * hours) <= 0.05 + 1e-9
     assert abs(float(found.group(2)) - 15 * hours) <= 0.005 + 1e-9
+    one = sweep_cost(maze, workers=2)
+    assert one is not None and one.startswith("cost: ") and "on 1 task, about" in one, one
     assert sweep_cost([]) is None
     layout = tmp_path / "maze.txt"
     layout.write_text(LAYOUT)

@@ -323,10 +323,9 @@ def sweep_cost(jobs: Sequence[Job], workers: int | None = None) -> str | None:
     total = sum(per_task.values())
     each = sorted(per_task.values())
     spread = f"{each[0]:.2f}" if each[0] == each[-1] else f"{each[0]:.2f}–{each[-1]:.2f}"
-    line = (
-        f"cost: {total:.1f} core-hours for {len(jobs)} runs on {len(per_task)} "
-        f"task{'s' if len(per_task) > 1 else ''} ({spread} core-hours each)"
-    )
+    line = f"cost: {total:.1f} core-hours for {len(jobs)} runs on {len(per_task)} task"
+    if len(per_task) > 1:
+        line += f"s ({spread} core-hours per task)"
     if workers is not None:
         wall = total * 3600 / max(1, min(workers, len(jobs)))
         line += f", about {format_duration(wall)} with {workers} worker{'s' * (workers > 1)}"
