@@ -10,7 +10,9 @@ iteration 500: ``benchmark-point``'s own UST and SG PMM runs (seeds 0–2) repla
 first 500 iterations row for row, so the longer sweep gives them 5 seeds. The curricula with a
 uniform share come from ``results/benchmark-point`` (the default, ε = 0.5) and
 ``results/benchmark-point-share`` (other shares, trained with ``train --from``), every finished
-run found there; UST with its action noise held fixed comes from ``results/point-noise``.
+run found there; UST with its action noise held fixed comes from ``results/point-noise``;
+SG PMM and the default on map cells of 0.5 instead of 0.25 from ``results/point-factors`` and
+``results/point-cells``.
 Brackets over fewer than 5 runs on either side are the bootstrap's spread,
 not a confidence interval, and are marked † (so is a P from so few runs).
 """
@@ -41,6 +43,8 @@ METHODS = [
     ("SG PMM +0.5 UST (the default)", ROOT / "benchmark-point" / "sg-pmm-u0.5"),
     ("SG PMM +0.25 UST", ROOT / "benchmark-point-share" / "sg-pmm-u0.25"),
     ("UST, σ held at 1 (`--no-learn-std`)", ROOT / "point-noise" / "ust-fixed-std"),
+    ("SG PMM, cells 0.5 (`point-factors`)", ROOT / "point-factors" / "sg-pmm-cell0.5"),
+    ("SG PMM +0.5 UST, cells 0.5 (`point-cells`)", ROOT / "point-cells" / "sg-pmm-u0.5-cell0.5"),
 ]
 
 
