@@ -860,3 +860,42 @@ def test_maps_are_drawn_in_the_tasks_units(tmp_path: Path) -> None:
     # and a run whose task cannot be built here is drawn in cells
     (tmp_path / "config.json").write_text(json.dumps({"task": "no-such-task"}))
     assert snapshot_geometry(arrays, tmp_path) == CellGeometry()
+
+
+def test_success_by_group_of_evaluation_starts_is_its_own_table(tmp_path: Path) -> None:
+    """A task's ``success_rate_<group>`` columns (the key insertion's starts in the lock and
+    above it) get final success and AUC per group in start_groups.md; an evaluation that drew
+    no start of a group (NaN) is left out of that group's numbers, not read as 0."""
+    header = ",".join(HEADER) + ",success_rate_in_lock,success_rate_above_lock"
+    # (iteration, success in the lock, above it); above-lock drew nothing at 30
+    rows = [(0, 0.0, 0.0), (10, 0.5, 0.1), (20, 1.0, 0.2), (30, 1.0, "nan"), (40, 1.0, 0.4)]
+    for seed in range(2):
+        run = tmp_path / "runs" / f"seed_{seed}"
+        run.mkdir(parents=True)
+        config = {"task": "key-insertion", "curriculum": "ust", "performance": "pmn", "seed": seed}
+        (run / "config.json").write_text(json.dumps(config))
+        lines = [header] + [
+            f"{t},{100 * t},0,{(inside + 0.5) / 2 if seed else 0.5},0.5,0.01,{inside},{above}"
+            for t, inside, above in rows
+        ]
+        (run / "metrics.csv").write_text("\n".join(lines) + "\n")
+    written = write_report(tmp_path / "runs", out=tmp_path / "report")
+    assert {path.name for path in written} >= {"start_groups.md", "start_groups.csv"}
+    with (tmp_path / "report" / "start_groups.csv").open() as file:
+        table = {row["start_group"]: row for row in csv.DictReader(file)}
+    assert list(table) == ["in_lock", "above_lock"]
+    assert float(table["in_lock"]["final_success_mean"]) == pytest.approx(1.0)
+    # trapezoids of 10 iterations each, 0.25 + 0.75 + 1 + 1, over the span of 40
+    assert float(table["in_lock"]["auc_mean"]) == pytest.approx(3.0 * 10 / 40)
+    # above the lock: the last 3 drawn evaluations are 10, 20 and 40 (30 drew none)
+    assert float(table["above_lock"]["final_success_mean"]) == pytest.approx(0.7 / 3)
+    assert float(table["above_lock"]["auc_mean"]) == pytest.approx(
+        area_under_curve(np.array([0, 10, 20, 40]), np.array([0.0, 0.1, 0.2, 0.4]))
+    )
+    text = (tmp_path / "report" / "start_groups.md").read_text()
+    assert "| key-insertion | UST | above_lock | 2 | 40 | 0.233 (0.233–0.233) † |" in text
+    # a report of runs without such columns removes a stale table
+    (tmp_path / "plain").mkdir()
+    write_run(tmp_path / "plain" / "seed_0", "maze-discrete/ust/pmm", 0, rows_of([0.1, 0.2]))
+    write_report(tmp_path / "plain", out=tmp_path / "report")
+    assert not (tmp_path / "report" / "start_groups.md").exists()

@@ -71,9 +71,10 @@ def write_report(
     skip_missing: bool = False,
 ) -> list[Path]:
     """Draw learning curves per task and write ``summary.csv``/``summary.md`` (plus the IQM,
-    probability-of-improvement and performance-profile aggregates, ``aggregate.md``) for all runs
-    under ``root`` — one directory, or several drawn together (e.g. a sweep next to its
-    ablation), in which case ``out`` is required.
+    probability-of-improvement and performance-profile aggregates, ``aggregate.md``, and for a
+    task that names groups of evaluation starts the success per group, ``start_groups.md``) for
+    all runs under ``root`` — one directory, or several drawn together (e.g. a sweep next to
+    its ablation), in which case ``out`` is required.
 
     ``out`` defaults to ``root/"report"``. ``finished_only`` leaves out runs without
     ``done.json`` (still training), which would otherwise cut their method's curve to the
@@ -138,6 +139,12 @@ def write_report(
     written.append(_write_summary_md(rows, out / "summary.md", notes_text))
     written.append(_write_timing_md(aligned, out / "timing.md"))
     written += write_aggregate(aligned, out)
+    parts = start_group_rows(aligned)
+    if parts:
+        written += _write_start_groups(parts, out)
+    else:  # no task names groups of starts now: a table from an earlier report would be stale
+        for name in ("start_groups.csv", "start_groups.md"):
+            (out / name).unlink(missing_ok=True)
     variants = _write_variants_md(aligned, out / "variants.md")
     if variants is not None:
         written.append(variants)
@@ -207,27 +214,100 @@ def summarise(group: AlignedGroup) -> dict[str, object]:
     range for tables of few seeds) and data cost."""
     final = final_success(group.success)
     auc = np.array([area_under_curve(group.iterations, curve) for curve in group.success])
-    final_low, final_high = bootstrap_ci(final)
-    auc_low, auc_high = bootstrap_ci(auc)
     return {
         "task": group.task,
         "method": group.label,
         "seeds": len(group.runs),
         "iterations": int(group.iterations[-1]),
-        "final_success_mean": float(final.mean()),
-        "final_success_ci_low": final_low,
-        "final_success_ci_high": final_high,
-        "auc_mean": float(auc.mean()),
-        "auc_ci_low": auc_low,
-        "auc_ci_high": auc_high,
+        **_score_fields(final, auc),
         "env_steps": float(group.env_steps[:, -1].mean()),
         "extra_steps": float(group.extra_steps[:, -1].mean()),
         "map_steps": float(group.map_steps[:, -1].mean()),
-        "final_success_min": float(final.min()),
-        "final_success_max": float(final.max()),
-        "auc_min": float(auc.min()),
-        "auc_max": float(auc.max()),
     }
+
+
+def _score_fields(final: np.ndarray, auc: np.ndarray) -> dict[str, float]:
+    """The runs' final success and AUC: means, 95% bootstrap CIs and ranges."""
+    fields: dict[str, float] = {}
+    for name, values in (("final_success", final), ("auc", auc)):
+        low, high = bootstrap_ci(values)
+        fields |= {f"{name}_mean": float(values.mean()), f"{name}_ci_low": low}
+        fields |= {f"{name}_ci_high": high, f"{name}_min": float(values.min())}
+        fields[f"{name}_max"] = float(values.max())
+    return fields
+
+
+START_GROUP_COLUMNS = ("task", "method", "start_group", "seeds", "iterations") + tuple(
+    column for column in SUMMARY_COLUMNS if column.startswith(("final_success_", "auc_"))
+)
+
+
+def start_group_rows(groups: list[AlignedGroup]) -> list[dict[str, object]]:
+    """Per method and group of evaluation starts (a task's ``success_rate_<group>`` columns,
+    e.g. the key insertion's starts in the lock and above it): final success and AUC as in
+    the summary, from the evaluations that drew a start of the group (an evaluation of
+    random starts may draw none, NaN in metrics.csv). A group some run never drew is left
+    out of that method's rows."""
+    rows = []
+    for group in groups:
+        for name, success in group.groups.items():
+            drawn = np.isfinite(success)
+            last = drawn & (np.cumsum(drawn[:, ::-1], axis=1)[:, ::-1] <= FINAL_ROWS)
+            if not np.all(drawn.any(axis=1)):
+                continue
+            final = np.array(
+                [curve[keep].mean() for curve, keep in zip(success, last, strict=True)]
+            )
+            auc = np.array(
+                [
+                    area_under_curve(group.iterations[keep], curve[keep])
+                    for curve, keep in zip(success, drawn, strict=True)
+                ]
+            )
+            rows.append(
+                {
+                    "task": group.task,
+                    "method": group.label,
+                    "start_group": name,
+                    "seeds": len(group.runs),
+                    "iterations": int(group.iterations[-1]),
+                    **_score_fields(final, auc),
+                }
+            )
+    return rows
+
+
+def _write_start_groups(rows: list[dict[str, object]], out: Path) -> list[Path]:
+    """``start_groups.csv`` and ``.md``: the rows of :func:`start_group_rows`."""
+    with (out / "start_groups.csv").open("w", newline="", encoding="utf-8") as file:
+        writer = csv.DictWriter(file, fieldnames=START_GROUP_COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+    seeds = [int(str(row["seeds"])) for row in rows]
+    header = (
+        "task",
+        "method",
+        "evaluation starts",
+        "seeds",
+        "iterations",
+        f"final success [{interval_heading(seeds)}]",
+        f"AUC [{interval_heading(seeds)}]",
+    )
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    for row in rows:
+        cells = [str(row[key]) for key in ("task", "method", "start_group", "seeds", "iterations")]
+        cells += [_interval(row, "final_success"), _interval(row, "auc")]
+        lines.append("| " + " | ".join(cells) + " |")
+    text = (
+        "Success from each group of evaluation starts the task names (metrics.csv's "
+        "`success_rate_<group>` columns; the summary's `success_rate` is over all of them). "
+        f"Final success: the mean of a run's last {FINAL_ROWS} evaluations that drew a start "
+        "of the group; AUC: the area under those evaluations' curve.\n\n" + "\n".join(lines) + "\n"
+    )
+    if not all(is_confidence_interval(n) for n in seeds):
+        text += "\n" + FEW_SEEDS_NOTE + "\n"
+    (out / "start_groups.md").write_text(text, encoding="utf-8")
+    return [out / "start_groups.csv", out / "start_groups.md"]
 
 
 def _write_summary_csv(rows: list[dict[str, object]], path: Path) -> Path:

@@ -5,7 +5,7 @@ method, and the figure every drawing starts from."""
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -36,6 +36,10 @@ class AlignedGroup:
     map_steps: np.ndarray  # (runs, k)
     #: the part of extra_steps spent on evaluation (the same for every method)
     eval_steps: np.ndarray  # (runs, k)
+    #: success from each group of evaluation starts a task names (``success_rate_<group>``
+    #: in metrics.csv, e.g. the key insertion's starts in the lock and above it), for the
+    #: groups every run has; NaN where an evaluation drew no start of the group
+    groups: dict[str, np.ndarray] = field(default_factory=dict)  # name -> (runs, k)
 
     @property
     def total_steps(self) -> np.ndarray:
@@ -66,6 +70,12 @@ def align_group(task: str, label: str, runs: list[Run]) -> AlignedGroup | None:
             ]
         )
 
+    prefix = "success_rate_"
+    named = [
+        column.removeprefix(prefix)
+        for column in runs[0].metrics
+        if column.startswith(prefix) and all(column in run.metrics for run in runs)
+    ]
     return AlignedGroup(
         task=task,
         label=label,
@@ -76,6 +86,7 @@ def align_group(task: str, label: str, runs: list[Run]) -> AlignedGroup | None:
         extra_steps=stack("extra_steps"),
         map_steps=stack("truth_steps"),
         eval_steps=stack("eval_steps"),
+        groups={name: stack(prefix + name) for name in named},
     )
 
 
