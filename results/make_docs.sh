@@ -1,19 +1,24 @@
 #!/usr/bin/env bash
 # Redraw every figure and table of docs/results.md from the committed metrics.csv files.
 #   results/make_docs.sh            everything, re-evaluating policies where checkpoints exist
-#   results/make_docs.sh --tables   the reports from the committed metrics alone (no policy is
-#                                   run); `git status docs/results` then shows any table that
-#                                   no longer reproduces
+#   results/make_docs.sh --tables   the reports and tables from the committed metrics alone (no
+#                                   policy is run, no picture of a snapshot or evaluation is
+#                                   redrawn); `git status docs/results` then shows any table
+#                                   that no longer reproduces
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SC=${SC:-.venv/bin/startcurriculum}
+if [ $# -gt 1 ]; then
+  echo "make_docs.sh: too many arguments ($*); valid: none, or --tables" >&2; exit 2
+fi
 case "${1:-}" in
   "") TABLES_ONLY= ;;
   --tables) TABLES_ONLY=1 ;;
   *) echo "make_docs.sh: unknown argument '$1' (valid: none, or --tables)" >&2; exit 2 ;;
 esac
 finished() { compgen -G "results/$1/*/seed_*/done.json" > /dev/null; }
-# True where a step may run the policies of local checkpoints (not with --tables).
+# True unless --tables: the steps that run the policies of local checkpoints or redraw the
+# pictures of map snapshots and evaluations (slow, and not tables).
 policies() { [ -z "$TABLES_ONLY" ]; }
 for sweep in fig2a fig2b long goal-cell fig3 fig5a tpg-gains fig6a fig6a-1500 fig6b-reduced \
     fig8-reduced; do
@@ -82,13 +87,13 @@ for run in sg-pmm/seed_0 sg-pmm/seed_1 rc/seed_0 rc/seed_1 tpg-pmm-0.2/seed_0 tp
   fi
 done
 # Each committed evaluation split at the corner (from the .npz files alone)...
-{
+if compgen -G "docs/results/fig6a-1500/evaluation/*/*.npz" > /dev/null; then {
   echo "# Fig. 6a at 1,500 iterations: success on each side of the bottom-right corner"
   echo
   echo 'Written by `python results/frontier_maps.py docs/results/fig6a-1500/evaluation/*/*.npz` from the committed cell-by-cell evaluations. The corner lies 94–96 cells along the free path from the goal; 400 free cells lie within 94, 128 beyond. Where the PMM frontier stood: `frontier_maps.md`.'
   echo
   .venv/bin/python results/frontier_maps.py docs/results/fig6a-1500/evaluation/*/*.npz
-} > docs/results/fig6a-1500/frontier.md
+} > docs/results/fig6a-1500/frontier.md; fi
 # ...and SG PMM's map every 100 iterations, where the maps are (they stay on the training machine).
 if compgen -G "results/fig6a-1500/sg-pmm/seed_*/maps/iter_*.npz" > /dev/null; then
   {
@@ -136,6 +141,14 @@ fi
 if finished point-pmn; then
   $SC report results/point-factors/sg-pmm results/point-factors/rc results/point-pmn \
     --out docs/results/point-pmn --finished-only > /dev/null
+fi
+# The point maze's two hand-kept tables of the docs (docs/results.md's factor study,
+# docs/benchmark.md's point G-maze) from the committed metrics; the docs copy them.
+if finished point-factors; then
+  .venv/bin/python results/point_factors.py > docs/results/point-factors/factors.md
+fi
+if finished benchmark-point; then
+  .venv/bin/python results/point_benchmark.py > docs/results/benchmark-point/table.md
 fi
 # Every committed per-start evaluation drawn again from its .npz (no checkpoint needed), so that
 # the pictures follow the report's drawing (cells in the task's units) on a fresh clone too.

@@ -894,8 +894,19 @@ def test_success_by_group_of_evaluation_starts_is_its_own_table(tmp_path: Path) 
     )
     text = (tmp_path / "report" / "start_groups.md").read_text()
     assert "| key-insertion | UST | above_lock | 2 | 40 | 0.233 (0.233–0.233) † |" in text
+    # a group one run never drew is left out, with a warning; the other group stays
+    metrics = tmp_path / "runs" / "seed_1" / "metrics.csv"
+    text_1 = metrics.read_text().splitlines()
+    metrics.write_text(
+        "\n".join([text_1[0]] + [line.rsplit(",", 1)[0] + ",nan" for line in text_1[1:]]) + "\n"
+    )
+    with pytest.warns(UserWarning, match="left out above_lock starts for UST on key-insertion"):
+        write_report(tmp_path / "runs", out=tmp_path / "report")
+    with (tmp_path / "report" / "start_groups.csv").open() as file:
+        assert [row["start_group"] for row in csv.DictReader(file)] == ["in_lock"]
     # a report of runs without such columns removes a stale table
     (tmp_path / "plain").mkdir()
     write_run(tmp_path / "plain" / "seed_0", "maze-discrete/ust/pmm", 0, rows_of([0.1, 0.2]))
     write_report(tmp_path / "plain", out=tmp_path / "report")
     assert not (tmp_path / "report" / "start_groups.md").exists()
+    assert not (tmp_path / "report" / "start_groups.csv").exists()

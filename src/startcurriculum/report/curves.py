@@ -254,6 +254,11 @@ def start_group_rows(groups: list[AlignedGroup]) -> list[dict[str, object]]:
             drawn = np.isfinite(success)
             last = drawn & (np.cumsum(drawn[:, ::-1], axis=1)[:, ::-1] <= FINAL_ROWS)
             if not np.all(drawn.any(axis=1)):
+                warnings.warn(
+                    f"left out {name} starts for {group.label} on {group.task}: some of its "
+                    "runs' evaluations never drew one",
+                    stacklevel=2,
+                )
                 continue
             final = np.array(
                 [curve[keep].mean() for curve, keep in zip(success, last, strict=True)]
@@ -302,7 +307,9 @@ def _write_start_groups(rows: list[dict[str, object]], out: Path) -> list[Path]:
         "Success from each group of evaluation starts the task names (metrics.csv's "
         "`success_rate_<group>` columns; the summary's `success_rate` is over all of them). "
         f"Final success: the mean of a run's last {FINAL_ROWS} evaluations that drew a start "
-        "of the group; AUC: the area under those evaluations' curve.\n\n" + "\n".join(lines) + "\n"
+        "of the group; AUC: the area under those evaluations' curve over their own span (where "
+        "an evaluation drew no start of a group, its point is left out, so a run's first or "
+        "last drawn evaluation bounds the span).\n\n" + "\n".join(lines) + "\n"
     )
     if not all(is_confidence_interval(n) for n in seeds):
         text += "\n" + FEW_SEEDS_NOTE + "\n"
