@@ -21,7 +21,7 @@ finished() { compgen -G "results/$1/*/seed_*/done.json" > /dev/null; }
 # pictures of map snapshots and evaluations (slow, and not tables).
 policies() { [ -z "$TABLES_ONLY" ]; }
 for sweep in fig2a fig2b long goal-cell fig3 fig5a tpg-gains fig6a fig6a-1500 fig6b-reduced \
-    fig8-reduced; do
+    fig8-reduced fig8-400 fig6b-250 point-cells; do
   if finished "$sweep"; then
     $SC report "results/$sweep" --out "docs/results/$sweep" --finished-only > /dev/null
   fi
