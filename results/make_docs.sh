@@ -20,6 +20,10 @@ finished() { compgen -G "results/$1/*/seed_*/done.json" > /dev/null; }
 # True unless --tables: the steps that run the policies of local checkpoints or redraw the
 # pictures of map snapshots and evaluations (slow, and not tables).
 policies() { [ -z "$TABLES_ONLY" ]; }
+# Written tables go through a temporary file: a step that fails leaves the committed one as it
+# was (and stops the script), never an empty or cut file.
+publish() { mv "$1.tmp" "$1"; }
+trap 'rm -f docs/results/*/*.md.tmp' EXIT
 for sweep in fig2a fig2b long goal-cell fig3 fig5a tpg-gains fig6a fig6a-1500 fig6b-reduced \
     fig8-reduced fig8-400 fig6b-250 point-cells; do
   if finished "$sweep"; then
@@ -67,7 +71,8 @@ if policies && [ -f results/fig6a/asp/seed_0/checkpoint.pt ] && [ -f results/fig
     echo
     echo 'Written by `python results/probe_asp.py results/fig6a/asp/seed_0 results/fig6a/asp/seed_1` (needs the runs'"'"' checkpoints; `results/make_docs.sh` reruns it where they exist).'
     .venv/bin/python results/probe_asp.py results/fig6a/asp/seed_0 results/fig6a/asp/seed_1
-  } > docs/results/fig6a/asp_probe.md
+  } > docs/results/fig6a/asp_probe.md.tmp
+  publish docs/results/fig6a/asp_probe.md
 fi
 # Fig. 6a, every run's largest fall of evaluation success (from the committed metrics alone).
 {
@@ -76,7 +81,8 @@ fi
   echo 'Written by `python results/curve_drops.py results/fig6a/*/seed_*` from the runs'"'"' metrics.csv.'
   echo
   .venv/bin/python results/curve_drops.py results/fig6a/*/seed_*
-} > docs/results/fig6a/curve_drops.md
+} > docs/results/fig6a/curve_drops.md.tmp
+publish docs/results/fig6a/curve_drops.md
 # Fig. 6a at 1,500 iterations: the policies from every free cell (the checkpoints stay on the
 # training machine), and where SG PMM's frontier stood every 100 iterations.
 for run in sg-pmm/seed_0 sg-pmm/seed_1 rc/seed_0 rc/seed_1 tpg-pmm-0.2/seed_0 tpg-pmm-0.2/seed_1 \
@@ -93,9 +99,12 @@ if compgen -G "docs/results/fig6a-1500/evaluation/*/*.npz" > /dev/null; then {
   echo 'Written by `python results/frontier_maps.py docs/results/fig6a-1500/evaluation/*/*.npz` from the committed cell-by-cell evaluations. The corner lies 94–96 cells along the free path from the goal; 400 free cells lie within 94, 128 beyond. Where the PMM frontier stood: `frontier_maps.md`.'
   echo
   .venv/bin/python results/frontier_maps.py docs/results/fig6a-1500/evaluation/*/*.npz
-} > docs/results/fig6a-1500/frontier.md; fi
+} > docs/results/fig6a-1500/frontier.md.tmp
+  publish docs/results/fig6a-1500/frontier.md
+fi
 # ...and SG PMM's map every 100 iterations, where the maps are (they stay on the training machine).
-if compgen -G "results/fig6a-1500/sg-pmm/seed_*/maps/iter_*.npz" > /dev/null; then
+if compgen -G "results/fig6a-1500/sg-pmm/seed_0/maps/iter_*.npz" > /dev/null \
+    && compgen -G "results/fig6a-1500/sg-pmm/seed_1/maps/iter_*.npz" > /dev/null; then
   {
     echo "# Fig. 6a at 1,500 iterations: where SG PMM's frontier stood, each side of the bottom-right corner"
     echo
@@ -103,7 +112,8 @@ if compgen -G "results/fig6a-1500/sg-pmm/seed_*/maps/iter_*.npz" > /dev/null; th
     echo
     .venv/bin/python results/frontier_maps.py results/fig6a-1500/sg-pmm/seed_0 \
       results/fig6a-1500/sg-pmm/seed_1
-  } > docs/results/fig6a-1500/frontier_maps.md
+  } > docs/results/fig6a-1500/frontier_maps.md.tmp
+  publish docs/results/fig6a-1500/frontier_maps.md
 fi
 # Our PMM option: unvisited cells keep their value (SG PMM on fig6a's settings, 2 seeds × 500).
 if compgen -G "results/pmm-unvisited/*/seed_*/done.json" > /dev/null; then
@@ -126,7 +136,8 @@ done
 # How far each run fell below its running peak (docs/benchmark.md), from the metrics alone.
 for sweep in benchmark-tuning benchmark-test benchmark-causes; do
   if finished "$sweep"; then
-    .venv/bin/python results/forgetting.py "results/$sweep" > "docs/results/$sweep/forgetting.md"
+    .venv/bin/python results/forgetting.py "results/$sweep" > "docs/results/$sweep/forgetting.md.tmp"
+    publish "docs/results/$sweep/forgetting.md"
   fi
 done
 # The point maze: the benchmark's two points, the factor study and footnote 3 (SG PMN).
@@ -145,10 +156,12 @@ fi
 # The point maze's two hand-kept tables of the docs (docs/results.md's factor study,
 # docs/benchmark.md's point G-maze) from the committed metrics; the docs copy them.
 if finished point-factors; then
-  .venv/bin/python results/point_factors.py > docs/results/point-factors/factors.md
+  .venv/bin/python results/point_factors.py > docs/results/point-factors/factors.md.tmp
+  publish docs/results/point-factors/factors.md
 fi
 if finished benchmark-point; then
-  .venv/bin/python results/point_benchmark.py > docs/results/benchmark-point/table.md
+  .venv/bin/python results/point_benchmark.py > docs/results/benchmark-point/table.md.tmp
+  publish docs/results/benchmark-point/table.md
 fi
 # Every committed per-start evaluation drawn again from its .npz (no checkpoint needed), so that
 # the pictures follow the report's drawing (cells in the task's units) on a fresh clone too.
