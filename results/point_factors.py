@@ -73,8 +73,9 @@ class Runs:
             auc.append(area_under_curve(iterations, success))
             reached = np.flatnonzero(success >= threshold)
             self.first.append(int(iterations[reached[0]]) if reached.size else None)
-            self.coverage.append(coverage_at(run, 100))
-            self.growth.append(growth(run))
+            coverage = coverage_by_iteration(run)
+            self.coverage.append(coverage.get(100))
+            self.growth.append(growth(run, coverage))
         self.final, self.auc = np.array(final), np.array(auc)
 
     def cells(self) -> str:
@@ -89,14 +90,15 @@ class Runs:
         )
 
 
-def coverage_at(run: Path, iteration: int) -> float | None:
-    """The ``pm_coverage`` column (share of free cells with J > 0) at ``iteration``."""
+def coverage_by_iteration(run: Path) -> dict[int, float]:
+    """The ``pm_coverage`` column (share of free cells with J > 0) by iteration, where the
+    run has a map."""
     with (run / "metrics.csv").open() as handle:
-        for row in csv.DictReader(handle):
-            if int(row["iteration"]) == iteration:
-                value = row.get("pm_coverage", "")
-                return float(value) if value not in ("", None) else None
-    return None
+        return {
+            int(row["iteration"]): float(row["pm_coverage"])
+            for row in csv.DictReader(handle)
+            if row.get("pm_coverage") not in ("", None)
+        }
 
 
 @cache
@@ -106,10 +108,11 @@ def free_cells(cell_size: float) -> int:
     return int(space.free.sum())
 
 
-def growth(run: Path) -> tuple[float, float] | None:
-    """Cells with J > 0 the map gained per curriculum update from GROWTH_FROM to GROWTH_TO,
-    and the area (square units) they cover; None without a map."""
-    before, after = coverage_at(run, GROWTH_FROM), coverage_at(run, GROWTH_TO)
+def growth(run: Path, coverage: dict[int, float]) -> tuple[float, float] | None:
+    """Cells with J > 0 the map gained per curriculum update from GROWTH_FROM to GROWTH_TO
+    (from the run's ``coverage`` by iteration), and the area (square units) they cover; None
+    without a map."""
+    before, after = coverage.get(GROWTH_FROM), coverage.get(GROWTH_TO)
     if before is None or after is None:
         return None
     config = json.loads((run / "config.json").read_text())

@@ -22,6 +22,7 @@ from startcurriculum.report.groups import (
     base_method,
     final_success,
     line_styles,
+    markdown_table,
     method_colours,
     new_figure,
     outside_legend,
@@ -298,18 +299,18 @@ def _write_start_groups(rows: list[dict[str, object]], out: Path) -> list[Path]:
         f"final success [{interval_heading(seeds)}]",
         f"AUC [{interval_heading(seeds)}]",
     )
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    for row in rows:
-        cells = [str(row[key]) for key in ("task", "method", "start_group", "seeds", "iterations")]
-        cells += [_interval(row, "final_success"), _interval(row, "auc")]
-        lines.append("| " + " | ".join(cells) + " |")
+    lines = [
+        [str(row[key]) for key in ("task", "method", "start_group", "seeds", "iterations")]
+        + [_interval(row, "final_success"), _interval(row, "auc")]
+        for row in rows
+    ]
     text = (
         "Success from each group of evaluation starts the task names (metrics.csv's "
         "`success_rate_<group>` columns; the summary's `success_rate` is over all of them). "
         f"Final success: the mean of a run's last {FINAL_ROWS} evaluations that drew a start "
         "of the group; AUC: the area under those evaluations' curve over their own span (where "
         "an evaluation drew no start of a group, its point is left out, so a run's first or "
-        "last drawn evaluation bounds the span).\n\n" + "\n".join(lines) + "\n"
+        "last drawn evaluation bounds the span).\n\n" + markdown_table(header, lines)
     )
     if not all(is_confidence_interval(n) for n in seeds):
         text += "\n" + FEW_SEEDS_NOTE + "\n"
@@ -368,9 +369,8 @@ def _write_summary_md(rows: list[dict[str, object]], path: Path, preamble: str =
         "extra steps",
         "map steps",
     )
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    for row in rows:
-        cells = (
+    lines = [
+        (
             str(row["task"]),
             str(row["method"]),
             str(row["seeds"]),
@@ -381,8 +381,9 @@ def _write_summary_md(rows: list[dict[str, object]], path: Path, preamble: str =
             f"{row['extra_steps']:,.0f}",
             f"{row['map_steps']:,.0f}",
         )
-        lines.append("| " + " | ".join(cells) + " |")
-    text = preamble + "\n".join(lines) + "\n\n" + STEPS_NOTE
+        for row in rows
+    ]
+    text = preamble + markdown_table(header, lines) + "\n" + STEPS_NOTE
     if not all(is_confidence_interval(n) for n in seeds):
         text += "\n\n" + FEW_SEEDS_NOTE
     path.write_text(text, encoding="utf-8")

@@ -13,6 +13,8 @@ import numpy as np
 from startcurriculum.report.runs import Run
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
@@ -186,6 +188,14 @@ def line_styles(labels: list[str]) -> dict[str, object]:
         seen[base] = k + 1
         styles[label] = VARIANT_DASHES[k % len(VARIANT_DASHES)]
     return styles
+
+
+def markdown_table(header: Sequence[str], lines: Sequence[Sequence[str]]) -> str:
+    """A markdown table: the header row, its rule and one row per line, each ending in a
+    newline."""
+    rows = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    rows += ["| " + " | ".join(line) + " |" for line in lines]
+    return "\n".join(rows) + "\n"
 
 
 def method_colours(labels: list[str]) -> dict[str, object]:

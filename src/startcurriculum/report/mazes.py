@@ -52,6 +52,7 @@ from startcurriculum.report.groups import (
     AlignedGroup,
     align_group,
     final_success,
+    markdown_table,
     method_colours,
     new_figure,
     outside_legend,
@@ -373,19 +374,13 @@ def _pm(row: dict[str, Any], name: str, signed: bool = False) -> str:
     return format_interval(point, low, high, int(row["seeds"]), spread=spread)
 
 
-def _table(header: Sequence[str], lines: Sequence[Sequence[str]]) -> str:
-    rows = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    rows += ["| " + " | ".join(line) + " |" for line in lines]
-    return "\n".join(rows) + "\n"
-
-
 def _write_mazes_md(
     rows: list[dict[str, Any]],
     facts: dict[str, dict[str, Any]],
     groups: dict[tuple[str, str], dict[str, AlignedGroup]],
     path: Path,
 ) -> Path:
-    stats = _table(
+    stats = markdown_table(
         ("maze", "layout", "kind", "goal", "free cells", "mean / max distance", "dead ends",
          "corridor width"),
         [
@@ -404,7 +399,7 @@ def _write_mazes_md(
     )  # fmt: skip
     seeds = [int(row["seeds"]) for row in rows]
     gains = [min(int(row["seeds"]), int(row["ust_seeds"])) for row in rows if row["ust_seeds"]]
-    scores = _table(
+    scores = markdown_table(
         ("maze", "method", "seeds", f"final success [{interval_heading(seeds)}]",
          f"Δ final vs UST [{interval_heading(gains)}]", f"AUC [{interval_heading(seeds)}]",
          f"Δ AUC vs UST [{interval_heading(gains)}]"),
@@ -445,7 +440,7 @@ def _write_across_md(rows: list[dict[str, Any]], rules: list[dict[str, Any]], ou
         "beats a run of UST on the same maze, averaged over the mazes; stratified-bootstrap "
         "brackets (runs resampled within each maze), a 95% CI where enough runs stand "
         "behind it.\n\n"
-        + _table(
+        + markdown_table(
             ("mazes", "method", "mazes (n)", "runs",
              f"IQM AUC [{aggregate_heading(rows, 'iqm_auc')}]",
              f"P(> UST) AUC [{aggregate_heading(rows, 'p_auc')}]",
@@ -463,7 +458,7 @@ def _write_across_md(rows: list[dict[str, Any]], rules: list[dict[str, Any]], ou
             "(a bootstrap bracket over both sets of runs), and UST's own AUC, under 'enter' "
             "(the paper's rule) and 'stay' (a bump into a wall while on the goal succeeds)."
             "\n\n"
-            + _table(
+            + markdown_table(
                 ("maze", "method", "UST AUC (enter)", f"gain (enter) [{heading}]",
                  "UST AUC (stay)", f"gain (stay) [{heading}]"),
                 [
@@ -540,9 +535,9 @@ def _write_diag_md(rows: list[dict[str, Any]], out: Path) -> Path:
         "share of the free cells) and on dead ends already solved, and its spread exp(H(p)) / "
         "free cells (1: uniform over every free cell).\n\n"
         + "## By kind (success rule 'enter'; the mean over the kind's mazes)\n\n"
-        + _table(header, lines(_by_kind(rows)))
+        + markdown_table(header, lines(_by_kind(rows)))
         + "\n## By maze\n\n"
-        + _table(header, lines(rows))
+        + markdown_table(header, lines(rows))
     )
     path = out / "diagnostics.md"
     path.write_text(text, encoding="utf-8")
