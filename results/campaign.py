@@ -29,6 +29,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -123,33 +124,126 @@ def worktree(commit: str) -> Path:
     return path
 
 
+def pending(sweeps: list[dict]) -> list[tuple[dict, str, int]]:
+    """Every run of the plan not yet finished, in the plan's order."""
+    return [
+        (sweep, method, seed)
+        for sweep in sweeps
+        for method, seed, path in run_dirs(sweep)
+        if state(path, sweep["iterations"]) != "finished"
+    ]
+
+
+def launch(sweep: dict, method: str, seed: int) -> subprocess.Popen:
+    """One run, trained by ``train-one`` in a process of its own under the sweep's pinned
+    tree (its ``src`` first on the path, so its code, not ``main``'s, trains the run)."""
+    tree = worktree(sweep["commit"])
+    command = [
+        str(ROOT / ".venv" / "bin" / "python"),
+        str(Path(__file__).resolve()),
+        "train-one",
+        sweep["name"],
+        method,
+        str(seed),
+    ]
+    env = {**os.environ, "PYTHONPATH": str(tree / "src")}
+    print(f"campaign: {sweep['name']} {method}/seed_{seed} from {sweep['commit'][:12]}", flush=True)
+    return subprocess.Popen(command, env=env, cwd=tree)
+
+
+def finish(sweep: dict, workers: int) -> None:
+    """The sweep's manifest and report, by the pinned tree's ``reproduce --resume`` once all
+    its runs are finished (it trains nothing then)."""
+    tree = worktree(sweep["commit"])
+    command = [
+        str(ROOT / ".venv" / "bin" / "python"),
+        "-m",
+        "startcurriculum.cli",
+        "reproduce",
+        sweep["preset"],
+        "--seeds",
+        str(sweep["seeds"]),
+        "--iterations",
+        str(sweep["iterations"]),
+        "--workers",
+        str(workers),
+        "--out",
+        str(ROOT / sweep["out"]),
+        "--resume",
+        "--no-progress",
+    ]
+    for method in sweep["methods"]:
+        command += ["--only", method]
+    env = {**os.environ, "PYTHONPATH": str(tree / "src")}
+    print(f"campaign: {sweep['name']} finished, its report from {sweep['commit'][:12]}", flush=True)
+    subprocess.run(command, check=True, env=env, cwd=tree)
+
+
 def run(workers: int) -> None:
-    python = ROOT / ".venv" / "bin" / "python"
-    for sweep in load_plan():
-        tree = worktree(sweep["commit"])
-        command = [
-            str(python),
-            "-m",
-            "startcurriculum.cli",
-            "reproduce",
-            sweep["preset"],
-            "--seeds",
-            str(sweep["seeds"]),
-            "--iterations",
-            str(sweep["iterations"]),
-            "--workers",
-            str(workers),
-            "--out",
-            str(ROOT / sweep["out"]),
-            "--resume",
-            "--no-progress",
-        ]
-        for method in sweep["methods"]:
-            command += ["--only", method]
-        env = {**os.environ, "PYTHONPATH": str(tree / "src")}
-        print(f"campaign: {sweep['name']} from {sweep['commit'][:12]}", flush=True)
-        subprocess.run(command, check=True, env=env, cwd=tree)
-        write_ledger()
+    """Keep ``workers`` runs training, in the plan's order, across sweeps: a new run starts
+    as soon as any ends, so a sweep's last run never leaves a core idle until it ends. A
+    sweep gets its report when its last run finishes. A failed run stops the campaign (the
+    others already training are let finish); its traceback is in the campaign's output."""
+    if workers <= 0:
+        raise SystemExit("campaign: --workers must be a positive integer")
+    sweeps = load_plan()
+    todo = pending(sweeps)
+    running: dict[tuple[str, str, int], subprocess.Popen] = {}
+    failed: list[str] = []
+    ended: list[dict] = []
+    while todo or running or ended:
+        while todo and len(running) < workers and not failed:
+            sweep, method, seed = todo.pop(0)
+            running[(sweep["name"], method, seed)] = launch(sweep, method, seed)
+        for sweep in ended:  # after the free slots are filled again
+            finish(sweep, workers)
+        ended = []
+        if not running:
+            break
+        time.sleep(5)
+        for key, process in list(running.items()):
+            if process.poll() is None:
+                continue
+            del running[key]
+            write_ledger()
+            if process.returncode != 0:
+                failed.append(f"{key[0]} {key[1]}/seed_{key[2]} (exit {process.returncode})")
+                continue
+            busy = {name for name, _, _ in running} | {sweep["name"] for sweep, _, _ in todo}
+            if key[0] not in busy:
+                ended += [sweep for sweep in sweeps if sweep["name"] == key[0]]
+    write_ledger()
+    if failed:
+        raise SystemExit(f"campaign: failed runs: {', '.join(failed)}")
+
+
+def train_one(name: str, method: str, seed: int) -> None:
+    """Train one run of the sweep ``name`` with the code on the path (the pinned tree's, as
+    ``launch`` sets it): its config is the one the tree's ``reproduce`` would give it."""
+    from startcurriculum.experiments.presets import get_preset
+    from startcurriculum.experiments.sweep import plan
+    from startcurriculum.experiments.train import train
+
+    sweep = next(sweep for sweep in load_plan() if sweep["name"] == name)
+    out = ROOT / sweep["out"]
+    jobs = plan(get_preset(sweep["preset"]), sweep["seeds"], sweep["iterations"], out)
+    job = next(job for job in jobs if job.method == method and job.seed == seed)
+    log = out / "sweep.log"
+    start = time.perf_counter()
+    try:
+        train(job.config, job.path, resume=True)
+    except BaseException as exc:
+        _log(log, f"campaign: FAILED {job.path} ({type(exc).__name__}: {exc})")
+        raise
+    _log(log, f"campaign: finished {job.path} in {time.perf_counter() - start:.1f} s")
+
+
+def _log(path: Path, line: str) -> None:
+    """One timestamped line in a sweep's log, as the sweep itself writes them."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    stamp = time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())
+    with path.open("a", encoding="utf-8") as handle:
+        handle.write(f"[{stamp}] {line}\n")
 
 
 def carry(commit: bool) -> None:
@@ -212,9 +306,15 @@ def main(argv: list[str] | None = None) -> int:
     carry_parser = sub.add_parser("carry", help="stage (and commit) what a fresh machine needs")
     carry_parser.add_argument("--commit", action="store_true")
     sub.add_parser("status", help="write and print the ledger")
+    one_parser = sub.add_parser("train-one", help="train one run (run starts these)")
+    one_parser.add_argument("sweep")
+    one_parser.add_argument("method")
+    one_parser.add_argument("seed", type=int)
     args = parser.parse_args(argv)
     if args.command == "run":
         run(args.workers)
+    elif args.command == "train-one":
+        train_one(args.sweep, args.method, args.seed)
     elif args.command == "carry":
         carry(args.commit)
     else:
