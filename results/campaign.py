@@ -34,8 +34,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 CAMPAIGN = ROOT / "results" / "campaign"
-PLAN = CAMPAIGN / "plan.json"
-LEDGER = CAMPAIGN / "ledger.md"
+#: another plan (a trial of the scheduler on a tiny preset) by this variable; its ledger is
+#: written beside it
+PLAN = Path(os.environ.get("STARTCURRICULUM_CAMPAIGN_PLAN", CAMPAIGN / "plan.json"))
+LEDGER = PLAN.parent / "ledger.md"
 
 
 def load_plan() -> list[dict]:
@@ -91,7 +93,7 @@ def ledger() -> str:
         "# The MuJoCo campaign's ledger",
         "",
         "Written by `python results/campaign.py status` (and `carry`) from the run "
-        "directories; the plan is `results/campaign/plan.json`.",
+        f"directories; the plan is `{_shown(PLAN)}`.",
         "",
         "| sweep | run | target | done | trained by | pinned | state |",
         "|---|---|---:|---:|---|---|---|",
@@ -105,6 +107,10 @@ def ledger() -> str:
                 f"| {state(run, target)} |"
             )
     return "\n".join(lines) + "\n"
+
+
+def _shown(path: Path) -> str:
+    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
 
 
 def write_ledger() -> str:
