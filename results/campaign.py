@@ -196,7 +196,13 @@ def run(workers: int) -> None:
     todo = pending(sweeps)
     running: dict[tuple[str, str, int], subprocess.Popen] = {}
     failed: list[str] = []
-    ended: list[dict] = []
+    # a sweep whose last run ended in an earlier invocation killed before its report
+    busy = {sweep["name"] for sweep, _, _ in todo}
+    ended = [
+        sweep
+        for sweep in sweeps
+        if sweep["name"] not in busy and not (ROOT / sweep["out"] / "sweep.json").is_file()
+    ]
     while todo or running or ended:
         while todo and len(running) < workers and not failed:
             sweep, method, seed = todo.pop(0)
