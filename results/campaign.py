@@ -30,6 +30,7 @@ import os
 import subprocess
 import sys
 import time
+import traceback
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -115,7 +116,7 @@ def _shown(path: Path) -> str:
 
 def write_ledger() -> str:
     text = ledger()
-    CAMPAIGN.mkdir(parents=True, exist_ok=True)
+    LEDGER.parent.mkdir(parents=True, exist_ok=True)
     LEDGER.write_text(text)
     return text
 
@@ -140,19 +141,19 @@ def pending(sweeps: list[dict]) -> list[tuple[dict, str, int]]:
     ]
 
 
+def pinned(sweep: dict) -> tuple[str, dict[str, str], Path]:
+    """The interpreter, environment and working directory that run the sweep's pinned tree
+    (its ``src`` first on the path, so its code, not ``main``'s, runs)."""
+    tree = worktree(sweep["commit"])
+    env = {**os.environ, "PYTHONPATH": str(tree / "src")}
+    return str(ROOT / ".venv" / "bin" / "python"), env, tree
+
+
 def launch(sweep: dict, method: str, seed: int) -> subprocess.Popen:
     """One run, trained by ``train-one`` in a process of its own under the sweep's pinned
-    tree (its ``src`` first on the path, so its code, not ``main``'s, trains the run)."""
-    tree = worktree(sweep["commit"])
-    command = [
-        str(ROOT / ".venv" / "bin" / "python"),
-        str(Path(__file__).resolve()),
-        "train-one",
-        sweep["name"],
-        method,
-        str(seed),
-    ]
-    env = {**os.environ, "PYTHONPATH": str(tree / "src")}
+    tree."""
+    python, env, tree = pinned(sweep)
+    command = [python, str(Path(__file__).resolve()), "train-one", sweep["name"], method, str(seed)]
     print(f"campaign: {sweep['name']} {method}/seed_{seed} from {sweep['commit'][:12]}", flush=True)
     return subprocess.Popen(command, env=env, cwd=tree)
 
@@ -160,9 +161,9 @@ def launch(sweep: dict, method: str, seed: int) -> subprocess.Popen:
 def finish(sweep: dict, workers: int) -> None:
     """The sweep's manifest and report, by the pinned tree's ``reproduce --resume`` once all
     its runs are finished (it trains nothing then)."""
-    tree = worktree(sweep["commit"])
+    python, env, tree = pinned(sweep)
     command = [
-        str(ROOT / ".venv" / "bin" / "python"),
+        python,
         "-m",
         "startcurriculum.cli",
         "reproduce",
@@ -180,7 +181,6 @@ def finish(sweep: dict, workers: int) -> None:
     ]
     for method in sweep["methods"]:
         command += ["--only", method]
-    env = {**os.environ, "PYTHONPATH": str(tree / "src")}
     print(f"campaign: {sweep['name']} finished, its report from {sweep['commit'][:12]}", flush=True)
     subprocess.run(command, check=True, env=env, cwd=tree)
 
@@ -196,12 +196,15 @@ def run(workers: int) -> None:
     todo = pending(sweeps)
     running: dict[tuple[str, str, int], subprocess.Popen] = {}
     failed: list[str] = []
+
+    def busy() -> set[str]:  # the sweeps with a run training or still to train
+        return {name for name, _, _ in running} | {sweep["name"] for sweep, _, _ in todo}
+
     # a sweep whose last run ended in an earlier invocation killed before its report
-    busy = {sweep["name"] for sweep, _, _ in todo}
     ended = [
         sweep
         for sweep in sweeps
-        if sweep["name"] not in busy and not (ROOT / sweep["out"] / "sweep.json").is_file()
+        if sweep["name"] not in busy() and not (ROOT / sweep["out"] / "sweep.json").is_file()
     ]
     while todo or running or ended:
         while todo and len(running) < workers and not failed:
@@ -221,8 +224,7 @@ def run(workers: int) -> None:
             if process.returncode != 0:
                 failed.append(f"{key[0]} {key[1]}/seed_{key[2]} (exit {process.returncode})")
                 continue
-            busy = {name for name, _, _ in running} | {sweep["name"] for sweep, _, _ in todo}
-            if key[0] not in busy:
+            if key[0] not in busy():
                 ended += [sweep for sweep in sweeps if sweep["name"] == key[0]]
     write_ledger()
     if failed:
@@ -233,29 +235,23 @@ def train_one(name: str, method: str, seed: int) -> None:
     """Train one run of the sweep ``name`` with the code on the path (the pinned tree's, as
     ``launch`` sets it): its config is the one the tree's ``reproduce`` would give it."""
     from startcurriculum.experiments.presets import get_preset
-    from startcurriculum.experiments.sweep import plan
+    from startcurriculum.experiments.sweep import LOG, _log, plan
     from startcurriculum.experiments.train import train
 
     sweep = next(sweep for sweep in load_plan() if sweep["name"] == name)
     out = ROOT / sweep["out"]
     jobs = plan(get_preset(sweep["preset"]), sweep["seeds"], sweep["iterations"], out)
     job = next(job for job in jobs if job.method == method and job.seed == seed)
-    log = out / "sweep.log"
+    log = out / LOG
+    out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     try:
         train(job.config, job.path, resume=True)
     except BaseException as exc:
-        _log(log, f"campaign: FAILED {job.path} ({type(exc).__name__}: {exc})")
+        failure = f"campaign: FAILED {job.path} ({type(exc).__name__}: {exc})"
+        _log(log, failure, traceback.format_exc())
         raise
     _log(log, f"campaign: finished {job.path} in {time.perf_counter() - start:.1f} s")
-
-
-def _log(path: Path, line: str) -> None:
-    """One timestamped line in a sweep's log, as the sweep itself writes them."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    stamp = time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())
-    with path.open("a", encoding="utf-8") as handle:
-        handle.write(f"[{stamp}] {line}\n")
 
 
 def carry(commit: bool) -> None:
