@@ -328,8 +328,9 @@ PRESETS: dict[str, Preset] = {
         common=_KEY_COMMON,
         paper_seeds=10,
         paper_iterations=4000,
-        # The paper's budget: 4000 iterations × 17.4 s ≈ 19 h per run on one core here, 50 runs
-        # ≈ 480 h with 2 workers (≈ 280 h on the faster machine): a cluster's job.
+        # The paper's budget: 4000 iterations × 17.4 s ≈ 19 h per run on 2026-12-20's machine,
+        # × 5.5–8.4 s ≈ 6–9 h on 2026-12-25's (fig8-400, two runs at a time); 50 runs ≈ 400
+        # core-hours or more: a cluster's job.
         default_seeds=10,
         default_iterations=4000,
     ),
