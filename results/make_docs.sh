@@ -115,6 +115,12 @@ if compgen -G "results/fig6a-1500/sg-pmm/seed_0/maps/iter_*.npz" > /dev/null \
   } > docs/results/fig6a-1500/frontier_maps.md.tmp
   publish docs/results/fig6a-1500/frontier_maps.md
 fi
+# Where the key-insertion curricula draw their starts, in the lock or above it (fig8-400's map
+# snapshots, where they are: they stay on the training machine).
+if compgen -G "results/fig8-400/*/seed_*/maps/iter_*.npz" > /dev/null; then
+  .venv/bin/python results/key_selection.py results/fig8-400 \
+    --out docs/results/fig8-400/selection_in_lock.md > /dev/null
+fi
 # Our PMM option: unvisited cells keep their value (SG PMM on fig6a's settings, 2 seeds × 500).
 if compgen -G "results/pmm-unvisited/*/seed_*/done.json" > /dev/null; then
   $SC report results/fig6a/sg-pmm results/pmm-unvisited/sg-pmm-keep \
