@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -41,11 +42,17 @@ def snapshot_rows(run: Path) -> list[dict[str, float]]:
     """One row per map snapshot of ``run``: iteration, shares in the lock and mean J."""
     rows = []
     for path in sorted((run / "maps").glob("iter_*.npz")):
-        with np.load(path) as snapshot:
-            candidates = snapshot["candidates"]
-            probabilities = snapshot["probabilities"]
-            performance = snapshot["performance"]
-            iteration = int(snapshot["iteration"])
+        try:
+            with np.load(path) as snapshot:
+                candidates = snapshot["candidates"]
+                probabilities = snapshot["probabilities"]
+                performance = snapshot["performance"]
+                iteration = int(snapshot["iteration"])
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile) as error:
+            raise SystemExit(
+                f"{path}: not a map snapshot with candidates, probabilities, performance "
+                f"and iteration ({type(error).__name__}: {error})"
+            ) from None
         tip_z = site_positions(candidates)[:, 0, 2]
         inside = tip_z < IN_LOCK_Z  # key_starts.in_lock_mask's split
         rim = np.abs(tip_z - IN_LOCK_Z) < RIM
@@ -81,6 +88,8 @@ def main() -> None:
     parser.add_argument("sweep", type=Path, help="a sweep directory of key-insertion runs")
     parser.add_argument("--out", type=Path, required=True, help="the markdown table to write")
     args = parser.parse_args()
+    if args.out.suffix != ".md":
+        raise SystemExit(f"--out {args.out}: must end in .md (the CSV is written beside it)")
     table: list[dict[str, Any]] = []
     try:
         runs = find_runs(args.sweep)
@@ -103,7 +112,7 @@ def main() -> None:
         "Each region's cell is the share of the distribution's candidate starts there (a "
         "uniform choice puts this much probability there) → the probability the curriculum "
         "puts there. In the lock: the key's tip below the first plate's mid-plane, "
-        f"z < {IN_LOCK_Z}; the rim: {IN_LOCK_Z - RIM:.2f} ≤ z < {IN_LOCK_Z + RIM:.2f}; high "
+        f"z < {IN_LOCK_Z}; the rim: {IN_LOCK_Z - RIM:.2f} < z < {IN_LOCK_Z + RIM:.2f}; high "
         f"above: z ≥ {IN_LOCK_Z + HIGH:.2f}. J: the PM model's mean prediction over the "
         "candidates in the lock and above it (– without a model).",
         "",
@@ -121,17 +130,29 @@ def main() -> None:
             f"{_number(row['j_in_lock'])} | {_number(row['j_above_lock'])} |"
         )
     text = "\n".join(lines) + "\n"
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    # each file through a temporary one: a failure leaves the committed files as they were
-    spreadsheet = args.out.with_suffix(".csv")
-    with spreadsheet.with_suffix(".csv.tmp").open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=list(table[0]))
-        writer.writeheader()
-        writer.writerows(table)
-    args.out.with_suffix(".md.tmp").write_text(text)
-    spreadsheet.with_suffix(".csv.tmp").replace(spreadsheet)
-    args.out.with_suffix(".md.tmp").replace(args.out)
+    write(args.out, text, table)
     print(text, end="")
+
+
+def write(out: Path, text: str, table: list[dict[str, Any]]) -> None:
+    """The markdown ``out`` and the CSV beside it, each through a temporary file, both
+    replaced only once both are written: a failure leaves the files there as they were."""
+    spreadsheet = out.with_suffix(".csv")
+    temporary = [spreadsheet.with_suffix(".csv.tmp"), out.with_suffix(".md.tmp")]
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        with temporary[0].open("w", newline="") as handle:
+            writer = csv.DictWriter(handle, fieldnames=list(table[0]))
+            writer.writeheader()
+            writer.writerows(table)
+        temporary[1].write_text(text)
+        temporary[0].replace(spreadsheet)
+        temporary[1].replace(out)
+    except OSError as error:
+        raise SystemExit(f"--out {out}: cannot write ({error})") from None
+    finally:
+        for path in temporary:
+            path.unlink(missing_ok=True)
 
 
 if __name__ == "__main__":

@@ -116,8 +116,14 @@ if compgen -G "results/fig6a-1500/sg-pmm/seed_0/maps/iter_*.npz" > /dev/null \
   publish docs/results/fig6a-1500/frontier_maps.md
 fi
 # Where the key-insertion curricula draw their starts, in the lock or above it (fig8-400's map
-# snapshots, where they are: they stay on the training machine).
-if compgen -G "results/fig8-400/*/seed_*/maps/iter_*.npz" > /dev/null; then
+# snapshots, where every run has them: they stay on the training machine).
+all_maps() {
+  local run
+  for run in results/"$1"/*/seed_*/; do
+    compgen -G "${run}maps/iter_*.npz" > /dev/null || return 1
+  done
+}
+if finished fig8-400 && all_maps fig8-400; then
   .venv/bin/python results/key_selection.py results/fig8-400 \
     --out docs/results/fig8-400/selection_in_lock.md > /dev/null
 fi

@@ -329,7 +329,7 @@ PRESETS: dict[str, Preset] = {
         paper_seeds=10,
         paper_iterations=4000,
         # The paper's budget: 4000 iterations × 17.4 s ≈ 19 h per run on 2026-12-20's machine,
-        # × 5.5–8.4 s ≈ 6–9 h on 2026-12-25's (fig8-400, two runs at a time); 50 runs ≈ 400
+        # × 5.3–8.5 s ≈ 6–9 h on 2026-12-25's (fig8-400, two runs at a time); 50 runs ≈ 400
         # core-hours or more: a cluster's job.
         default_seeds=10,
         default_iterations=4000,
