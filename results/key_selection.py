@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import argparse
 import csv
-import zipfile
+import io
 from pathlib import Path
 from typing import Any
 
@@ -30,8 +30,11 @@ import numpy as np
 
 from startcurriculum.envs.key.key_insertion import IN_LOCK_Z, site_positions
 from startcurriculum.errors import UserError
+from startcurriculum.experiments.rundir import atomic_write, read_arrays
 from startcurriculum.report.runs import find_runs
 
+#: what a map snapshot of a space without cells holds
+SNAPSHOT_ARRAYS = ("iteration", "candidates", "performance", "probabilities")
 #: the lock's rim: the tip within this height of the in-lock plane (z = −0.55), either side
 RIM = 0.1
 #: high above the lock: the tip at least this far above the in-lock plane
@@ -42,17 +45,14 @@ def snapshot_rows(run: Path) -> list[dict[str, float]]:
     """One row per map snapshot of ``run``: iteration, shares in the lock and mean J."""
     rows = []
     for path in sorted((run / "maps").glob("iter_*.npz")):
-        try:
-            with np.load(path) as snapshot:
-                candidates = snapshot["candidates"]
-                probabilities = snapshot["probabilities"]
-                performance = snapshot["performance"]
-                iteration = int(snapshot["iteration"])
-        except (OSError, ValueError, KeyError, zipfile.BadZipFile) as error:
-            raise SystemExit(
-                f"{path}: not a map snapshot with candidates, probabilities, performance "
-                f"and iteration ({type(error).__name__}: {error})"
-            ) from None
+        snapshot = read_arrays(path, "map snapshot")
+        missing = sorted(set(SNAPSHOT_ARRAYS) - set(snapshot))
+        if missing:
+            raise UserError(f"map snapshot {path} lacks {', '.join(missing)}")
+        candidates = snapshot["candidates"]
+        probabilities = snapshot["probabilities"]
+        performance = snapshot["performance"]
+        iteration = int(snapshot["iteration"])
         tip_z = site_positions(candidates)[:, 0, 2]
         inside = tip_z < IN_LOCK_Z  # key_starts.in_lock_mask's split
         rim = np.abs(tip_z - IN_LOCK_Z) < RIM
@@ -92,17 +92,16 @@ def main() -> None:
         raise SystemExit(f"--out {args.out}: must end in .md (the CSV is written beside it)")
     table: list[dict[str, Any]] = []
     try:
-        runs = find_runs(args.sweep)
+        for run in find_runs(args.sweep):
+            if run.task != "key-insertion":
+                raise UserError(f"{run.path}: task {run.task!r}, not key-insertion")
+            snapshots = snapshot_rows(run.path)
+            if not snapshots:
+                raise UserError(f"{run.path}: no map snapshots under maps/")
+            for snapshot in snapshots:
+                table.append({"method": run.label, "seed": run.path.name, **snapshot})
     except UserError as error:
         raise SystemExit(f"key_selection.py: {error}") from None
-    for run in runs:
-        if run.task != "key-insertion":
-            raise SystemExit(f"{run.path}: task {run.task!r}, not key-insertion")
-        snapshots = snapshot_rows(run.path)
-        if not snapshots:
-            raise SystemExit(f"{run.path}: no map snapshots under maps/")
-        for snapshot in snapshots:
-            table.append({"method": run.label, "seed": run.path.name, **snapshot})
     if not table:
         raise SystemExit(f"{args.sweep}: no runs (directories with config.json and metrics.csv)")
     lines = [
@@ -135,24 +134,16 @@ def main() -> None:
 
 
 def write(out: Path, text: str, table: list[dict[str, Any]]) -> None:
-    """The markdown ``out`` and the CSV beside it, each through a temporary file, both
-    replaced only once both are written: a failure leaves the files there as they were."""
-    spreadsheet = out.with_suffix(".csv")
-    temporary = [spreadsheet.with_suffix(".csv.tmp"), out.with_suffix(".md.tmp")]
+    """The markdown ``out`` and the CSV beside it, each replaced whole (``atomic_write``)."""
+    spreadsheet = io.StringIO()
+    writer = csv.DictWriter(spreadsheet, fieldnames=list(table[0]))
+    writer.writeheader()
+    writer.writerows(table)
     try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        with temporary[0].open("w", newline="") as handle:
-            writer = csv.DictWriter(handle, fieldnames=list(table[0]))
-            writer.writeheader()
-            writer.writerows(table)
-        temporary[1].write_text(text)
-        temporary[0].replace(spreadsheet)
-        temporary[1].replace(out)
+        atomic_write(out.with_suffix(".csv"), lambda h: h.write(spreadsheet.getvalue()), False)
+        atomic_write(out, lambda handle: handle.write(text), binary=False)
     except OSError as error:
         raise SystemExit(f"--out {out}: cannot write ({error})") from None
-    finally:
-        for path in temporary:
-            path.unlink(missing_ok=True)
 
 
 if __name__ == "__main__":
