@@ -13,6 +13,12 @@ commands, run from the repository root:
   checkpoint (``checkpoint.pt``, about 230 kB for the point maze; never ``checkpoint.prev.pt``);
   a finished run's checkpoint leaves the index. It writes the ledger first; ``--commit``
   commits the lot.
+- A sweep of the plan may name ``"evaluate": {"rollouts": R, "out": DIR}``: as each of its runs
+  finishes, ``run`` rolls the final policy out R times from every evaluation start
+  (``startcurriculum evaluate``, with ``main``'s code, like ``report``) into
+  ``DIR/<method>_seed_<seed>``. That needs the run's checkpoint, which ``carry`` drops once a
+  run is finished, so ``carry`` keeps a finished run's checkpoint until its evaluation exists,
+  and ``run`` first evaluates the finished runs that lack one.
 - ``python results/campaign.py status`` writes and prints the ledger
   (``results/campaign/ledger.md``): per run the target and done iterations, the commits that
   trained it (``code.json``) and its state.
@@ -89,6 +95,51 @@ def state(run: Path, target: int) -> str:
     return "not started" if not run.exists() else "no checkpoint"
 
 
+def evaluation_file(sweep: dict, method: str, seed: int) -> Path | None:
+    """Where the sweep's evaluation of a finished run lies (``None``: the sweep has none)."""
+    spec = sweep.get("evaluate")
+    if spec is None:
+        return None
+    stem = f"iter_{sweep['iterations']:06d}_seed_0_rollouts_{spec['rollouts']}"
+    return ROOT / spec["out"] / f"{method}_seed_{seed}" / f"{stem}.npz"
+
+
+def needs_evaluation(sweep: dict, method: str, seed: int, run: Path) -> bool:
+    target = evaluation_file(sweep, method, seed)
+    return (
+        target is not None
+        and state(run, sweep["iterations"]) == "finished"
+        and not target.is_file()
+    )
+
+
+def evaluate(sweep: dict, method: str, seed: int, run: Path) -> None:
+    """Evaluate a finished run from every evaluation start, with ``main``'s ``evaluate``; a
+    failure is reported, not raised: the run stays finished and ``carry`` keeps its
+    checkpoint for a later try."""
+    target = evaluation_file(sweep, method, seed)
+    assert target is not None
+    if not (run / "checkpoint.pt").is_file():
+        print(f"campaign: cannot evaluate {run}: its checkpoint.pt is gone", flush=True)
+        return
+    command = [
+        str(ROOT / ".venv" / "bin" / "python"),
+        "-m",
+        "startcurriculum.cli",
+        "evaluate",
+        str(run),
+        "--rollouts",
+        str(sweep["evaluate"]["rollouts"]),
+        "--out",
+        str(target.parent),
+    ]
+    print(f"campaign: evaluating {sweep['name']} {method}/seed_{seed}", flush=True)
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
+    done = subprocess.run(command, env=env, cwd=ROOT)
+    if done.returncode != 0 or not target.is_file():
+        print(f"campaign: evaluating {run} failed (exit {done.returncode})", flush=True)
+
+
 def ledger() -> str:
     lines = [
         "# The MuJoCo campaign's ledger",
@@ -102,10 +153,15 @@ def ledger() -> str:
     for sweep in load_plan():
         for method, seed, run in run_dirs(sweep):
             target = sweep["iterations"]
+            shown = state(run, target)
+            if needs_evaluation(sweep, method, seed, run):
+                shown += ", not evaluated"
+            elif evaluation_file(sweep, method, seed) is not None and shown == "finished":
+                shown += ", evaluated"
             lines.append(
                 f"| {sweep['name']} | {method}/seed_{seed} | {target} | {iterations_done(run)} "
                 f"| {', '.join(commits(run)) or '–'} | {sweep['commit'][:7]} "
-                f"| {state(run, target)} |"
+                f"| {shown} |"
             )
     return "\n".join(lines) + "\n"
 
@@ -196,6 +252,10 @@ def run(workers: int) -> None:
     todo = pending(sweeps)
     running: dict[tuple[str, str, int], subprocess.Popen] = {}
     failed: list[str] = []
+    for sweep in sweeps:  # runs that finished before their sweep had an evaluation
+        for method, seed, path in run_dirs(sweep):
+            if needs_evaluation(sweep, method, seed, path):
+                evaluate(sweep, method, seed, path)
 
     def busy() -> set[str]:  # the sweeps with a run training or still to train
         return {name for name, _, _ in running} | {sweep["name"] for sweep, _, _ in todo}
@@ -224,6 +284,11 @@ def run(workers: int) -> None:
             if process.returncode != 0:
                 failed.append(f"{key[0]} {key[1]}/seed_{key[2]} (exit {process.returncode})")
                 continue
+            sweep = next(sweep for sweep in sweeps if sweep["name"] == key[0])
+            path = {(m, n): p for m, n, p in run_dirs(sweep)}[(key[1], key[2])]
+            if needs_evaluation(sweep, key[1], key[2], path):
+                evaluate(sweep, key[1], key[2], path)  # on the core the run has freed
+                write_ledger()
             if key[0] not in busy():
                 ended += [sweep for sweep in sweeps if sweep["name"] == key[0]]
     write_ledger()
@@ -269,12 +334,18 @@ def carry(commit: bool) -> None:
         for name in ("sweep.json", "sweep.log"):
             if (out / name).is_file():
                 paths.append(str(out / name))
-        for _, _, run_dir in run_dirs(sweep):
+        for method, seed, run_dir in run_dirs(sweep):
             for name in ("config.json", "metrics.csv", "code.json", "done.json"):
                 if (run_dir / name).is_file():
                     paths.append(str(run_dir / name))
+            evaluation = evaluation_file(sweep, method, seed)
+            if evaluation is not None and evaluation.is_file():
+                paths += [str(evaluation), str(evaluation.with_suffix(".png"))]
             checkpoint = run_dir / "checkpoint.pt"
-            if state(run_dir, sweep["iterations"]) == "unfinished":
+            keep = state(run_dir, sweep["iterations"]) == "unfinished" or (
+                needs_evaluation(sweep, method, seed, run_dir) and checkpoint.is_file()
+            )
+            if keep:
                 subprocess.run(["git", "-C", str(ROOT), "add", "-f", str(checkpoint)], check=True)
             elif checkpoint.is_file():
                 subprocess.run(
