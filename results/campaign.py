@@ -11,8 +11,9 @@ commands, run from the repository root:
 - ``python results/campaign.py carry [--commit]`` stages what a fresh machine needs to go on:
   every run's config, metrics and provenance, and for each *unfinished* run its latest
   checkpoint (``checkpoint.pt``, about 230 kB for the point maze; never ``checkpoint.prev.pt``);
-  a finished run's checkpoint leaves the index. It writes the ledger first; ``--commit``
-  commits the lot.
+  a finished run's checkpoint leaves the index (where its sweep names an evaluation, once that
+  exists; the evaluation's ``.npz`` and ``.png`` are committed with the run). It writes the
+  ledger first; ``--commit`` commits the lot.
 - A sweep of the plan may name ``"evaluate": {"rollouts": R, "out": DIR}``: as each of its runs
   finishes, ``run`` rolls the final policy out R times from every evaluation start
   (``startcurriculum evaluate``, with ``main``'s code, like ``report``) into
@@ -95,33 +96,47 @@ def state(run: Path, target: int) -> str:
     return "not started" if not run.exists() else "no checkpoint"
 
 
-def evaluation_file(sweep: dict, method: str, seed: int) -> Path | None:
-    """Where the sweep's evaluation of a finished run lies (``None``: the sweep has none)."""
+def evaluation_dir(sweep: dict, method: str, seed: int) -> Path | None:
+    """Where the sweep's evaluations of a run go (``None``: the sweep names none)."""
     spec = sweep.get("evaluate")
-    if spec is None:
+    return None if spec is None else ROOT / spec["out"] / f"{method}_seed_{seed}"
+
+
+def evaluation_of(sweep: dict, method: str, seed: int) -> Path | None:
+    """The run's evaluation as the sweep names it (``.npz`` and ``.png`` both written, of a
+    policy at the sweep's target iteration or later), or ``None`` where there is none yet."""
+    folder = evaluation_dir(sweep, method, seed)
+    if folder is None:
         return None
-    stem = f"iter_{sweep['iterations']:06d}_seed_0_rollouts_{spec['rollouts']}"
-    return ROOT / spec["out"] / f"{method}_seed_{seed}" / f"{stem}.npz"
+    rollouts = sweep["evaluate"]["rollouts"]
+    for path in sorted(folder.glob(f"iter_*_seed_0_rollouts_{rollouts}.npz")):
+        iteration = path.name.split("_")[1]
+        if (
+            iteration.isdigit()
+            and int(iteration) >= sweep["iterations"]
+            and path.with_suffix(".png").is_file()
+        ):
+            return path
+    return None
 
 
 def needs_evaluation(sweep: dict, method: str, seed: int, run: Path) -> bool:
-    target = evaluation_file(sweep, method, seed)
     return (
-        target is not None
+        evaluation_dir(sweep, method, seed) is not None
         and state(run, sweep["iterations"]) == "finished"
-        and not target.is_file()
+        and evaluation_of(sweep, method, seed) is None
     )
 
 
-def evaluate(sweep: dict, method: str, seed: int, run: Path) -> None:
-    """Evaluate a finished run from every evaluation start, with ``main``'s ``evaluate``; a
-    failure is reported, not raised: the run stays finished and ``carry`` keeps its
-    checkpoint for a later try."""
-    target = evaluation_file(sweep, method, seed)
-    assert target is not None
+def evaluate(sweep: dict, method: str, seed: int, run: Path) -> bool:
+    """Evaluate a finished run from every evaluation start, with ``main``'s ``evaluate``. A
+    failure is reported and returned, not raised: the run stays finished, and ``carry`` keeps
+    its checkpoint for a later try."""
+    folder = evaluation_dir(sweep, method, seed)
+    assert folder is not None
     if not (run / "checkpoint.pt").is_file():
         print(f"campaign: cannot evaluate {run}: its checkpoint.pt is gone", flush=True)
-        return
+        return False
     command = [
         str(ROOT / ".venv" / "bin" / "python"),
         "-m",
@@ -131,13 +146,21 @@ def evaluate(sweep: dict, method: str, seed: int, run: Path) -> None:
         "--rollouts",
         str(sweep["evaluate"]["rollouts"]),
         "--out",
-        str(target.parent),
+        str(folder),
     ]
     print(f"campaign: evaluating {sweep['name']} {method}/seed_{seed}", flush=True)
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
     done = subprocess.run(command, env=env, cwd=ROOT)
-    if done.returncode != 0 or not target.is_file():
-        print(f"campaign: evaluating {run} failed (exit {done.returncode})", flush=True)
+    if evaluation_of(sweep, method, seed) is None:
+        # a failure, or a policy older than the target (checkpoint.pt damaged, so the
+        # evaluation fell back on checkpoint.prev.pt)
+        print(
+            f"campaign: evaluating {run} gave no evaluation at iteration "
+            f"{sweep['iterations']} or later (exit {done.returncode})",
+            flush=True,
+        )
+        return False
+    return True
 
 
 def ledger() -> str:
@@ -156,7 +179,7 @@ def ledger() -> str:
             shown = state(run, target)
             if needs_evaluation(sweep, method, seed, run):
                 shown += ", not evaluated"
-            elif evaluation_file(sweep, method, seed) is not None and shown == "finished":
+            elif evaluation_dir(sweep, method, seed) is not None and shown == "finished":
                 shown += ", evaluated"
             lines.append(
                 f"| {sweep['name']} | {method}/seed_{seed} | {target} | {iterations_done(run)} "
@@ -252,10 +275,13 @@ def run(workers: int) -> None:
     todo = pending(sweeps)
     running: dict[tuple[str, str, int], subprocess.Popen] = {}
     failed: list[str] = []
+    unevaluated: list[str] = []
     for sweep in sweeps:  # runs that finished before their sweep had an evaluation
         for method, seed, path in run_dirs(sweep):
-            if needs_evaluation(sweep, method, seed, path):
-                evaluate(sweep, method, seed, path)
+            if needs_evaluation(sweep, method, seed, path) and not evaluate(
+                sweep, method, seed, path
+            ):
+                unevaluated.append(f"{sweep['name']} {method}/seed_{seed}")
 
     def busy() -> set[str]:  # the sweeps with a run training or still to train
         return {name for name, _, _ in running} | {sweep["name"] for sweep, _, _ in todo}
@@ -287,11 +313,19 @@ def run(workers: int) -> None:
             sweep = next(sweep for sweep in sweeps if sweep["name"] == key[0])
             path = {(m, n): p for m, n, p in run_dirs(sweep)}[(key[1], key[2])]
             if needs_evaluation(sweep, key[1], key[2], path):
-                evaluate(sweep, key[1], key[2], path)  # on the core the run has freed
+                # on the core the run has freed
+                if not evaluate(sweep, key[1], key[2], path):
+                    unevaluated.append(f"{key[0]} {key[1]}/seed_{key[2]}")
                 write_ledger()
             if key[0] not in busy():
                 ended += [sweep for sweep in sweeps if sweep["name"] == key[0]]
     write_ledger()
+    if unevaluated:
+        print(
+            f"campaign: finished but not evaluated (carry keeps those checkpoints that are here): "
+            f"{', '.join(unevaluated)}",
+            flush=True,
+        )
     if failed:
         raise SystemExit(f"campaign: failed runs: {', '.join(failed)}")
 
@@ -338,8 +372,8 @@ def carry(commit: bool) -> None:
             for name in ("config.json", "metrics.csv", "code.json", "done.json"):
                 if (run_dir / name).is_file():
                     paths.append(str(run_dir / name))
-            evaluation = evaluation_file(sweep, method, seed)
-            if evaluation is not None and evaluation.is_file():
+            evaluation = evaluation_of(sweep, method, seed)
+            if evaluation is not None:
                 paths += [str(evaluation), str(evaluation.with_suffix(".png"))]
             checkpoint = run_dir / "checkpoint.pt"
             keep = state(run_dir, sweep["iterations"]) == "unfinished" or (
