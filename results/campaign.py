@@ -52,10 +52,13 @@ def load_plan() -> list[dict]:
     return json.loads(PLAN.read_text())["sweeps"]
 
 
+def run_path(sweep: dict, method: str, seed: int) -> Path:
+    return ROOT / sweep["out"] / method / f"seed_{seed}"
+
+
 def run_dirs(sweep: dict) -> list[tuple[str, int, Path]]:
-    out = ROOT / sweep["out"]
     return [
-        (method, seed, out / method / f"seed_{seed}")
+        (method, seed, run_path(sweep, method, seed))
         for method in sweep["methods"]
         for seed in range(sweep["seeds"])
     ]
@@ -276,12 +279,17 @@ def run(workers: int) -> None:
     running: dict[tuple[str, str, int], subprocess.Popen] = {}
     failed: list[str] = []
     unevaluated: list[str] = []
-    for sweep in sweeps:  # runs that finished before their sweep had an evaluation
-        for method, seed, path in run_dirs(sweep):
-            if needs_evaluation(sweep, method, seed, path) and not evaluate(
-                sweep, method, seed, path
-            ):
+
+    def evaluate_if_needed(sweep: dict, method: str, seed: int) -> None:
+        path = run_path(sweep, method, seed)
+        if needs_evaluation(sweep, method, seed, path):
+            if not evaluate(sweep, method, seed, path):
                 unevaluated.append(f"{sweep['name']} {method}/seed_{seed}")
+            write_ledger()
+
+    for sweep in sweeps:  # runs that finished before their sweep had an evaluation
+        for method, seed, _ in run_dirs(sweep):
+            evaluate_if_needed(sweep, method, seed)
 
     def busy() -> set[str]:  # the sweeps with a run training or still to train
         return {name for name, _, _ in running} | {sweep["name"] for sweep, _, _ in todo}
@@ -311,12 +319,7 @@ def run(workers: int) -> None:
                 failed.append(f"{key[0]} {key[1]}/seed_{key[2]} (exit {process.returncode})")
                 continue
             sweep = next(sweep for sweep in sweeps if sweep["name"] == key[0])
-            path = {(m, n): p for m, n, p in run_dirs(sweep)}[(key[1], key[2])]
-            if needs_evaluation(sweep, key[1], key[2], path):
-                # on the core the run has freed
-                if not evaluate(sweep, key[1], key[2], path):
-                    unevaluated.append(f"{key[0]} {key[1]}/seed_{key[2]}")
-                write_ledger()
+            evaluate_if_needed(sweep, key[1], key[2])  # on the core the run has freed
             if key[0] not in busy():
                 ended += [sweep for sweep in sweeps if sweep["name"] == key[0]]
     write_ledger()
