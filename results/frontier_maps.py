@@ -11,7 +11,9 @@ face-adjacent cells from the goal's cell) and beyond it, the mean J beyond it, a
 of the curriculum's start distribution that lies beyond it.
 On the point G-maze the bottom-right corner lies 94–96 cells from the goal, so the default
 split says whether the frontier has passed it. For an evaluation file (``.npz``) it prints
-the success of the episodes from each side of the split, and over all of them.
+the success of the episodes from each side of the split, and over all of them. Given more than
+once (``--split 35 --split 50``), ``--split`` cuts an evaluation into distance bands (≤ 35,
+36–50, beyond 50) and prints a map table for each split.
 """
 
 from __future__ import annotations
@@ -44,17 +46,27 @@ def rows(run: Path, split: int) -> list[str]:
     return out
 
 
-def evaluation_row(path: Path, split: int) -> str:
+def evaluation_row(path: Path, splits: list[int]) -> str:
     evaluation = np.load(path)
     if str(evaluation["distance_unit"]) != "cells":
         raise SystemExit(f"{path}: its distances are not path distances in cells")
     success, distance = evaluation["success"], evaluation["distance"]
-    near, far = (distance >= 0) & (distance <= split), distance > split
-    return (
-        f"| {path} | {int(evaluation['iteration'])} | {success.mean():.3f} "
-        f"| {success[near].mean():.3f} ({int(near.sum())}) "
-        f"| {success[far].mean():.3f} ({int(far.sum())}) |"
-    )
+    cells = [f"| {path} | {int(evaluation['iteration'])} | {success.mean():.3f} "]
+    low = -1
+    for high in [*splits, None]:
+        band = (distance > low) if high is None else (distance > low) & (distance <= high)
+        share = f"{success[band].mean():.3f}" if band.any() else "–"
+        cells.append(f"| {share} ({int(band.sum())}) ")
+        low = high if high is not None else low
+    return "".join(cells) + "|"
+
+
+def band_names(splits: list[int]) -> list[str]:
+    names, low = [], 0
+    for high in splits:
+        names.append(f"path ≤ {high}" if low == 0 else f"path {low}–{high}")
+        low = high + 1
+    return [*names, f"beyond {splits[-1]}"]
 
 
 def main() -> None:
@@ -62,10 +74,16 @@ def main() -> None:
     parser.add_argument(
         "runs", nargs="+", type=Path, help="run directories with maps/, or evaluation .npz files"
     )
-    parser.add_argument("--split", type=int, default=94, help="path distance in cells (default 94)")
+    parser.add_argument(
+        "--split",
+        type=int,
+        action="append",
+        help="path distance in cells (default 94); give it again for distance bands",
+    )
     args = parser.parse_args()
-    if args.split < 0:
-        parser.error(f"--split must be a distance of 0 cells or more, got {args.split}")
+    splits = sorted(set(args.split or [94]))
+    if splits[0] < 0:
+        parser.error(f"--split must be a distance of 0 cells or more, got {splits[0]}")
     evaluations = [path for path in args.runs if path.suffix == ".npz"]
     runs = [path for path in args.runs if path.suffix != ".npz"]
     for path in evaluations:
@@ -74,23 +92,23 @@ def main() -> None:
     for run in runs:
         if not sorted((run / "maps").glob("iter_*.npz")):
             parser.error(f"{run} has no maps/iter_*.npz: is it a PMM run directory?")
-    split = args.split
     if evaluations:
+        names = band_names(splits)
         print(
-            f"| evaluation | iteration | success, all | path ≤ {split} (episodes) "
-            "| beyond (episodes) |"
+            "| evaluation | iteration | success, all | "
+            + " | ".join(f"{name} (episodes)" for name in names)
+            + " |"
         )
-        print("|---|---|---|---|---|")
-        print("\n".join(evaluation_row(path, split) for path in evaluations))
-    if not runs:
-        return
-    print(
-        f"| run | iteration | covered, path ≤ {split} | covered, beyond "
-        f"| mean J beyond | start probability beyond |"
-    )
-    print("|---|---|---|---|---|---|")
-    for run in runs:
-        print("\n".join(rows(run, split)))
+        print("|---|---|---|" + "---|" * len(names))
+        print("\n".join(evaluation_row(path, splits) for path in evaluations))
+    for split in splits if runs else []:
+        print(
+            f"| run | iteration | covered, path ≤ {split} | covered, beyond "
+            f"| mean J beyond | start probability beyond |"
+        )
+        print("|---|---|---|---|---|---|")
+        for run in runs:
+            print("\n".join(rows(run, split)))
 
 
 if __name__ == "__main__":
