@@ -5,7 +5,7 @@ and where a policy succeeds, from ``startcurriculum evaluate``'s cell-by-cell fi
     .venv/bin/python results/frontier_maps.py docs/results/fig6a-1500/evaluation/*/*.npz
 
 Reads each run's ``maps/iter_*.npz`` (written by training; git ignores ``maps/``, so only
-on the machine that trained it) and prints one markdown table: per saved iteration, the cells
+on the machine that trained it) and prints a markdown table: per saved iteration, the cells
 the PMM covers (J > 0) on the goal's side of a path distance ``--split`` (in cells, along free
 face-adjacent cells from the goal's cell) and beyond it, the mean J beyond it, and the share
 of the curriculum's start distribution that lies beyond it.
@@ -64,7 +64,10 @@ def evaluation_row(path: Path, splits: list[int]) -> str:
 def band_names(splits: list[int]) -> list[str]:
     names, low = [], 0
     for high in splits:
-        names.append(f"path ≤ {high}" if low == 0 else f"path {low}–{high}")
+        if low == 0:
+            names.append(f"path ≤ {high}")
+        else:
+            names.append(f"path {low}" if low == high else f"path {low}–{high}")
         low = high + 1
     return [*names, f"beyond {splits[-1]}"]
 
@@ -101,7 +104,9 @@ def main() -> None:
         )
         print("|---|---|---|" + "---|" * len(names))
         print("\n".join(evaluation_row(path, splits) for path in evaluations))
-    for split in splits if runs else []:
+    for index, split in enumerate(splits if runs else []):
+        if evaluations or index:
+            print()
         print(
             f"| run | iteration | covered, path ≤ {split} | covered, beyond "
             f"| mean J beyond | start probability beyond |"
