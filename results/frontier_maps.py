@@ -8,7 +8,9 @@ Reads each run's ``maps/iter_*.npz`` (written by training; git ignores ``maps/``
 on the machine that trained it) and prints a markdown table: per saved iteration, the cells
 the PMM covers (J > 0) on the goal's side of a path distance ``--split`` (in cells, along free
 face-adjacent cells from the goal's cell) and beyond it, the mean J beyond it, and the share
-of the curriculum's start distribution that lies beyond it.
+of the curriculum's start distribution that lies beyond it; then how many cells the
+distribution puts weight on, how flat it is there (its largest over its smallest
+probability) and its share on cells whose J is below 0.1.
 On the point G-maze the bottom-right corner lies 94–96 cells from the goal, so the default
 split says whether the frontier has passed it. For an evaluation file (``.npz``) it prints
 the success of the episodes from each side of the split, and over all of them. Given more than
@@ -36,12 +38,17 @@ def rows(run: Path, split: int) -> list[str]:
         near = free & (distance >= 0) & (distance <= split)
         far = free & (distance > split)
         covered = performance > 0
+        support = free & (probabilities > 0)
+        spread = probabilities[support].max() / probabilities[support].min()
+        total = probabilities[free].sum()
         out.append(
             f"| {run} | {int(snapshot['iteration'])} "
             f"| {int((covered & near).sum())} / {int(near.sum())} "
             f"| {int((covered & far).sum())} / {int(far.sum())} "
             f"| {performance[far].mean():.3f} "
-            f"| {probabilities[far].sum() / probabilities[free].sum():.3f} |"
+            f"| {probabilities[far].sum() / total:.3f} "
+            f"| {int(support.sum())} | {spread:.2f} "
+            f"| {probabilities[support & (performance < 0.1)].sum() / total:.3f} |"
         )
     return out
 
@@ -109,9 +116,10 @@ def main() -> None:
             print()
         print(
             f"| run | iteration | covered, path ≤ {split} | covered, beyond "
-            f"| mean J beyond | start probability beyond |"
+            "| mean J beyond | start probability beyond | start cells (p > 0) "
+            "| largest / smallest p | start probability on J < 0.1 |"
         )
-        print("|---|---|---|---|---|---|")
+        print("|---|---|---|---|---|---|---|---|---|")
         for run in runs:
             print("\n".join(rows(run, split)))
 
