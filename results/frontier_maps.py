@@ -53,30 +53,30 @@ def rows(run: Path, split: int) -> list[str]:
     return out
 
 
+def bands(splits: list[int]) -> list[tuple[int, float, str]]:
+    """The distance bands (low, high] that sorted ``splits`` cut, each with its name."""
+    edges = [-1, *splits]
+    out: list[tuple[int, float, str]] = []
+    for low, high in zip(edges, splits, strict=False):
+        if low < 0:
+            name = f"path ≤ {high}"
+        else:
+            name = f"path {high}" if high == low + 1 else f"path {low + 1}–{high}"
+        out.append((low, high, name))
+    return [*out, (splits[-1], np.inf, f"beyond {splits[-1]}")]
+
+
 def evaluation_row(path: Path, splits: list[int]) -> str:
     evaluation = np.load(path)
     if str(evaluation["distance_unit"]) != "cells":
         raise SystemExit(f"{path}: its distances are not path distances in cells")
     success, distance = evaluation["success"], evaluation["distance"]
     cells = [f"| {path} | {int(evaluation['iteration'])} | {success.mean():.3f} "]
-    low = -1
-    for high in [*splits, None]:
-        band = (distance > low) if high is None else (distance > low) & (distance <= high)
+    for low, high, _ in bands(splits):
+        band = (distance > low) & (distance <= high)
         share = f"{success[band].mean():.3f}" if band.any() else "–"
         cells.append(f"| {share} ({int(band.sum())}) ")
-        low = high if high is not None else low
     return "".join(cells) + "|"
-
-
-def band_names(splits: list[int]) -> list[str]:
-    names, low = [], 0
-    for high in splits:
-        if low == 0:
-            names.append(f"path ≤ {high}")
-        else:
-            names.append(f"path {low}" if low == high else f"path {low}–{high}")
-        low = high + 1
-    return [*names, f"beyond {splits[-1]}"]
 
 
 def main() -> None:
@@ -103,7 +103,7 @@ def main() -> None:
         if not sorted((run / "maps").glob("iter_*.npz")):
             parser.error(f"{run} has no maps/iter_*.npz: is it a PMM run directory?")
     if evaluations:
-        names = band_names(splits)
+        names = [name for _, _, name in bands(splits)]
         print(
             "| evaluation | iteration | success, all | "
             + " | ".join(f"{name} (episodes)" for name in names)
