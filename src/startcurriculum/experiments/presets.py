@@ -280,9 +280,10 @@ PRESETS: dict[str, Preset] = {
         common=_ANT_COMMON,
         paper_seeds=10,
         paper_iterations=2500,
-        # The paper's budget is 2500 × 52.7 s ≈ 36.6 h per run on one core of 2026-12-20's
-        # machine (50 runs: about 915 h with 2 workers): a cluster's job. The default, 5
-        # methods × 2 seeds × 150 iterations, is ≈ 11 h with 2 workers at 52.7 s an iteration.
+        # The paper's budget is 2500 × 29.4 s ≈ 20.4 h per run on one core of 2026-12-25's
+        # machine (fig6b-250's mean; 50 runs: about 510 h with 2 workers): a cluster's job.
+        # The default, 5 methods × 2 seeds × 150 iterations, is ≈ 6 h with 2 workers at that
+        # rate (timings.json's 37.2 s, which counts 2026-12-20's slower runs too: ≈ 7.7 h).
         default_seeds=2,
         default_iterations=150,
     ),
