@@ -1,4 +1,4 @@
-"""Where a PMM curriculum's frontier stands, from the maps a run saves every 100 iterations,
+"""Where a curriculum's frontier stands, from the maps a run saves every 100 iterations,
 and where a policy succeeds, from ``startcurriculum evaluate``'s cell-by-cell files.
 
     .venv/bin/python results/frontier_maps.py results/fig6a-1500/sg-pmm/seed_0 ... [--split 94]
@@ -6,8 +6,9 @@ and where a policy succeeds, from ``startcurriculum evaluate``'s cell-by-cell fi
 
 Reads each run's ``maps/iter_*.npz`` (written by training; git ignores ``maps/``, so only
 on the machine that trained it) and prints a markdown table: per saved iteration, the cells
-the PMM covers (J > 0) on the goal's side of a path distance ``--split`` (in cells, along free
-face-adjacent cells from the goal's cell) and beyond it, the mean J beyond it, and the share
+the run's PMM covers (J > 0; a baseline's is the PMM kept beside it) on the goal's side of a
+path distance ``--split`` (in cells, along free face-adjacent cells from the goal's cell) and
+beyond it, the mean J beyond it, and the share
 of the curriculum's start distribution that lies beyond it; then how many cells the
 distribution puts weight on, how flat it is there (its largest over its smallest
 probability) and its share on cells whose J is below 0.1.
@@ -66,13 +67,13 @@ def bands(splits: list[int]) -> list[tuple[int, float, str]]:
     return [*out, (splits[-1], np.inf, f"beyond {splits[-1]}")]
 
 
-def evaluation_row(path: Path, splits: list[int]) -> str:
+def evaluation_row(path: Path, cuts: list[tuple[int, float, str]]) -> str:
     evaluation = np.load(path)
     if str(evaluation["distance_unit"]) != "cells":
         raise SystemExit(f"{path}: its distances are not path distances in cells")
     success, distance = evaluation["success"], evaluation["distance"]
     cells = [f"| {path} | {int(evaluation['iteration'])} | {success.mean():.3f} "]
-    for low, high, _ in bands(splits):
+    for low, high, _ in cuts:
         band = (distance > low) & (distance <= high)
         share = f"{success[band].mean():.3f}" if band.any() else "–"
         cells.append(f"| {share} ({int(band.sum())}) ")
@@ -101,16 +102,17 @@ def main() -> None:
             parser.error(f"{path} does not exist")
     for run in runs:
         if not sorted((run / "maps").glob("iter_*.npz")):
-            parser.error(f"{run} has no maps/iter_*.npz: is it a PMM run directory?")
+            parser.error(f"{run} has no maps/iter_*.npz: is it a run directory?")
     if evaluations:
-        names = [name for _, _, name in bands(splits)]
+        cuts = bands(splits)
+        names = [name for _, _, name in cuts]
         print(
             "| evaluation | iteration | success, all | "
             + " | ".join(f"{name} (episodes)" for name in names)
             + " |"
         )
         print("|---|---|---|" + "---|" * len(names))
-        print("\n".join(evaluation_row(path, splits) for path in evaluations))
+        print("\n".join(evaluation_row(path, cuts) for path in evaluations))
     for index, split in enumerate(splits if runs else []):
         if evaluations or index:
             print()
